@@ -1,0 +1,102 @@
+//! One SVG per environment: return per episode, mean line and ±1 std band per planner
+//! (the paper's Figs. 5, 7, 9, 11).
+
+use anyhow::anyhow;
+use plotters::prelude::*;
+use std::path::Path;
+
+use super::Curve;
+
+/// Colour-blind-safe palette (Okabe–Ito); the paper's three planners keep fixed colours.
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(230, 159, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(213, 94, 0),
+    RGBColor(240, 228, 66),
+];
+
+fn colour(planner: &str, index: usize) -> RGBColor {
+    let base = planner.split("__").next().unwrap_or(planner);
+    match base {
+        "cem" => PALETTE[0],
+        "mcts-random" => PALETTE[1],
+        "mcts-cem" => PALETTE[2],
+        _ => PALETTE[(3 + index) % PALETTE.len()],
+    }
+}
+
+pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -> anyhow::Result<()> {
+    let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+    let finite = |v: f64| v.is_finite();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x_lo, mut x_hi) = (i64::MAX, i64::MIN);
+    for c in curves {
+        for i in 0..c.episodes.len() {
+            let s = if finite(c.std[i]) { c.std[i] } else { 0.0 };
+            lo = lo.min(c.mean[i] - s);
+            hi = hi.max(c.mean[i] + s);
+            x_lo = x_lo.min(c.episodes[i]);
+            x_hi = x_hi.max(c.episodes[i]);
+        }
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-6);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let x_hi = x_hi.max(x_lo + 1);
+
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("{env} — return per episode ({manifest})"), ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x_lo as f64..x_hi as f64, lo..hi)
+        .map_err(|e| plot_err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("episode")
+        .y_desc("return (mean ± std across seeds)")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| plot_err(&e))?;
+
+    for (index, c) in curves.iter().enumerate() {
+        let col = colour(&c.planner, index);
+        let band: Vec<(f64, f64)> = c
+            .episodes
+            .iter()
+            .zip(c.mean.iter().zip(&c.std))
+            .map(|(&e, (&m, &s))| (e as f64, m + if finite(s) { s } else { 0.0 }))
+            .chain(
+                c.episodes
+                    .iter()
+                    .zip(c.mean.iter().zip(&c.std))
+                    .rev()
+                    .map(|(&e, (&m, &s))| (e as f64, m - if finite(s) { s } else { 0.0 })),
+            )
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.2).filled()))).map_err(|e| plot_err(&e))?;
+        let seeds = c.seeds.iter().max().copied().unwrap_or(0);
+        let points: Vec<(f64, f64)> = c.episodes.iter().zip(&c.mean).map(|(&e, &m)| (e as f64, m)).collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), col.stroke_width(2)))
+            .map_err(|e| plot_err(&e))?
+            .label(format!("{} (n = {seeds})", c.planner))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3)));
+        chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, col.filled()))).map_err(|e| plot_err(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(|e| plot_err(&e))?;
+    root.present().map_err(|e| plot_err(&e))?;
+    Ok(())
+}

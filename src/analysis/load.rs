@@ -1,0 +1,96 @@
+//! Reading a results tree into one polars frame.
+
+use anyhow::Context;
+use polars::prelude::{Column, CsvReadOptions, DataFrame, SerReader};
+use std::path::{Path, PathBuf};
+
+use crate::experiment::{Provenance, TrialStatusTag};
+
+/// Every finished trial's episodes, with `env`, `planner` and `seed` columns added.
+pub struct Results {
+    /// Columns of `seed-<k>.csv` plus `env`, `planner`, `seed`; trials in path order.
+    pub frame: DataFrame,
+    /// Trials left out because they are not complete (running, interrupted or failed).
+    pub incomplete: Vec<PathBuf>,
+}
+
+/// Load `results/<manifest>/<env>/<planner>/seed-<k>.csv` for every complete trial.
+pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
+    let mut frames = Vec::new();
+    let mut incomplete = Vec::new();
+    for env_dir in sorted_dirs(dir)? {
+        let env = file_name(&env_dir);
+        for planner_dir in sorted_dirs(&env_dir)? {
+            let planner = file_name(&planner_dir);
+            for (seed, csv) in seed_files(&planner_dir)? {
+                let provenance = planner_dir.join(format!("seed-{seed}.json"));
+                if !is_complete(&provenance) {
+                    incomplete.push(csv);
+                    continue;
+                }
+                let mut frame = read_csv(&csv)?;
+                let n = frame.height();
+                frame.with_column(Column::new("env".into(), vec![env.clone(); n]))?;
+                frame.with_column(Column::new("planner".into(), vec![planner.clone(); n]))?;
+                frame.with_column(Column::new("seed".into(), vec![seed; n]))?;
+                frames.push(frame);
+            }
+        }
+    }
+    let mut frame = match frames.split_first() {
+        None => DataFrame::empty(),
+        Some((first, rest)) => {
+            let mut all = first.clone();
+            for f in rest {
+                all.vstack_mut(f).context("results files with different columns")?;
+            }
+            all
+        }
+    };
+    frame.rechunk_mut();
+    Ok(Results { frame, incomplete })
+}
+
+fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
+    CsvReadOptions::default()
+        .with_has_header(true)
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))
+        .and_then(|r| r.finish())
+        .with_context(|| format!("reading {}", path.display()))
+}
+
+fn is_complete(provenance: &Path) -> bool {
+    std::fs::read_to_string(provenance)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Provenance>(&t).ok())
+        .is_some_and(|p| p.status == TrialStatusTag::Complete)
+}
+
+fn sorted_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir() && !file_name(p).starts_with("stale-") && !file_name(p).starts_with('.'))
+        .collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
+/// `(k, path)` of every `seed-<k>.csv` in `dir`, by seed value.
+fn seed_files(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
+    let mut files: Vec<(u64, PathBuf)> = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter_map(|p| {
+            let name = file_name(&p);
+            let k = name.strip_prefix("seed-")?.strip_suffix(".csv")?.parse().ok()?;
+            Some((k, p))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+}

@@ -1,0 +1,136 @@
+//! The `mcts-cem` command line: `run`, `resume`, `analyze`.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+use crate::error::{InputError, EXIT_BAD_INPUT, EXIT_TRIAL_FAILED};
+use crate::experiment::{plan_trials, run, Manifest, RunOptions, TrialStatus};
+
+#[derive(Parser)]
+#[command(name = "mcts-cem", version, about = "Replication suite for 'Boosting MCTS with Free Energy Minimization'")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run every trial of a manifest that is not finished (resuming interrupted ones).
+    Run(RunArgs),
+    /// The same as `run`: finished trials are skipped, interrupted ones continue.
+    Resume(RunArgs),
+    /// Read a results directory and write its figures and summary table.
+    Analyze(AnalyzeArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The manifest (TOML), e.g. experiments/smoke.toml.
+    manifest: PathBuf,
+    /// Trials run in parallel (results do not depend on it).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: u16,
+    /// Root of the results tree.
+    #[arg(long, default_value = "results")]
+    results: PathBuf,
+    /// List the trials (identity, config hash, done / partial / new) without running.
+    #[arg(long)]
+    dry_run: bool,
+    /// Run only the trials whose id (`env/planner/seed-k`) contains PATTERN (repeatable).
+    #[arg(long, value_name = "PATTERN")]
+    only: Vec<String>,
+    /// Move results of a changed configuration to `stale-<hash>/` and run the trial anew.
+    #[arg(long)]
+    replace_stale: bool,
+    /// Resume trials that were started under a different git commit (recorded in provenance).
+    #[arg(long)]
+    allow_code_change: bool,
+}
+
+#[derive(Args)]
+struct AnalyzeArgs {
+    /// A manifest's results directory, e.g. results/smoke.
+    results: PathBuf,
+    /// Where figures and tables go (`<report>/<manifest>/`).
+    #[arg(long, default_value = "report")]
+    report: PathBuf,
+}
+
+/// Parse the arguments, run the command, return the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            let code = if err.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+            let _ = err.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Run(args) | Command::Resume(args) => run_command(args),
+        Command::Analyze(args) => analyze_command(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if err.downcast_ref::<InputError>().is_some() {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_TRIAL_FAILED
+            }
+        }
+    }
+}
+
+fn run_command(args: RunArgs) -> anyhow::Result<i32> {
+    let manifest = Manifest::load(&args.manifest)?;
+    let opts = RunOptions {
+        results: args.results,
+        threads: args.threads as usize,
+        only: args.only,
+        replace_stale: args.replace_stale,
+        allow_code_change: args.allow_code_change,
+    };
+    if args.dry_run {
+        let planned = plan_trials(&manifest, &opts)?;
+        println!("{:<8} {:>9} {:<12} trial", "status", "episodes", "config");
+        for p in &planned {
+            let done = match &p.status {
+                TrialStatus::Done => p.config.episodes,
+                TrialStatus::Partial { episodes_done } => *episodes_done,
+                _ => 0,
+            };
+            let episodes = format!("{done}/{}", p.config.episodes);
+            println!("{:<8} {:>9} {:<12} {}", p.status.label(), episodes, &p.hash[..12], p.config.id());
+        }
+        return Ok(0);
+    }
+    let summary = run(&manifest, &opts)?;
+    let out = opts.results.join(&manifest.name);
+    println!(
+        "{}: {} trial(s) run, {} already done, {} failed in {:.1} s; results in {}",
+        manifest.path.display(),
+        summary.completed.len(),
+        summary.skipped.len(),
+        summary.failed.len(),
+        summary.seconds,
+        out.display()
+    );
+    if summary.failed.is_empty() {
+        return Ok(0);
+    }
+    eprintln!("failed trials (the others' results stand):");
+    for (id, why) in &summary.failed {
+        eprintln!("  {id}: {why}");
+    }
+    Ok(EXIT_TRIAL_FAILED)
+}
+
+fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
+    let written = crate::analysis::analyze(&args.results, &args.report)?;
+    for path in &written {
+        println!("wrote {}", path.display());
+    }
+    Ok(0)
+}

@@ -1,0 +1,84 @@
+//! The agent's view of an environment: action repeat and the time limit, in one place.
+
+use super::{ActionBounds, Env, Step};
+use rand_chacha::ChaCha8Rng;
+
+/// What one agent decision did: `repeat` raw steps (fewer at the end), rewards summed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentStep {
+    pub obs: Vec<f64>,
+    /// Sum of the raw rewards over the repeated steps (Tschantz's reward target).
+    pub reward: f64,
+    /// Raw environment steps this decision took.
+    pub raw_steps: usize,
+    pub terminated: bool,
+    /// The episode's raw-step budget ran out.
+    pub truncated: bool,
+}
+
+impl AgentStep {
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// An environment driven at the agent's rate: each action is applied `action_repeat` times,
+/// and the episode is truncated after `episode_steps` raw steps (gymnasium's TimeLimit, in
+/// raw steps, as Tschantz counts them: the last decision may be cut short).
+pub struct AgentEnv {
+    env: Box<dyn Env>,
+    action_repeat: usize,
+    episode_steps: usize,
+    elapsed: usize,
+}
+
+impl AgentEnv {
+    pub fn new(env: Box<dyn Env>, action_repeat: usize, episode_steps: usize) -> Self {
+        assert!(action_repeat >= 1 && episode_steps >= 1);
+        Self { env, action_repeat, episode_steps, elapsed: 0 }
+    }
+
+    pub fn observation_size(&self) -> usize {
+        self.env.observation_size()
+    }
+
+    pub fn action_bounds(&self) -> &ActionBounds {
+        self.env.action_bounds()
+    }
+
+    pub fn reset(&mut self, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        self.elapsed = 0;
+        self.env.reset(rng)
+    }
+
+    /// Raw steps taken since the last reset.
+    pub fn elapsed(&self) -> usize {
+        self.elapsed
+    }
+
+    pub fn step(&mut self, action: &[f64]) -> AgentStep {
+        assert!(self.elapsed < self.episode_steps, "step after the episode ended");
+        let mut reward = 0.0;
+        let mut raw_steps = 0;
+        let mut last: Option<Step> = None;
+        while raw_steps < self.action_repeat && self.elapsed < self.episode_steps {
+            let step = self.env.step(action);
+            reward += step.reward;
+            raw_steps += 1;
+            self.elapsed += 1;
+            let terminated = step.terminated;
+            last = Some(step);
+            if terminated {
+                break;
+            }
+        }
+        let last = last.expect("at least one raw step");
+        AgentStep {
+            obs: last.obs,
+            reward,
+            raw_steps,
+            terminated: last.terminated,
+            truncated: !last.terminated && (last.truncated || self.elapsed >= self.episode_steps),
+        }
+    }
+}

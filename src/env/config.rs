@@ -1,0 +1,61 @@
+//! The `[[envs]]` entries of a manifest, resolved to typed settings.
+
+use serde::{Deserialize, Serialize};
+
+use super::{AgentEnv, Env, Pendulum, PendulumConfig};
+
+/// One environment and its settings, tagged by its registered name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "name", rename_all = "kebab-case")]
+pub enum EnvConfig {
+    Pendulum(PendulumConfig),
+}
+
+impl EnvConfig {
+    /// Every environment name a manifest may use.
+    pub const NAMES: &'static [&'static str] = &["pendulum"];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            EnvConfig::Pendulum(_) => "pendulum",
+        }
+    }
+
+    /// Typed settings of environment `name` from its manifest table (`name` removed).
+    pub fn from_table(name: &str, table: toml::Table) -> Result<Self, crate::settings::SettingError> {
+        use crate::settings::deserialize_table;
+        match name {
+            "pendulum" => deserialize_table(table).map(EnvConfig::Pendulum),
+            other => Err(crate::settings::SettingError::unknown_variant("name", other, Self::NAMES)),
+        }
+    }
+
+    pub fn episode_steps(&self) -> usize {
+        match self {
+            EnvConfig::Pendulum(c) => c.episode_steps,
+        }
+    }
+
+    pub fn action_repeat(&self) -> usize {
+        match self {
+            EnvConfig::Pendulum(c) => c.action_repeat,
+        }
+    }
+
+    /// Size checks serde cannot express.
+    pub fn validate(&self) -> Result<(), crate::settings::SettingError> {
+        use crate::settings::at_least;
+        at_least("episode_steps", self.episode_steps(), 1)?;
+        at_least("action_repeat", self.action_repeat(), 1)
+    }
+
+    pub fn build(&self) -> Box<dyn Env> {
+        match self {
+            EnvConfig::Pendulum(_) => Box::new(Pendulum::new()),
+        }
+    }
+
+    pub fn build_agent_env(&self) -> AgentEnv {
+        AgentEnv::new(self.build(), self.action_repeat(), self.episode_steps())
+    }
+}

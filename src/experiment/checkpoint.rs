@@ -1,0 +1,75 @@
+//! A trial's checkpoint: everything it needs to continue after its last finished episode.
+//!
+//! Written after every episode, beside the trial's results (`seed-<k>.ckpt`), removed when
+//! the trial completes. The random streams need no saving: each episode's streams are keyed
+//! on the episode index (`crate::rng`), so the index *is* the RNG state. A SHA-256 of the body
+//! guards against truncated or garbled files.
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::Path;
+
+use super::atomic::write_atomic;
+use super::records::{EpisodeRecord, TimingRecord};
+use super::trial::hex;
+use crate::model::ReplayBuffer;
+
+const MAGIC: &str = "mcts-cem-checkpoint v1 sha256=";
+
+/// A resume under a different git commit, allowed with `--allow-code-change`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CodeChange {
+    /// Episodes finished before the change.
+    pub at_episode: usize,
+    pub from_commit: String,
+    pub to_commit: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialState {
+    pub config_hash: String,
+    /// Commit of the code that ran the last episode.
+    pub git_commit: String,
+    /// Finished episodes, in order; the next episode is `records.len()`.
+    pub records: Vec<EpisodeRecord>,
+    pub timings: Vec<TimingRecord>,
+    pub buffer: ReplayBuffer,
+    /// Episode counts at which the trial was resumed.
+    pub resumed_at: Vec<usize>,
+    pub code_changes: Vec<CodeChange>,
+}
+
+impl TrialState {
+    pub fn new(config_hash: String, git_commit: String) -> Self {
+        Self {
+            config_hash,
+            git_commit,
+            records: Vec::new(),
+            timings: Vec::new(),
+            buffer: ReplayBuffer::default(),
+            resumed_at: Vec::new(),
+            code_changes: Vec::new(),
+        }
+    }
+
+    pub fn episodes_done(&self) -> usize {
+        self.records.len()
+    }
+
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let body = serde_json::to_string(self).expect("a checkpoint serializes");
+        let digest = hex(&Sha256::digest(body.as_bytes()));
+        write_atomic(path, format!("{MAGIC}{digest}\n{body}").as_bytes())
+    }
+
+    /// Load and verify a checkpoint; the error says what is wrong with the file.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+        let (header, body) = text.split_once('\n').ok_or("no header line")?;
+        let digest = header.strip_prefix(MAGIC).ok_or("not a checkpoint (bad header)")?;
+        if hex(&Sha256::digest(body.as_bytes())) != digest {
+            return Err("checksum mismatch (truncated or garbled)".into());
+        }
+        serde_json::from_str(body).map_err(|e| format!("unreadable body: {e}"))
+    }
+}

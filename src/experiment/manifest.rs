@@ -1,0 +1,372 @@
+//! Manifests: a TOML file declaring what to compare, parsed strictly and validated.
+//!
+//! Every field is documented in `experiments/README.md`. Parsing is in two layers: the
+//! top level with serde (`deny_unknown_fields`, line and column from toml's spans), then each
+//! `[[envs]]` / `[[planners]]` table into the typed settings its `name` / `kind` selects.
+//! Any error names the file, the line, the entry and the key.
+
+use serde::Deserialize;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+use crate::env::EnvConfig;
+use crate::error::InputError;
+use crate::plan::PlannerConfig;
+use crate::settings::{key_path, quoted_list, SettingError};
+
+/// A manifest, validated: every entry typed, every name unique.
+#[derive(Debug, Clone)]
+pub struct Manifest {
+    pub path: PathBuf,
+    /// Names the results directory `results/<name>/`.
+    pub name: String,
+    pub seeds: Vec<u64>,
+    /// Episodes per trial, seed episodes included.
+    pub episodes: usize,
+    /// Leading episodes whose actions are uniform random (the model's first data).
+    pub seed_episodes: usize,
+    pub envs: Vec<EnvEntry>,
+    pub planners: Vec<PlannerEntry>,
+    pub sweeps: Vec<Sweep>,
+}
+
+/// One `[[envs]]` entry: its typed settings and the raw table sweeps are applied to.
+#[derive(Debug, Clone)]
+pub struct EnvEntry {
+    pub config: EnvConfig,
+    pub table: toml::Table,
+    pub line: usize,
+}
+
+/// One `[[planners]]` entry.
+#[derive(Debug, Clone)]
+pub struct PlannerEntry {
+    pub label: String,
+    pub config: PlannerConfig,
+    pub table: toml::Table,
+    pub line: usize,
+}
+
+/// One `[[sweeps]]` entry: a key set to each of several values, one trial per value.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// `planner.<key>` or `env.<key>` (dotted paths reach nested tables).
+    pub key: String,
+    pub values: Vec<toml::Value>,
+    /// Labels of the planners it applies to (all of them when the manifest gives none).
+    pub planners: Vec<String>,
+    pub line: usize,
+}
+
+impl Sweep {
+    /// Which table the key addresses, and the path inside it.
+    pub fn target(&self) -> (SweepTarget, Vec<&str>) {
+        let mut parts = self.key.split('.');
+        let target = match parts.next() {
+            Some("env") => SweepTarget::Env,
+            _ => SweepTarget::Planner,
+        };
+        (target, parts.collect())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepTarget {
+    Env,
+    Planner,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManifest {
+    name: Spanned<String>,
+    seeds: Spanned<toml::Value>,
+    episodes: Spanned<i64>,
+    #[serde(default)]
+    seed_episodes: Option<Spanned<i64>>,
+    envs: Spanned<Vec<Spanned<toml::Table>>>,
+    planners: Spanned<Vec<Spanned<toml::Table>>>,
+    #[serde(default)]
+    sweeps: Vec<Spanned<RawSweep>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    key: String,
+    values: Vec<toml::Value>,
+    #[serde(default)]
+    planners: Option<Vec<String>>,
+}
+
+impl Manifest {
+    /// Read and validate the manifest at `path`.
+    pub fn load(path: &Path) -> Result<Self, InputError> {
+        let bytes = std::fs::read(path).map_err(|err| {
+            let why = if path.is_dir() { "is a directory, expected a manifest file".to_string() } else { err.to_string() };
+            InputError::new(format!("{}: cannot read manifest: {why}", path.display()))
+        })?;
+        let source = String::from_utf8(bytes).map_err(|err| {
+            let at = err.utf8_error().valid_up_to();
+            InputError::new(format!(
+                "{}: manifest is not valid UTF-8 (byte {at}, line {}); TOML files must be UTF-8",
+                path.display(),
+                line_of(&String::from_utf8_lossy(err.as_bytes()), at)
+            ))
+        })?;
+        Self::parse(path, &source)
+    }
+
+    /// Validate a manifest given as text; `path` only names it in messages.
+    pub fn parse(path: &Path, source: &str) -> Result<Self, InputError> {
+        let ctx = Ctx { path, source };
+        let raw = ctx.parse_top_level()?;
+
+        let name = raw.name.get_ref().clone();
+        check_safe_name(&name).map_err(|why| ctx.error(raw.name.span().start, "", SettingError::new("name", why)))?;
+
+        let seeds = ctx.seeds(&raw.seeds)?;
+        let episodes = ctx.count(&raw.episodes, "episodes", 1)?;
+        let seed_episodes = match &raw.seed_episodes {
+            Some(value) => ctx.count(value, "seed_episodes", 0)?,
+            None => 0,
+        };
+        if seed_episodes > episodes {
+            let at = raw.seed_episodes.as_ref().map_or(0, |s| s.span().start);
+            return Err(ctx.error(
+                at,
+                "",
+                SettingError::new("seed_episodes", format!("= {seed_episodes} must not exceed `episodes` = {episodes}")),
+            ));
+        }
+
+        let envs = ctx.envs(&raw.envs)?;
+        let planners = ctx.planners(&raw.planners)?;
+        let sweeps = ctx.sweeps(&raw.sweeps, &planners)?;
+        let manifest = Manifest { path: path.to_path_buf(), name, seeds, episodes, seed_episodes, envs, planners, sweeps };
+        // Expanding checks what only the whole can: sweep values, labels after suffixes.
+        manifest.trials()?;
+        Ok(manifest)
+    }
+}
+
+/// Where a manifest came from, for messages.
+struct Ctx<'a> {
+    path: &'a Path,
+    source: &'a str,
+}
+
+impl Ctx<'_> {
+    fn error(&self, offset: usize, entry: &str, err: SettingError) -> InputError {
+        let line = line_of(self.source, offset);
+        let entry = if entry.is_empty() { String::new() } else { format!("{entry}: ") };
+        InputError::new(format!("{}:{line}: {entry}{err}", self.path.display()))
+    }
+
+    pub(crate) fn error_at_line(&self, line: usize, entry: &str, err: SettingError) -> InputError {
+        let entry = if entry.is_empty() { String::new() } else { format!("{entry}: ") };
+        InputError::new(format!("{}:{line}: {entry}{err}", self.path.display()))
+    }
+
+    fn parse_top_level(&self) -> Result<RawManifest, InputError> {
+        let de = toml::Deserializer::parse(self.source).map_err(|err| self.syntax_error(&err))?;
+        serde_path_to_error::deserialize(de).map_err(|err| {
+            let path = key_path(&err.path().to_string());
+            self.toml_error(&err.into_inner(), &path)
+        })
+    }
+
+    /// Invalid TOML: `file:line:column: invalid TOML: message`, then the line itself.
+    fn syntax_error(&self, err: &toml::de::Error) -> InputError {
+        let offset = err.span().map_or(0, |s| s.start);
+        let (line, column) = line_col(self.source, offset);
+        let text = self.source.lines().nth(line - 1).unwrap_or("");
+        InputError::new(format!(
+            "{}:{line}:{column}: invalid TOML: {}\n    {line} | {text}",
+            self.path.display(),
+            err.message().trim()
+        ))
+    }
+
+    /// A toml error as `file:line:column: key `k`: message`.
+    fn toml_error(&self, err: &toml::de::Error, path: &str) -> InputError {
+        let message = err.message().trim().to_string();
+        let (line, column) = match err.span() {
+            Some(span) => line_col(self.source, span.start),
+            None => (1, 1),
+        };
+        let key = match message.strip_prefix("missing field `") {
+            Some(rest) => rest.split('`').next().unwrap_or("").to_string(),
+            None => path.to_string(),
+        };
+        let key = if key.is_empty() { String::new() } else { format!("key `{key}`: ") };
+        InputError::new(format!("{}:{line}:{column}: {key}{message}", self.path.display()))
+    }
+
+    fn count(&self, value: &Spanned<i64>, key: &str, min: i64) -> Result<usize, InputError> {
+        let v = *value.get_ref();
+        if v < min {
+            return Err(self.error(value.span().start, "", SettingError::new(key, format!("= {v} must be at least {min}"))));
+        }
+        Ok(v as usize)
+    }
+
+    /// `seeds = [0, 1, 2]` (explicit values) or `seeds = 3` (shorthand for 0, 1, 2).
+    fn seeds(&self, value: &Spanned<toml::Value>) -> Result<Vec<u64>, InputError> {
+        let at = value.span().start;
+        let bad = |why: String| self.error(at, "", SettingError::new("seeds", why));
+        let seeds: Vec<u64> = match value.get_ref() {
+            toml::Value::Integer(n) if *n >= 1 => (0..*n as u64).collect(),
+            toml::Value::Integer(n) => return Err(bad(format!("= {n}: a seed count must be at least 1"))),
+            toml::Value::Array(items) => items
+                .iter()
+                .map(|item| match item {
+                    toml::Value::Integer(n) if *n >= 0 => Ok(*n as u64),
+                    other => Err(bad(format!("entry {other} must be a non-negative integer"))),
+                })
+                .collect::<Result<_, _>>()?,
+            other => return Err(bad(format!("expected a list of seeds or a count, found {}", other.type_str()))),
+        };
+        if seeds.is_empty() {
+            return Err(bad("is empty: give at least one seed".into()));
+        }
+        let mut seen = BTreeSet::new();
+        if let Some(dup) = seeds.iter().find(|s| !seen.insert(**s)) {
+            return Err(bad(format!("seed {dup} appears twice")));
+        }
+        Ok(seeds)
+    }
+
+    fn envs(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>) -> Result<Vec<EnvEntry>, InputError> {
+        if entries.get_ref().is_empty() {
+            let err = SettingError::new("envs", "is empty: declare at least one [[envs]] entry");
+            return Err(self.error(entries.span().start, "", err));
+        }
+        let mut names = BTreeSet::new();
+        let mut out = Vec::new();
+        for entry in entries.get_ref() {
+            let line = line_of(self.source, entry.span().start);
+            let mut table = entry.get_ref().clone();
+            let name = take_string(&mut table, "name", EnvConfig::NAMES)
+                .map_err(|e| self.error_at_line(line, "[[envs]]", e))?;
+            let what = format!("env \"{name}\"");
+            let config = EnvConfig::from_table(&name, table.clone())
+                .and_then(|c| c.validate().map(|()| c))
+                .map_err(|e| self.error_at_line(line, &what, e))?;
+            if !names.insert(name.clone()) {
+                return Err(self.error_at_line(line, &what, SettingError::new("name", "is declared twice")));
+            }
+            out.push(EnvEntry { config, table, line });
+        }
+        Ok(out)
+    }
+
+    fn planners(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>) -> Result<Vec<PlannerEntry>, InputError> {
+        if entries.get_ref().is_empty() {
+            let err = SettingError::new("planners", "is empty: declare at least one [[planners]] entry");
+            return Err(self.error(entries.span().start, "", err));
+        }
+        let mut labels = BTreeSet::new();
+        let mut out = Vec::new();
+        for entry in entries.get_ref() {
+            let line = line_of(self.source, entry.span().start);
+            let mut table = entry.get_ref().clone();
+            let kind = take_string(&mut table, "kind", PlannerConfig::KINDS)
+                .map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
+            let label = match table.remove("label") {
+                None => kind.clone(),
+                Some(toml::Value::String(s)) => s,
+                Some(other) => {
+                    let err = SettingError::new("label", format!("expected a string, found {}", other.type_str()));
+                    return Err(self.error_at_line(line, &format!("planner of kind \"{kind}\""), err));
+                }
+            };
+            let what = format!("planner \"{label}\"");
+            check_safe_name(&label).map_err(|why| self.error_at_line(line, &what, SettingError::new("label", why)))?;
+            let config = PlannerConfig::from_table(&kind, table.clone())
+                .and_then(|c| c.validate().map(|()| c))
+                .map_err(|e| self.error_at_line(line, &what, e))?;
+            if !labels.insert(label.clone()) {
+                let err = SettingError::new("label", "is used by two planners; labels name results directories and must be unique");
+                return Err(self.error_at_line(line, &what, err));
+            }
+            out.push(PlannerEntry { label, config, table, line });
+        }
+        Ok(out)
+    }
+
+    fn sweeps(&self, raw: &[Spanned<RawSweep>], planners: &[PlannerEntry]) -> Result<Vec<Sweep>, InputError> {
+        let mut out = Vec::new();
+        for entry in raw {
+            let line = line_of(self.source, entry.span().start);
+            let sweep = entry.get_ref();
+            let what = format!("sweep over \"{}\"", sweep.key);
+            let err = |e: SettingError| self.error_at_line(line, &what, e);
+            let parts: Vec<&str> = sweep.key.split('.').collect();
+            if parts.len() < 2 || !matches!(parts[0], "planner" | "env") || parts.iter().any(|p| p.is_empty()) {
+                return Err(err(SettingError::new("key", "must be `planner.<key>` or `env.<key>`")));
+            }
+            if sweep.values.is_empty() {
+                return Err(err(SettingError::new("values", "is empty: give at least one value")));
+            }
+            let labels = match &sweep.planners {
+                Some(labels) if labels.is_empty() => {
+                    return Err(err(SettingError::new("planners", "is empty: omit it to sweep every planner")))
+                }
+                Some(labels) => labels.clone(),
+                None => planners.iter().map(|p| p.label.clone()).collect(),
+            };
+            for label in &labels {
+                if !planners.iter().any(|p| &p.label == label) {
+                    let known: Vec<&str> = planners.iter().map(|p| p.label.as_str()).collect();
+                    let why = format!("names planner \"{label}\", which is not declared (declared: {})", quoted_list(&known));
+                    return Err(err(SettingError::new("planners", why)));
+                }
+            }
+            out.push(Sweep { key: sweep.key.clone(), values: sweep.values.clone(), planners: labels, line });
+        }
+        Ok(out)
+    }
+}
+
+impl Manifest {
+    pub(crate) fn error_at_line(&self, line: usize, entry: &str, err: SettingError) -> InputError {
+        Ctx { path: &self.path, source: "" }.error_at_line(line, entry, err)
+    }
+}
+
+/// Remove `key` from `table`, requiring a string (one of `expected`, checked by the caller).
+fn take_string(table: &mut toml::Table, key: &str, expected: &[&str]) -> Result<String, SettingError> {
+    match table.remove(key) {
+        Some(toml::Value::String(s)) => Ok(s),
+        Some(other) => Err(SettingError::new(key, format!("expected a string, found {}", other.type_str()))),
+        None => Err(SettingError::new(key, format!("is missing, expected one of {}", quoted_list(expected)))),
+    }
+}
+
+/// Names that become directory names: ASCII letters, digits, `-`, `_`, `.`; not `.`/`..`.
+pub fn check_safe_name(name: &str) -> Result<(), String> {
+    let ok = !name.is_empty()
+        && name != "."
+        && name != ".."
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("= \"{name}\" must be a non-empty name of ASCII letters, digits, '-', '_' or '.' (it names a directory)"))
+    }
+}
+
+/// 1-based line of byte `offset` in `source`.
+fn line_of(source: &str, offset: usize) -> usize {
+    line_col(source, offset).0
+}
+
+/// 1-based (line, column) of byte `offset`.
+fn line_col(source: &str, offset: usize) -> (usize, usize) {
+    let before = &source[..offset.min(source.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;
+    (line, column)
+}

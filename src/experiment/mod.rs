@@ -1,0 +1,22 @@
+//! From a manifest to results files: expansion into trials, the deterministic runner, the
+//! results store with its checkpoints and provenance.
+
+mod atomic;
+mod checkpoint;
+mod episode;
+pub mod manifest;
+mod provenance;
+pub mod records;
+mod runner;
+pub mod store;
+mod trial;
+mod trial_run;
+
+pub use checkpoint::{CodeChange, TrialState};
+pub use episode::{run_episode, EpisodeOutcome};
+pub use manifest::Manifest;
+pub use provenance::{Provenance, TrialStatusTag};
+pub use runner::{plan_trials, run, PlannedTrial, RunOptions, RunSummary};
+pub use store::{TrialPaths, TrialStatus};
+pub use trial::TrialConfig;
+pub use trial_run::EpisodeStreams;

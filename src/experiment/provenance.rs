@@ -1,0 +1,62 @@
+//! `seed-<k>.json`: what ran, with what, on what (DESIGN.md §5).
+
+use serde::{Deserialize, Serialize};
+
+use super::checkpoint::CodeChange;
+use super::trial::TrialConfig;
+
+/// Git commit of the source this binary was built from, and whether its code had
+/// uncommitted changes (set by `build.rs`; `MCTS_CEM_GIT_COMMIT` overrides it, for tests).
+pub fn git_commit() -> String {
+    std::env::var("MCTS_CEM_GIT_COMMIT").unwrap_or_else(|_| env!("MCTS_CEM_BUILD_COMMIT").to_string())
+}
+
+pub fn git_dirty() -> bool {
+    env!("MCTS_CEM_BUILD_DIRTY") == "true"
+}
+
+/// The instruction-set extensions the numerical kernels may use on this CPU.
+pub fn cpu_features() -> Vec<String> {
+    let mut features = Vec::new();
+    #[cfg(target_arch = "x86_64")]
+    {
+        macro_rules! probe {
+            ($($f:tt),*) => { $( if std::arch::is_x86_feature_detected!($f) { features.push($f.to_string()); } )* };
+        }
+        probe!("sse4.2", "avx", "avx2", "fma", "avx512f", "avx512bw", "avx512vl", "avx512vnni", "f16c");
+    }
+    features
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrialStatusTag {
+    Running,
+    Complete,
+    Failed,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Git {
+    pub commit: String,
+    pub dirty: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    pub trial: String,
+    pub status: TrialStatusTag,
+    pub episodes_done: usize,
+    pub config_hash: String,
+    pub config: TrialConfig,
+    pub manifest_file: String,
+    pub git: Git,
+    pub crate_version: String,
+    pub cpu_features: Vec<String>,
+    pub threads: usize,
+    /// Episode counts at which the trial was resumed.
+    pub resumed_at: Vec<usize>,
+    pub code_changes: Vec<CodeChange>,
+    /// Why the trial failed, when it did.
+    pub failure: Option<String>,
+}

@@ -1,0 +1,185 @@
+//! Running a manifest: check every trial's files, then run what is left on a rayon pool.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::checkpoint::TrialState;
+use super::manifest::Manifest;
+use super::provenance::git_commit;
+use super::store::{archive_stale, trial_status, TrialPaths, TrialStatus};
+use super::trial::TrialConfig;
+use super::trial_run::{run_trial, TrialContext};
+use crate::error::InputError;
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Root of the results tree (`results/` by default).
+    pub results: PathBuf,
+    pub threads: usize,
+    /// Run only trials whose id (`env/planner/seed-k`) contains one of these.
+    pub only: Vec<String>,
+    pub replace_stale: bool,
+    pub allow_code_change: bool,
+}
+
+/// One trial as the run saw it before starting.
+#[derive(Debug, Clone)]
+pub struct PlannedTrial {
+    pub config: TrialConfig,
+    pub hash: String,
+    pub status: TrialStatus,
+}
+
+/// How a run ended, trial by trial, in manifest order.
+#[derive(Debug, Default)]
+pub struct RunSummary {
+    pub skipped: Vec<String>,
+    pub completed: Vec<String>,
+    pub failed: Vec<(String, String)>,
+    pub seconds: f64,
+}
+
+/// The trials selected by `--only`, with the status their files give them.
+pub fn plan_trials(manifest: &Manifest, opts: &RunOptions) -> Result<Vec<PlannedTrial>, InputError> {
+    let trials = manifest.trials()?;
+    let selected: Vec<TrialConfig> = trials
+        .into_iter()
+        .filter(|t| opts.only.is_empty() || opts.only.iter().any(|p| t.id().contains(p.as_str())))
+        .collect();
+    if selected.is_empty() {
+        return Err(InputError::new(format!(
+            "{}: no trial matches --only {}",
+            manifest.path.display(),
+            opts.only.join(", ")
+        )));
+    }
+    Ok(selected
+        .into_iter()
+        .map(|config| {
+            let hash = config.hash();
+            let status = trial_status(&TrialPaths::new(&opts.results, &config), &hash);
+            PlannedTrial { config, hash, status }
+        })
+        .collect())
+}
+
+/// Refuse what must not run silently: results of another configuration, or a resume under
+/// other code. Nothing is written before these checks pass.
+fn preflight(manifest: &Manifest, planned: &[PlannedTrial], opts: &RunOptions) -> Result<(), InputError> {
+    let stale: Vec<&PlannedTrial> = planned.iter().filter(|p| matches!(p.status, TrialStatus::Stale { .. })).collect();
+    if !stale.is_empty() && !opts.replace_stale {
+        let list: Vec<String> = stale.iter().take(5).map(|p| p.config.id()).collect();
+        return Err(InputError::new(format!(
+            "{}: {} trial(s) have results from a different configuration (changed manifest?): {}{}. \
+             Rerun with --replace-stale to move the old files to stale-<hash>/ beside them, \
+             or give the manifest a new `name`",
+            manifest.path.display(),
+            stale.len(),
+            list.join(", "),
+            if stale.len() > 5 { ", …" } else { "" }
+        )));
+    }
+    if !opts.allow_code_change {
+        let commit = git_commit();
+        for p in planned.iter().filter(|p| matches!(p.status, TrialStatus::Partial { .. })) {
+            let paths = TrialPaths::new(&opts.results, &p.config);
+            if let Ok(state) = TrialState::load(&paths.checkpoint) {
+                if state.git_commit != commit {
+                    return Err(InputError::new(format!(
+                        "{}: trial {} was started under commit {} and this binary is {}; \
+                         resuming under changed code is refused without --allow-code-change \
+                         (the change is then recorded in its provenance)",
+                        paths.checkpoint.display(),
+                        p.config.id(),
+                        state.git_commit,
+                        commit
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Run every selected trial that is not done, `opts.threads` at a time.
+pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputError> {
+    let started = Instant::now();
+    let planned = plan_trials(manifest, opts)?;
+    preflight(manifest, &planned, opts)?;
+    for p in &planned {
+        if let TrialStatus::Stale { found } = &p.status {
+            let paths = TrialPaths::new(&opts.results, &p.config);
+            let dest = archive_stale(&paths, found)
+                .map_err(|e| InputError::new(format!("{}: cannot move stale results aside: {e}", paths.dir.display())))?;
+            eprintln!("moved stale results of {} to {}", p.config.id(), dest.display());
+        }
+    }
+
+    let mut summary = RunSummary::default();
+    let todo: Vec<&PlannedTrial> = planned.iter().filter(|p| p.status != TrialStatus::Done).collect();
+    summary.skipped = planned.iter().filter(|p| p.status == TrialStatus::Done).map(|p| p.config.id()).collect();
+
+    let remaining: usize = todo
+        .iter()
+        .map(|p| match p.status {
+            TrialStatus::Partial { episodes_done } => p.config.episodes - episodes_done,
+            _ => p.config.episodes,
+        })
+        .sum();
+    let bar = progress_bar(remaining as u64, todo.len());
+    let on_episode = |id: &str, episode: usize, ret: f64| {
+        bar.inc(1);
+        bar.set_message(format!("{id} episode {episode} return {ret:.1}"));
+    };
+    let ctx = TrialContext {
+        results: &opts.results,
+        manifest_file: &manifest.path,
+        threads: opts.threads,
+        on_episode: &on_episode,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .map_err(|e| InputError::new(format!("cannot start {} threads: {e}", opts.threads)))?;
+    let outcomes: Vec<(String, Result<(), String>)> = pool.install(|| {
+        todo.par_iter()
+            .map(|p| {
+                let id = p.config.id();
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_trial(&p.config, &ctx)))
+                    .unwrap_or_else(|panic| Err(format!("panicked: {}", panic_message(&panic))));
+                (id, result)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    for (id, result) in outcomes {
+        match result {
+            Ok(()) => summary.completed.push(id),
+            Err(why) => summary.failed.push((id, why)),
+        }
+    }
+    summary.seconds = started.elapsed().as_secs_f64();
+    Ok(summary)
+}
+
+fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(episodes), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} episodes of {trials} trial(s), ETA {{eta}}  {{msg}}"
+        ))
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into())
+}

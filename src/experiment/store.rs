@@ -1,0 +1,110 @@
+//! The results tree: `results/<manifest>/<env>/<planner>/seed-<k>.{csv,json,ckpt}` and
+//! `timing-<k>.csv` (DESIGN.md §6), and what the files on disk say about a trial.
+
+use std::path::{Path, PathBuf};
+
+use super::checkpoint::TrialState;
+use super::provenance::{Provenance, TrialStatusTag};
+use super::trial::TrialConfig;
+
+/// The files of one trial.
+#[derive(Debug, Clone)]
+pub struct TrialPaths {
+    pub dir: PathBuf,
+    pub episodes: PathBuf,
+    pub timing: PathBuf,
+    pub provenance: PathBuf,
+    pub checkpoint: PathBuf,
+}
+
+impl TrialPaths {
+    pub fn new(results: &Path, trial: &TrialConfig) -> Self {
+        let dir = results.join(&trial.manifest).join(trial.env.name()).join(&trial.planner_label);
+        let k = trial.seed;
+        Self {
+            episodes: dir.join(format!("seed-{k}.csv")),
+            timing: dir.join(format!("timing-{k}.csv")),
+            provenance: dir.join(format!("seed-{k}.json")),
+            checkpoint: dir.join(format!("seed-{k}.ckpt")),
+            dir,
+        }
+    }
+
+    pub fn all(&self) -> [&PathBuf; 4] {
+        [&self.episodes, &self.timing, &self.provenance, &self.checkpoint]
+    }
+
+    pub fn exists_any(&self) -> bool {
+        self.all().iter().any(|p| p.exists())
+    }
+}
+
+/// What the files on disk say about a trial.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrialStatus {
+    /// No files: the trial starts from episode 0.
+    New,
+    /// A valid checkpoint of the same configuration: resume after `episodes_done`.
+    Partial { episodes_done: usize },
+    /// Finished under the same configuration: skipped.
+    Done,
+    /// Files from another configuration (`found` is its hash, when known): never reused.
+    Stale { found: String },
+    /// A checkpoint that fails its checksum or does not parse: the trial is redone.
+    Corrupt { path: PathBuf, why: String },
+}
+
+impl TrialStatus {
+    pub fn label(&self) -> &'static str {
+        match self {
+            TrialStatus::New => "new",
+            TrialStatus::Partial { .. } => "partial",
+            TrialStatus::Done => "done",
+            TrialStatus::Stale { .. } => "stale",
+            TrialStatus::Corrupt { .. } => "corrupt",
+        }
+    }
+}
+
+/// Read a trial's status from its files, trusting nothing that fails to parse.
+pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
+    let provenance: Option<Result<Provenance, String>> = paths.provenance.exists().then(|| {
+        std::fs::read_to_string(&paths.provenance)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+    });
+    if let Some(Ok(p)) = &provenance {
+        if p.config_hash != config_hash {
+            return TrialStatus::Stale { found: p.config_hash.clone() };
+        }
+        if p.status == TrialStatusTag::Complete && paths.episodes.exists() {
+            return TrialStatus::Done;
+        }
+    }
+    if paths.checkpoint.exists() {
+        return match TrialState::load(&paths.checkpoint) {
+            Ok(state) if state.config_hash != config_hash => TrialStatus::Stale { found: state.config_hash },
+            Ok(state) => TrialStatus::Partial { episodes_done: state.episodes_done() },
+            Err(why) => TrialStatus::Corrupt { path: paths.checkpoint.clone(), why },
+        };
+    }
+    match provenance {
+        // Provenance says running but no checkpoint: killed before its first episode finished.
+        Some(Ok(_)) => TrialStatus::New,
+        Some(Err(_)) | None if paths.episodes.exists() => TrialStatus::Stale { found: "unknown".into() },
+        _ => TrialStatus::New,
+    }
+}
+
+/// Move a stale trial's files aside to `<planner>/stale-<hash12>/`, never deleting them.
+pub fn archive_stale(paths: &TrialPaths, found: &str) -> std::io::Result<PathBuf> {
+    let short: String = found.chars().take(12).collect();
+    let dest = paths.dir.join(format!("stale-{short}"));
+    std::fs::create_dir_all(&dest)?;
+    for path in paths.all() {
+        if path.exists() {
+            std::fs::rename(path, dest.join(path.file_name().expect("a file name")))?;
+        }
+    }
+    Ok(dest)
+}

@@ -1,0 +1,152 @@
+//! Expanding a manifest into its fixed, ordered list of trials.
+//!
+//! A trial is one (environment, planner variant, seed). Its identity names its files and
+//! keys its random streams; its resolved configuration is what it actually runs with, and
+//! the hash of that configuration decides whether old results belong to it.
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::manifest::{Manifest, Sweep, SweepTarget};
+use crate::env::EnvConfig;
+use crate::error::InputError;
+use crate::plan::PlannerConfig;
+use crate::settings::SettingError;
+
+/// Everything a trial runs with. Serialized (JSON, fields in this order) for its hash.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialConfig {
+    pub manifest: String,
+    pub env: EnvConfig,
+    /// The planner's label plus its sweep suffix (`mcts-cem__lambda-0.1`).
+    pub planner_label: String,
+    pub planner: PlannerConfig,
+    pub seed: u64,
+    pub episodes: usize,
+    pub seed_episodes: usize,
+}
+
+impl TrialConfig {
+    /// SHA-256 of the canonical JSON of the resolved configuration, hex.
+    pub fn hash(&self) -> String {
+        let json = serde_json::to_string(self).expect("a trial configuration serializes");
+        hex(&Sha256::digest(json.as_bytes()))
+    }
+
+    /// `env/planner/seed-k`, the trial's name in messages and in `--only` patterns.
+    pub fn id(&self) -> String {
+        format!("{}/{}/seed-{}", self.env.name(), self.planner_label, self.seed)
+    }
+}
+
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl Manifest {
+    /// The trials, ordered by environment, planner, sweep value, seed (manifest order each).
+    pub fn trials(&self) -> Result<Vec<TrialConfig>, InputError> {
+        let mut trials = Vec::new();
+        let mut labels = std::collections::BTreeSet::new();
+        for env in &self.envs {
+            for planner in &self.planners {
+                let sweeps: Vec<&Sweep> = self.sweeps.iter().filter(|s| s.planners.contains(&planner.label)).collect();
+                for variant in variants(&sweeps) {
+                    let mut env_table = env.table.clone();
+                    let mut planner_table = planner.table.clone();
+                    let mut label = planner.label.clone();
+                    for (sweep, value) in sweeps.iter().zip(&variant) {
+                        let (target, path) = sweep.target();
+                        let table = match target {
+                            SweepTarget::Env => &mut env_table,
+                            SweepTarget::Planner => &mut planner_table,
+                        };
+                        set_path(table, &path, (*value).clone()).map_err(|e| {
+                            self.error_at_line(sweep.line, &format!("sweep over \"{}\" on planner \"{}\"", sweep.key, planner.label), e)
+                        })?;
+                        label.push_str(&suffix(path.last().expect("a sweep key has a path"), value));
+                    }
+                    // The entries were valid on their own, so an error now comes from the sweeps.
+                    let (line, what) = match sweeps.first() {
+                        None => (planner.line, format!("planner \"{label}\"")),
+                        Some(first) => {
+                            let keys: Vec<&str> = sweeps.iter().map(|s| s.key.as_str()).collect();
+                            (first.line, format!("sweep over {} (trial \"{label}\")", crate::settings::quoted_list(&keys)))
+                        }
+                    };
+                    let bad = |e: SettingError| self.error_at_line(line, &what, e);
+                    let env_config = EnvConfig::from_table(env.config.name(), env_table)
+                        .and_then(|c| c.validate().map(|()| c))
+                        .map_err(bad)?;
+                    let planner_config = PlannerConfig::from_table(planner.config.kind(), planner_table)
+                        .and_then(|c| c.validate().map(|()| c))
+                        .map_err(bad)?;
+                    if !labels.insert((env.config.name(), label.clone())) {
+                        let err = SettingError::new("label", "is produced twice (a planner label collides with a sweep suffix)");
+                        return Err(bad(err));
+                    }
+                    for &seed in &self.seeds {
+                        trials.push(TrialConfig {
+                            manifest: self.name.clone(),
+                            env: env_config.clone(),
+                            planner_label: label.clone(),
+                            planner: planner_config.clone(),
+                            seed,
+                            episodes: self.episodes,
+                            seed_episodes: self.seed_episodes,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(trials)
+    }
+}
+
+/// Every combination of one value per sweep (the Cartesian product, first sweep slowest).
+fn variants<'a>(sweeps: &[&'a Sweep]) -> Vec<Vec<&'a toml::Value>> {
+    let mut out: Vec<Vec<&toml::Value>> = vec![Vec::new()];
+    for sweep in sweeps {
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                sweep.values.iter().map(move |v| {
+                    let mut next = prefix.clone();
+                    next.push(v);
+                    next
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Set a key (dotted path) to `value`, creating intermediate tables. A key the settings do not
+/// have is caught when the table is deserialized (`deny_unknown_fields`), so a typo in a sweep
+/// is an error, never the same trial run under several names.
+fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value) -> Result<(), SettingError> {
+    let (last, parents) = path.split_last().expect("non-empty path");
+    let mut current = table;
+    for part in parents {
+        let entry = current.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        current = match entry {
+            toml::Value::Table(inner) => inner,
+            _ => return Err(SettingError::new(path.join("."), format!("`{part}` is not a table in this entry"))),
+        };
+    }
+    current.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// `__<key>-<value>`, filesystem-safe.
+fn suffix(key: &str, value: &toml::Value) -> String {
+    let text = match value {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    let safe: String = text
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' })
+        .collect();
+    format!("__{key}-{safe}")
+}

@@ -1,0 +1,166 @@
+//! Running one trial from wherever its files say it stands to its last episode.
+//!
+//! After every episode the checkpoint is written first, then the results files rendered
+//! from it, so a kill at any point loses at most the episode in flight, and a resumed trial
+//! ends byte-identical to one that was never interrupted.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use super::atomic::{remove_leftover_temps, write_atomic};
+use super::checkpoint::{CodeChange, TrialState};
+use super::episode::run_episode;
+use super::provenance::{cpu_features, git_commit, git_dirty, Git, Provenance, TrialStatusTag};
+use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecord};
+use super::store::{trial_status, TrialPaths, TrialStatus};
+use super::trial::TrialConfig;
+use crate::plan::{Planner, RandomPlanner};
+use crate::rng::stream;
+
+/// What a trial needs from the run around it.
+pub struct TrialContext<'a> {
+    pub results: &'a Path,
+    pub manifest_file: &'a Path,
+    pub threads: usize,
+    /// Called after each finished episode with (trial id, episode, return).
+    pub on_episode: &'a (dyn Fn(&str, usize, f64) + Sync),
+}
+
+/// The streams of one episode (DESIGN.md §5). Env resets and seed-episode actions are keyed
+/// on (seed, environment) only — common random numbers, so every planner of a seed meets
+/// the same initial states and the same seed data; the planner's stream on the full identity.
+pub struct EpisodeStreams;
+
+impl EpisodeStreams {
+    pub fn reset(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
+        stream(&["env-reset", trial.env.name(), &trial.seed.to_string(), &episode.to_string()])
+    }
+
+    pub fn seed_actions(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
+        stream(&["seed-actions", trial.env.name(), &trial.seed.to_string(), &episode.to_string()])
+    }
+
+    pub fn planner(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
+        let seed = trial.seed.to_string();
+        stream(&["planner", trial.env.name(), &trial.planner_label, &seed, &episode.to_string()])
+    }
+}
+
+/// Test hook: `MCTS_CEM_HALT_AFTER=N` ends the process (exit 99, no clean-up) right after the
+/// N-th episode checkpoint this process writes, as a kill at that point would.
+const HALT_VAR: &str = "MCTS_CEM_HALT_AFTER";
+static CHECKPOINTS: AtomicUsize = AtomicUsize::new(0);
+
+fn halt_hook() {
+    let n = CHECKPOINTS.fetch_add(1, Ordering::SeqCst) + 1;
+    if std::env::var(HALT_VAR).ok().and_then(|v| v.parse::<usize>().ok()) == Some(n) {
+        std::process::exit(99);
+    }
+}
+
+/// Run (or resume) `trial` to completion. The error is a message for the run's summary.
+pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> {
+    let paths = TrialPaths::new(ctx.results, trial);
+    let hash = trial.hash();
+    let commit = git_commit();
+    std::fs::create_dir_all(&paths.dir).map_err(|e| format!("cannot create {}: {e}", paths.dir.display()))?;
+    for path in paths.all() {
+        remove_leftover_temps(path);
+    }
+
+    let mut state = match trial_status(&paths, &hash) {
+        TrialStatus::Done => return Ok(()),
+        TrialStatus::Partial { .. } => {
+            let mut state = TrialState::load(&paths.checkpoint)?;
+            state.resumed_at.push(state.episodes_done());
+            if state.git_commit != commit {
+                // The runner refused this already unless the user allowed it.
+                state.code_changes.push(CodeChange {
+                    at_episode: state.episodes_done(),
+                    from_commit: state.git_commit.clone(),
+                    to_commit: commit.clone(),
+                });
+                state.git_commit = commit.clone();
+            }
+            state
+        }
+        TrialStatus::Corrupt { path, why } => {
+            eprintln!("warning: {}: {why}; redoing trial {} from its first episode", path.display(), trial.id());
+            TrialState::new(hash.clone(), commit.clone())
+        }
+        TrialStatus::New | TrialStatus::Stale { .. } => TrialState::new(hash.clone(), commit.clone()),
+    };
+
+    let provenance = |status: TrialStatusTag, state: &TrialState, failure: Option<String>| Provenance {
+        trial: trial.id(),
+        status,
+        episodes_done: state.episodes_done(),
+        config_hash: hash.clone(),
+        config: trial.clone(),
+        manifest_file: ctx.manifest_file.display().to_string(),
+        git: Git { commit: commit.clone(), dirty: git_dirty() },
+        crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        cpu_features: cpu_features(),
+        threads: ctx.threads,
+        resumed_at: state.resumed_at.clone(),
+        code_changes: state.code_changes.clone(),
+        failure,
+    };
+    let write_provenance = |p: &Provenance| {
+        let json = serde_json::to_string_pretty(p).expect("provenance serializes") + "\n";
+        write_atomic(&paths.provenance, json.as_bytes()).map_err(|e| format!("{}: {e}", paths.provenance.display()))
+    };
+    write_provenance(&provenance(TrialStatusTag::Running, &state, None))?;
+
+    let result = run_episodes(trial, &paths, &mut state, ctx);
+    match result {
+        Ok(()) => {
+            write_provenance(&provenance(TrialStatusTag::Complete, &state, None))?;
+            std::fs::remove_file(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;
+            Ok(())
+        }
+        Err(why) => {
+            // Best effort: the failure itself may be that nothing can be written.
+            let _ = write_provenance(&provenance(TrialStatusTag::Failed, &state, Some(why.clone())));
+            Err(why)
+        }
+    }
+}
+
+fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState, ctx: &TrialContext) -> Result<(), String> {
+    let mut env = trial.env.build_agent_env();
+    let mut seed_policy = RandomPlanner::new(env.action_bounds().clone());
+    let mut planner = trial.planner.build(env.action_bounds());
+    let write = |path: &Path, text: String| write_atomic(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()));
+
+    for episode in state.episodes_done()..trial.episodes {
+        let started = Instant::now();
+        let phase = if episode < trial.seed_episodes { Phase::Seed } else { Phase::Plan };
+        let mut reset_rng = EpisodeStreams::reset(trial, episode);
+        let (policy, mut action_rng): (&mut dyn Planner, _) = match phase {
+            Phase::Seed => (&mut seed_policy, EpisodeStreams::seed_actions(trial, episode)),
+            Phase::Plan => (planner.as_mut(), EpisodeStreams::planner(trial, episode)),
+        };
+        let outcome = run_episode(&mut env, policy, &mut reset_rng, &mut action_rng, &mut state.buffer);
+        if !outcome.ret.is_finite() {
+            return Err(format!("episode {episode}: return is {} (not finite)", outcome.ret));
+        }
+        let running_max = state.records.last().map_or(outcome.ret, |r| r.running_max.max(outcome.ret));
+        state.records.push(EpisodeRecord { episode, phase, ret: outcome.ret, steps: outcome.raw_steps, running_max });
+        state.timings.push(TimingRecord {
+            episode,
+            episode_seconds: started.elapsed().as_secs_f64(),
+            plan_seconds: if phase == Phase::Seed { 0.0 } else { outcome.plan_seconds },
+        });
+
+        state.save(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;
+        halt_hook();
+        write(&paths.episodes, episodes_csv(&state.records))?;
+        write(&paths.timing, timing_csv(&state.timings))?;
+        (ctx.on_episode)(&trial.id(), episode, outcome.ret);
+    }
+    // A run killed after its last checkpoint but before the CSVs: render them again.
+    write(&paths.episodes, episodes_csv(&state.records))?;
+    write(&paths.timing, timing_csv(&state.timings))
+}

@@ -1,0 +1,13 @@
+//! mcts-cem: a benchmark harness and replication suite for "Boosting MCTS with Free Energy
+//! Minimization" (Dao & Peter). See `ARCHITECTURE.md` for the layout and the data flow:
+//! manifest → trials → episodes → results files → analysis → report.
+
+pub mod analysis;
+pub mod cli;
+pub mod env;
+pub mod error;
+pub mod experiment;
+pub mod model;
+pub mod plan;
+pub mod rng;
+pub mod settings;

@@ -1,0 +1,3 @@
+fn main() {
+    std::process::exit(mcts_cem::cli::main());
+}

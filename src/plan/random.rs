@@ -1,0 +1,30 @@
+//! The `random` planner: uniform actions in the bounds. A baseline and the harness's
+//! exercise planner; it also chooses the actions of seed episodes.
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::{Decision, Planner};
+use crate::env::ActionBounds;
+use crate::rng::uniform_action;
+
+/// Manifest settings of `random` (it has none).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomConfig {}
+
+pub struct RandomPlanner {
+    bounds: ActionBounds,
+}
+
+impl RandomPlanner {
+    pub fn new(bounds: ActionBounds) -> Self {
+        Self { bounds }
+    }
+}
+
+impl Planner for RandomPlanner {
+    fn plan(&mut self, _obs: &[f64], rng: &mut ChaCha8Rng) -> Decision {
+        Decision { action: uniform_action(rng, &self.bounds) }
+    }
+}

@@ -1,0 +1,49 @@
+//! All randomness: ChaCha8 streams derived from a key and a purpose (DESIGN.md §5).
+//!
+//! One stream per purpose, so that adding a draw in one component never shifts another
+//! (Sacred's rule). A stream is a pure function of its key, which makes resuming a trial
+//! exact: nothing about a stream has to be remembered except which key it had.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sha2::{Digest, Sha256};
+
+use crate::env::ActionBounds;
+
+/// Version tag mixed into every stream key; bump it only to change every stream at once.
+const STREAM_DOMAIN: &str = "mcts-cem/stream/v1";
+
+/// A stream keyed on `parts` (joined unambiguously) and seeded by their SHA-256.
+pub fn stream(parts: &[&str]) -> ChaCha8Rng {
+    let mut hasher = Sha256::new();
+    hasher.update(STREAM_DOMAIN.as_bytes());
+    for part in parts {
+        hasher.update((part.len() as u64).to_le_bytes());
+        hasher.update(part.as_bytes());
+    }
+    ChaCha8Rng::from_seed(hasher.finalize().into())
+}
+
+/// `low + (high − low)·U[0, 1)`: one uniform draw, written out so the stream use is explicit.
+pub fn uniform(rng: &mut ChaCha8Rng, low: f64, high: f64) -> f64 {
+    low + (high - low) * rng.random::<f64>()
+}
+
+/// One action drawn uniformly inside the box bounds (gymnasium's `Box.sample` for finite bounds).
+pub fn uniform_action(rng: &mut ChaCha8Rng, bounds: &ActionBounds) -> Vec<f64> {
+    bounds.low.iter().zip(&bounds.high).map(|(&lo, &hi)| uniform(rng, lo, hi)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    #[test]
+    fn streams_depend_on_every_part_and_its_boundaries() {
+        let a = stream(&["ab", "c"]).next_u64();
+        assert_eq!(a, stream(&["ab", "c"]).next_u64());
+        assert_ne!(a, stream(&["a", "bc"]).next_u64());
+        assert_ne!(a, stream(&["ab", "d"]).next_u64());
+    }
+}

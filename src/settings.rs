@@ -1,0 +1,75 @@
+//! Typed settings from TOML tables, with errors that name the offending key.
+//!
+//! Environments and planners own their settings structs (`deny_unknown_fields`); this module
+//! turns a manifest table into one of them and reports what went wrong as a key path and a
+//! reason. The manifest loader adds the file name and the line.
+
+use serde::de::DeserializeOwned;
+use std::fmt;
+
+/// A setting that could not be accepted: which key (dotted path inside its table) and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct SettingError {
+    /// Dotted path of the offending key, `""` when the table as a whole is at fault.
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for SettingError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "key `{}`: {}", self.key, self.message)
+        }
+    }
+}
+
+impl SettingError {
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { key: key.into(), message: message.into() }
+    }
+
+    pub fn unknown_variant(key: &str, value: &str, expected: &[&str]) -> Self {
+        Self::new(key, format!("unknown value \"{value}\", expected one of {}", quoted_list(expected)))
+    }
+}
+
+/// `"a", "b", "c"` — for messages that list what would have been accepted.
+pub fn quoted_list(items: &[&str]) -> String {
+    items.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")
+}
+
+/// Deserialize `table` into `T`, reporting the path of the first key that fails.
+pub fn deserialize_table<T: DeserializeOwned>(table: toml::Table) -> Result<T, SettingError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|err| {
+        let path = key_path(&err.path().to_string());
+        let message = err.into_inner().message().to_string();
+        // serde names an unknown field in the message, not always in the path.
+        let key = match unknown_field_name(&message) {
+            Some(field) if path.is_empty() => field,
+            _ => path,
+        };
+        SettingError::new(key, message)
+    })
+}
+
+/// A serde_path_to_error path as the manifest's dotted key (`.` for the root becomes `""`;
+/// toml's private wrapper of spanned values is not a key anyone wrote).
+pub fn key_path(path: &str) -> String {
+    let parts: Vec<&str> = path.split('.').filter(|p| !p.is_empty() && !p.starts_with("$__")).collect();
+    parts.join(".")
+}
+
+fn unknown_field_name(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    Some(rest[..rest.find('`')?].to_string())
+}
+
+/// `key` must be at least `min`.
+pub fn at_least(key: &str, value: usize, min: usize) -> Result<(), SettingError> {
+    if value < min {
+        return Err(SettingError::new(key, format!("= {value} must be at least {min}")));
+    }
+    Ok(())
+}

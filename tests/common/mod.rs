@@ -1,0 +1,85 @@
+//! Helpers shared by the integration tests: run the real binary, snapshot result trees.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mcts-cem"))
+}
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Run `mcts-cem run <manifest> --results <results> <extra…>`.
+pub fn run(manifest: &Path, results: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = bin();
+    cmd.arg("run").arg(manifest).arg("--results").arg(results).args(extra);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output().expect("the binary runs")
+}
+
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Every file under `root` (relative path → bytes).
+pub fn tree(root: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    fn walk(root: &Path, dir: &Path, files: &mut BTreeMap<String, Vec<u8>>) {
+        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(root, &path, files);
+            } else {
+                let rel = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                files.insert(rel, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    walk(root, root, &mut files);
+    files
+}
+
+/// The deterministic result files only: `seed-<k>.csv`.
+pub fn result_csvs(root: &Path) -> BTreeMap<String, Vec<u8>> {
+    tree(root)
+        .into_iter()
+        .filter(|(path, _)| {
+            let name = path.rsplit('/').next().unwrap();
+            name.starts_with("seed-") && name.ends_with(".csv")
+        })
+        .collect()
+}
+
+/// A small manifest written into `dir`.
+pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Two seeds, two planner variants, a seed episode: small, but every part of the runner.
+pub const SMALL: &str = r#"
+name = "small"
+seeds = [3, 7]
+episodes = 4
+seed_episodes = 1
+
+[[envs]]
+name = "pendulum"
+episode_steps = 60
+action_repeat = 3
+
+[[planners]]
+kind = "random"
+label = "random"
+
+[[sweeps]]
+key = "env.action_repeat"
+values = [1, 2]
+"#;

@@ -1,0 +1,110 @@
+//! Bad manifests: exit code 2, a message naming the file and the offending key, and nothing
+//! written under the results directory.
+
+use crate::common::*;
+
+/// (what is wrong, manifest text, text the message must contain).
+fn cases() -> Vec<(&'static str, String, &'static str)> {
+    let ok = SMALL.to_string();
+    let replace = |from: &str, to: &str| {
+        assert!(ok.contains(from), "case setup: {from}");
+        ok.replace(from, to)
+    };
+    vec![
+        ("unknown top-level key", format!("episdoes = 3\n{ok}"), "episdoes"),
+        ("unknown env key", replace("action_repeat = 3", "action_repeat = 3\nepisode_length = 9"), "episode_length"),
+        ("unknown planner key", replace("label = \"random\"", "label = \"random\"\nlambda = 1.0"), "lambda"),
+        ("unknown sweep key", replace("values = [1, 2]", "values = [1, 2]\nplanner = \"random\""), "planner"),
+        ("wrong type at top level", replace("episodes = 4", "episodes = \"four\""), "episodes"),
+        ("wrong type in env", replace("episode_steps = 60", "episode_steps = \"sixty\""), "episode_steps"),
+        ("float where an integer belongs", replace("action_repeat = 3", "action_repeat = 2.5"), "action_repeat"),
+        ("zero episodes", replace("episodes = 4", "episodes = 0"), "episodes"),
+        ("negative episodes", replace("episodes = 4", "episodes = -4"), "episodes"),
+        ("zero action repeat", replace("action_repeat = 3", "action_repeat = 0"), "action_repeat"),
+        ("negative episode steps", replace("episode_steps = 60", "episode_steps = -60"), "episode_steps"),
+        ("more seed episodes than episodes", replace("seed_episodes = 1", "seed_episodes = 9"), "seed_episodes"),
+        ("empty seed list", replace("seeds = [3, 7]", "seeds = []"), "seeds"),
+        ("zero seed count", replace("seeds = [3, 7]", "seeds = 0"), "seeds"),
+        ("negative seed", replace("seeds = [3, 7]", "seeds = [3, -7]"), "seeds"),
+        ("duplicate seed", replace("seeds = [3, 7]", "seeds = [3, 3]"), "seeds"),
+        ("unknown environment", replace("name = \"pendulum\"", "name = \"pendulum-v9\""), "pendulum-v9"),
+        ("unknown planner", replace("kind = \"random\"", "kind = \"mcts-magic\""), "mcts-magic"),
+        ("missing planner kind", replace("kind = \"random\"\n", ""), "kind"),
+        ("missing episodes", replace("episodes = 4\n", ""), "episodes"),
+        ("no planners", format!("planners = []\n{}", replace("[[planners]]\nkind = \"random\"\nlabel = \"random\"\n", "")), "planners"),
+        ("duplicate planner labels", format!("{ok}\n[[planners]]\nkind = \"random\"\nlabel = \"random\"\n"), "label"),
+        ("duplicate environments", format!("{ok}\n[[envs]]\nname = \"pendulum\"\n"), "name"),
+        ("label that is not a directory name", replace("label = \"random\"", "label = \"a/b\""), "label"),
+        ("manifest name with a space", replace("name = \"small\"", "name = \"my run\""), "name"),
+        ("sweep over an unknown key", replace("key = \"env.action_repeat\"", "key = \"env.action_repaet\""), "action_repaet"),
+        ("sweep value of the wrong type", replace("values = [1, 2]", "values = [1, \"two\"]"), "action_repeat"),
+        ("sweep value out of range", replace("values = [1, 2]", "values = [1, 0]"), "action_repeat"),
+        ("sweep of a table that is neither env nor planner", replace("key = \"env.action_repeat\"", "key = \"model.hidden\""), "key"),
+        ("sweep naming an undeclared planner", replace("values = [1, 2]", "values = [1, 2]\nplanners = [\"cem\"]"), "cem"),
+        ("sweep with no values", replace("values = [1, 2]", "values = []"), "values"),
+        ("invalid TOML", replace("episodes = 4", "episodes = = 4"), "invalid TOML: "),
+    ]
+}
+
+#[test]
+fn malformed_manifests_exit_2_name_the_key_and_touch_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    let cases = cases();
+    assert!(cases.len() >= 30);
+    for (i, (what, text, needle)) in cases.iter().enumerate() {
+        let path = write_manifest(dir.path(), &format!("case-{i}.toml"), text);
+        let out = run(&path, &results, &[], &[]);
+        let msg = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{what}: exit code; stderr: {msg}");
+        assert!(msg.contains(&format!("case-{i}.toml")), "{what}: the message names the file: {msg}");
+        assert!(msg.contains(needle), "{what}: the message names `{needle}`: {msg}");
+        assert!(!results.exists(), "{what}: nothing written under results/");
+        if std::env::var_os("SHOW_MESSAGES").is_some() {
+            eprintln!("{what}:\n  {}", msg.trim());
+        }
+    }
+}
+
+#[test]
+fn errors_give_the_line_of_the_offending_entry() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = SMALL.replace("action_repeat = 3", "action_repeat = 0");
+    let line = text.lines().position(|l| l == "[[envs]]").unwrap() + 1;
+    let path = write_manifest(dir.path(), "bad.toml", &text);
+    let out = run(&path, &dir.path().join("results"), &[], &[]);
+    assert!(stderr(&out).contains(&format!("bad.toml:{line}:")), "{}", stderr(&out));
+
+    let text = SMALL.replace("episodes = 4", "episodes = -1");
+    let line = text.lines().position(|l| l == "episodes = -1").unwrap() + 1;
+    let path = write_manifest(dir.path(), "bad2.toml", &text);
+    let out = run(&path, &dir.path().join("results"), &[], &[]);
+    assert!(stderr(&out).contains(&format!("bad2.toml:{line}:")), "{}", stderr(&out));
+}
+
+#[test]
+fn unreadable_manifests_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    let missing = dir.path().join("missing.toml");
+    let not_utf8 = dir.path().join("latin1.toml");
+    std::fs::write(&not_utf8, b"name = \"caf\xe9\"\n").unwrap();
+    for (what, path, needle) in [
+        ("missing file", missing.clone(), "missing.toml"),
+        ("a directory", dir.path().to_path_buf(), "directory"),
+        ("not UTF-8", not_utf8.clone(), "UTF-8"),
+    ] {
+        let out = run(&path, &results, &[], &[]);
+        assert_eq!(out.status.code(), Some(2), "{what}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{what}: {}", stderr(&out));
+    }
+    assert!(!results.exists());
+}
+
+#[test]
+fn bad_command_lines_exit_2() {
+    let out = bin().args(["run", "experiments/smoke.toml", "--threads", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin().args(["frobnicate"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,0 +1,119 @@
+//! A run stopped after some episodes and resumed equals an uninterrupted run, byte for byte.
+
+use crate::common::*;
+
+/// The halt hook ends the process right after the N-th checkpoint, as a kill there would.
+fn halted_run(manifest: &std::path::Path, results: &std::path::Path, after: usize, threads: &str) {
+    let out = run(manifest, results, &["--threads", threads], &[("MCTS_CEM_HALT_AFTER", &after.to_string())]);
+    assert_eq!(out.status.code(), Some(99), "the hook stops the run: {}", stderr(&out));
+}
+
+#[test]
+fn a_run_halted_and_resumed_equals_an_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let reference = dir.path().join("reference");
+    assert!(run(&manifest, &reference, &[], &[]).status.success());
+    let expected = result_csvs(&reference);
+
+    // 4 trials × 4 episodes = 16 checkpoints; stop after the 1st, then 5 more, then 5 more
+    // (each run resuming the same tree), then finish with `resume`.
+    let results = dir.path().join("results");
+    for after in [1, 5, 5] {
+        halted_run(&manifest, &results, after, "2");
+        let ckpts = tree(&results).keys().filter(|k| k.ends_with(".ckpt")).count();
+        assert!(ckpts >= 1, "an interrupted trial leaves its checkpoint");
+    }
+    let out = bin().arg("resume").arg(&manifest).arg("--results").arg(&results).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(result_csvs(&results), expected);
+    let files = tree(&results);
+    assert!(!files.keys().any(|k| k.ends_with(".ckpt") || k.ends_with(".tmp")), "{:?}", files.keys());
+
+    // Provenance says where each resumed trial picked up.
+    let resumed: Vec<String> = files
+        .iter()
+        .filter(|(k, _)| k.ends_with(".json"))
+        .map(|(_, v)| String::from_utf8_lossy(v).into_owned())
+        .filter(|json| !json.contains("\"resumed_at\": []"))
+        .collect();
+    assert!(!resumed.is_empty(), "some trial was resumed");
+}
+
+#[test]
+fn a_finished_run_is_skipped_on_rerun_and_dry_run_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    halted_run(&manifest, &results, 2, "1");
+    let dry = bin().arg("run").arg(&manifest).arg("--results").arg(&results).arg("--dry-run").output().unwrap();
+    let listing = String::from_utf8_lossy(&dry.stdout).into_owned();
+    assert!(dry.status.success());
+    assert_eq!(listing.lines().filter(|l| l.starts_with("partial")).count(), 1, "{listing}");
+    assert!(listing.contains("2/4"), "episodes done of the partial trial: {listing}");
+    assert_eq!(listing.lines().filter(|l| l.starts_with("new")).count(), 3, "{listing}");
+
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let before = tree(&results);
+    let again = run(&manifest, &results, &[], &[]);
+    assert!(again.status.success());
+    assert!(String::from_utf8_lossy(&again.stdout).contains("0 trial(s) run, 4 already done"));
+    assert_eq!(tree(&results), before, "a rerun of a finished manifest writes nothing");
+}
+
+#[test]
+fn resuming_under_another_commit_is_refused_unless_allowed_and_then_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    let old = [("MCTS_CEM_GIT_COMMIT", "1111111"), ("MCTS_CEM_HALT_AFTER", "2")];
+    let out = run(&manifest, &results, &["--threads", "1"], &old);
+    assert_eq!(out.status.code(), Some(99));
+    let before = tree(&results);
+
+    let new = [("MCTS_CEM_GIT_COMMIT", "2222222")];
+    let refused = run(&manifest, &results, &[], &new);
+    assert_eq!(refused.status.code(), Some(2));
+    let msg = stderr(&refused);
+    assert!(msg.contains("1111111") && msg.contains("--allow-code-change"), "{msg}");
+    assert_eq!(tree(&results), before, "a refused run touches nothing");
+
+    let allowed = run(&manifest, &results, &["--allow-code-change"], &new);
+    assert!(allowed.status.success(), "{}", stderr(&allowed));
+    let json = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-1/seed-3.json")).unwrap();
+    assert!(json.contains("\"from_commit\": \"1111111\"") && json.contains("\"to_commit\": \"2222222\""), "{json}");
+}
+
+#[test]
+fn a_changed_manifest_does_not_reuse_old_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let before = tree(&results);
+
+    let changed = write_manifest(dir.path(), "small.toml", &SMALL.replace("episode_steps = 60", "episode_steps = 30"));
+    let refused = run(&changed, &results, &[], &[]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(stderr(&refused).contains("--replace-stale"), "{}", stderr(&refused));
+    assert_eq!(tree(&results), before);
+
+    let replaced = run(&changed, &results, &["--replace-stale"], &[]);
+    assert!(replaced.status.success(), "{}", stderr(&replaced));
+    let csv = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-1/seed-3.csv")).unwrap();
+    assert!(csv.lines().skip(1).all(|l| l.split(',').nth(3) == Some("30")), "new trials ran: {csv}");
+    let archived = tree(&results).into_keys().filter(|k| k.contains("/stale-")).count();
+    assert_eq!(archived, 4 * 3, "old csv, timing and json of 4 trials kept aside");
+}
+
+#[test]
+fn editing_a_comment_invalidates_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let edited = write_manifest(dir.path(), "small.toml", &format!("# a new comment\n{SMALL}"));
+    let out = run(&edited, &results, &[], &[]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("4 already done"));
+}
