@@ -4,6 +4,7 @@ mod common;
 
 mod analysis;
 mod determinism;
+mod docs;
 mod manifest_validation;
 mod pendulum_oracle;
 mod resume;

@@ -117,3 +117,24 @@ fn editing_a_comment_invalidates_nothing() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("4 already done"));
 }
+
+#[test]
+fn a_corrupt_checkpoint_is_reported_and_its_trial_redone() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let reference = dir.path().join("reference");
+    assert!(run(&manifest, &reference, &[], &[]).status.success());
+
+    let results = dir.path().join("results");
+    halted_run(&manifest, &results, 3, "1");
+    let ckpt = results.join("small/pendulum/random__action_repeat-1/seed-3.ckpt");
+    let text = std::fs::read_to_string(&ckpt).unwrap();
+    std::fs::write(&ckpt, &text[..text.len() / 2]).unwrap();
+
+    let dry = bin().arg("run").arg(&manifest).arg("--results").arg(&results).arg("--dry-run").output().unwrap();
+    assert!(String::from_utf8_lossy(&dry.stdout).lines().any(|l| l.starts_with("corrupt")));
+    let out = run(&manifest, &results, &[], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("seed-3.ckpt") && stderr(&out).contains("checksum"), "{}", stderr(&out));
+    assert_eq!(result_csvs(&results), result_csvs(&reference));
+}

@@ -14,6 +14,8 @@ pub struct Curve {
     /// NaN where only one seed has the episode.
     pub std: Vec<f64>,
     pub seeds: Vec<u32>,
+    /// Whether each episode is a seed episode (uniform random actions).
+    pub seed_phase: Vec<bool>,
 }
 
 /// Per (env, planner): the last episode's return and each seed's best return, across seeds.
@@ -55,6 +57,7 @@ pub fn episode_curves(results: &DataFrame) -> PolarsResult<Vec<Curve>> {
     let mean = grouped(&|g| g.mean())?;
     let std = grouped(&|g| g.std(1))?;
     let count = grouped(&|g| g.count())?;
+    let phase = sorted(results.group_by_stable(keys)?.select(["phase"]).first()?, &keys)?;
 
     let envs = strings(&mean, "env")?;
     let planners = strings(&mean, "planner")?;
@@ -62,6 +65,7 @@ pub fn episode_curves(results: &DataFrame) -> PolarsResult<Vec<Curve>> {
     let means = floats(&mean, "return_mean")?;
     let stds = floats(&std, "return_agg_std")?;
     let counts = ints(&count, "return_count")?;
+    let phases = strings(&phase, "phase_first")?;
 
     let mut curves: Vec<Curve> = Vec::new();
     for i in 0..envs.len() {
@@ -74,6 +78,7 @@ pub fn episode_curves(results: &DataFrame) -> PolarsResult<Vec<Curve>> {
                 mean: Vec::new(),
                 std: Vec::new(),
                 seeds: Vec::new(),
+                seed_phase: Vec::new(),
             });
         }
         let c = curves.last_mut().expect("pushed above");
@@ -81,6 +86,7 @@ pub fn episode_curves(results: &DataFrame) -> PolarsResult<Vec<Curve>> {
         c.mean.push(means[i]);
         c.std.push(stds[i]);
         c.seeds.push(counts[i] as u32);
+        c.seed_phase.push(phases[i] == "seed");
     }
     Ok(curves)
 }

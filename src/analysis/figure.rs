@@ -44,7 +44,6 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
     }
     let pad = ((hi - lo) * 0.05).max(1e-6);
     let (lo, hi) = (lo - pad, hi + pad);
-    let x_hi = x_hi.max(x_lo + 1);
 
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
@@ -53,17 +52,29 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(72)
-        .build_cartesian_2d(x_lo as f64..x_hi as f64, lo..hi)
+        .build_cartesian_2d(x_lo as f64 - 0.5..x_hi as f64 + 0.5, lo..hi)
         .map_err(|e| plot_err(&e))?;
     chart
         .configure_mesh()
         .x_desc("episode")
+        .x_labels(((x_hi - x_lo + 1) as usize).min(12))
+        .x_label_formatter(&|x| if x.fract() == 0.0 { format!("{x:.0}") } else { String::new() })
+        .y_label_formatter(&|y| format!("{y:.0}"))
         .y_desc("return (mean ± std across seeds)")
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
         .draw()
         .map_err(|e| plot_err(&e))?;
 
+    // Seed episodes (uniform random actions) on a grey ground: the planners start after them.
+    if let Some(last_seed) = curves.first().and_then(|c| c.episodes.iter().zip(&c.seed_phase).filter(|(_, &s)| s).map(|(&e, _)| e).max()) {
+        let grey = RGBColor(120, 120, 120);
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(x_lo as f64 - 0.5, lo), (last_seed as f64 + 0.5, hi)], grey.mix(0.12).filled())))
+            .map_err(|e| plot_err(&e))?
+            .label("seed episodes (random actions)")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], grey.mix(0.3).filled()));
+    }
     for (index, c) in curves.iter().enumerate() {
         let col = colour(&c.planner, index);
         let band: Vec<(f64, f64)> = c

@@ -82,3 +82,30 @@ impl AgentEnv {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::Pendulum;
+
+    #[test]
+    fn repeat_sums_raw_rewards_and_cuts_the_last_decision_at_the_time_limit() {
+        let state = [0.7, -0.3];
+        let mut inner = Pendulum::new();
+        inner.reset_to(&state);
+        let mut env = AgentEnv::new(Box::new(inner), 3, 7);
+        let first = env.step(&[0.5]);
+        assert_eq!(first.raw_steps, 3);
+        // The same three raw steps, rewards summed in the same order.
+        let mut rep = Pendulum::new();
+        rep.reset_to(&state);
+        let expected: f64 = (0..3).map(|_| rep.step(&[0.5]).reward).sum();
+        assert_eq!(first.reward, expected);
+        assert!(!first.done());
+        let second = env.step(&[0.5]);
+        assert_eq!((second.raw_steps, second.truncated), (3, false));
+        let third = env.step(&[0.5]);
+        assert_eq!((third.raw_steps, third.truncated, third.terminated), (1, true, false));
+        assert_eq!(env.elapsed(), 7);
+    }
+}

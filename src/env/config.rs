@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{AgentEnv, Env, Pendulum, PendulumConfig};
+use crate::settings::{at_least, deserialize_table, SettingError};
 
 /// One environment and its settings, tagged by its registered name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -21,13 +22,15 @@ impl EnvConfig {
         }
     }
 
-    /// Typed settings of environment `name` from its manifest table (`name` removed).
-    pub fn from_table(name: &str, table: toml::Table) -> Result<Self, crate::settings::SettingError> {
-        use crate::settings::deserialize_table;
-        match name {
+    /// Typed settings of environment `name` from its manifest table (`name` removed),
+    /// validated.
+    pub fn from_table(name: &str, table: toml::Table) -> Result<Self, SettingError> {
+        let config = match name {
             "pendulum" => deserialize_table(table).map(EnvConfig::Pendulum),
-            other => Err(crate::settings::SettingError::unknown_variant("name", other, Self::NAMES)),
-        }
+            other => Err(SettingError::unknown_variant("name", other, Self::NAMES)),
+        }?;
+        config.validate()?;
+        Ok(config)
     }
 
     pub fn episode_steps(&self) -> usize {
@@ -43,8 +46,7 @@ impl EnvConfig {
     }
 
     /// Size checks serde cannot express.
-    pub fn validate(&self) -> Result<(), crate::settings::SettingError> {
-        use crate::settings::at_least;
+    fn validate(&self) -> Result<(), SettingError> {
         at_least("episode_steps", self.episode_steps(), 1)?;
         at_least("action_repeat", self.action_repeat(), 1)
     }

@@ -136,3 +136,40 @@ impl Env for Pendulum {
         Step { obs: self.obs(), reward: -cost, terminated: false, truncated: false }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn python_modulo_takes_the_divisor_sign() {
+        // Values from CPython: -1.0 % 3.0 == 2.0, 1.0 % -3.0 == -2.0, -6.0 % 3.0 == 0.0.
+        assert_eq!(python_mod(-1.0, 3.0), 2.0);
+        assert_eq!(python_mod(1.0, -3.0), -2.0);
+        assert_eq!(python_mod(-6.0, 3.0).to_bits(), 0.0_f64.to_bits());
+        assert_eq!(angle_normalize(PI), -PI);
+        assert!((angle_normalize(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn torque_outside_the_bounds_is_clipped() {
+        let mut a = Pendulum::new();
+        let mut b = Pendulum::new();
+        a.reset_to(&[0.3, 0.1]);
+        b.reset_to(&[0.3, 0.1]);
+        assert_eq!(a.step(&[7.5]), b.step(&[2.0]));
+    }
+
+    #[test]
+    fn resets_are_reproducible_and_in_range() {
+        let draw = || Pendulum::new().reset(&mut crate::rng::stream(&["test"]));
+        assert_eq!(draw(), draw());
+        let mut env = Pendulum::new();
+        let mut rng = crate::rng::stream(&["range"]);
+        for _ in 0..1000 {
+            env.reset(&mut rng);
+            let [th, thdot] = env.state()[..] else { unreachable!() };
+            assert!((-PI..PI).contains(&th) && (-1.0..1.0).contains(&thdot));
+        }
+    }
+}

@@ -73,3 +73,31 @@ impl TrialState {
         serde_json::from_str(body).map_err(|e| format!("unreadable body: {e}"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_checkpoint_round_trips_and_any_damage_is_detected() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("seed-0.ckpt");
+        let mut state = TrialState::new("abc".into(), "commit".into());
+        state.buffer.push(crate::model::Transition {
+            state: vec![0.1, -1.0 / 3.0],
+            action: vec![f64::MIN_POSITIVE],
+            reward: -1e-300,
+            next_state: vec![std::f64::consts::PI, 2.0],
+        });
+        state.save(&path).unwrap();
+        assert_eq!(TrialState::load(&path).unwrap(), state, "floats round-trip exactly");
+
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, &text[..text.len() - 7]).unwrap();
+        assert!(TrialState::load(&path).unwrap_err().contains("checksum"));
+        std::fs::write(&path, text.replace("0.1", "0.2")).unwrap();
+        assert!(TrialState::load(&path).unwrap_err().contains("checksum"));
+        std::fs::write(&path, "garbage").unwrap();
+        assert!(TrialState::load(&path).is_err());
+    }
+}

@@ -238,22 +238,23 @@ impl Ctx<'_> {
         Ok(seeds)
     }
 
-    fn envs(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>) -> Result<Vec<EnvEntry>, InputError> {
+    /// The tables of `[[key]]`, each with its line; at least one.
+    fn tables(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>, key: &str) -> Result<Vec<(usize, toml::Table)>, InputError> {
         if entries.get_ref().is_empty() {
-            let err = SettingError::new("envs", "is empty: declare at least one [[envs]] entry");
+            let err = SettingError::new(key, format!("is empty: declare at least one [[{key}]] entry"));
             return Err(self.error(entries.span().start, "", err));
         }
+        Ok(entries.get_ref().iter().map(|e| (line_of(self.source, e.span().start), e.get_ref().clone())).collect())
+    }
+
+    fn envs(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>) -> Result<Vec<EnvEntry>, InputError> {
         let mut names = BTreeSet::new();
         let mut out = Vec::new();
-        for entry in entries.get_ref() {
-            let line = line_of(self.source, entry.span().start);
-            let mut table = entry.get_ref().clone();
+        for (line, mut table) in self.tables(entries, "envs")? {
             let name = take_string(&mut table, "name", EnvConfig::NAMES)
                 .map_err(|e| self.error_at_line(line, "[[envs]]", e))?;
             let what = format!("env \"{name}\"");
-            let config = EnvConfig::from_table(&name, table.clone())
-                .and_then(|c| c.validate().map(|()| c))
-                .map_err(|e| self.error_at_line(line, &what, e))?;
+            let config = EnvConfig::from_table(&name, table.clone()).map_err(|e| self.error_at_line(line, &what, e))?;
             if !names.insert(name.clone()) {
                 return Err(self.error_at_line(line, &what, SettingError::new("name", "is declared twice")));
             }
@@ -263,15 +264,9 @@ impl Ctx<'_> {
     }
 
     fn planners(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>) -> Result<Vec<PlannerEntry>, InputError> {
-        if entries.get_ref().is_empty() {
-            let err = SettingError::new("planners", "is empty: declare at least one [[planners]] entry");
-            return Err(self.error(entries.span().start, "", err));
-        }
         let mut labels = BTreeSet::new();
         let mut out = Vec::new();
-        for entry in entries.get_ref() {
-            let line = line_of(self.source, entry.span().start);
-            let mut table = entry.get_ref().clone();
+        for (line, mut table) in self.tables(entries, "planners")? {
             let kind = take_string(&mut table, "kind", PlannerConfig::KINDS)
                 .map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
             let label = match table.remove("label") {
@@ -284,9 +279,7 @@ impl Ctx<'_> {
             };
             let what = format!("planner \"{label}\"");
             check_safe_name(&label).map_err(|why| self.error_at_line(line, &what, SettingError::new("label", why)))?;
-            let config = PlannerConfig::from_table(&kind, table.clone())
-                .and_then(|c| c.validate().map(|()| c))
-                .map_err(|e| self.error_at_line(line, &what, e))?;
+            let config = PlannerConfig::from_table(&kind, table.clone()).map_err(|e| self.error_at_line(line, &what, e))?;
             if !labels.insert(label.clone()) {
                 let err = SettingError::new("label", "is used by two planners; labels name results directories and must be unique");
                 return Err(self.error_at_line(line, &what, err));

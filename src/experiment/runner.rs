@@ -117,6 +117,13 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
         }
     }
 
+    for p in planned.iter().filter(|p| p.status == TrialStatus::Done) {
+        let paths = TrialPaths::new(&opts.results, &p.config);
+        paths
+            .remove_leftovers(true)
+            .map_err(|e| InputError::new(format!("{}: cannot remove a leftover checkpoint: {e}", paths.dir.display())))?;
+    }
+
     let mut summary = RunSummary::default();
     let todo: Vec<&PlannedTrial> = planned.iter().filter(|p| p.status != TrialStatus::Done).collect();
     summary.skipped = planned.iter().filter(|p| p.status == TrialStatus::Done).map(|p| p.config.id()).collect();

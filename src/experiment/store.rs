@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::atomic::remove_leftover_temps;
 use super::checkpoint::TrialState;
 use super::provenance::{Provenance, TrialStatusTag};
 use super::trial::TrialConfig;
@@ -34,8 +35,16 @@ impl TrialPaths {
         [&self.episodes, &self.timing, &self.provenance, &self.checkpoint]
     }
 
-    pub fn exists_any(&self) -> bool {
-        self.all().iter().any(|p| p.exists())
+    /// Remove what a process killed while finishing the trial may have left: temporary
+    /// files, and a checkpoint whose trial is already complete.
+    pub fn remove_leftovers(&self, complete: bool) -> std::io::Result<()> {
+        for path in self.all() {
+            remove_leftover_temps(path);
+        }
+        if complete && self.checkpoint.exists() {
+            std::fs::remove_file(&self.checkpoint)?;
+        }
+        Ok(())
     }
 }
 

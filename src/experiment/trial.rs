@@ -75,12 +75,8 @@ impl Manifest {
                         }
                     };
                     let bad = |e: SettingError| self.error_at_line(line, &what, e);
-                    let env_config = EnvConfig::from_table(env.config.name(), env_table)
-                        .and_then(|c| c.validate().map(|()| c))
-                        .map_err(bad)?;
-                    let planner_config = PlannerConfig::from_table(planner.config.kind(), planner_table)
-                        .and_then(|c| c.validate().map(|()| c))
-                        .map_err(bad)?;
+                    let env_config = EnvConfig::from_table(env.config.name(), env_table).map_err(bad)?;
+                    let planner_config = PlannerConfig::from_table(planner.config.kind(), planner_table).map_err(bad)?;
                     if !labels.insert((env.config.name(), label.clone())) {
                         let err = SettingError::new("label", "is produced twice (a planner label collides with a sweep suffix)");
                         return Err(bad(err));
@@ -149,4 +145,73 @@ fn suffix(key: &str, value: &toml::Value) -> String {
         .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' })
         .collect();
     format!("__{key}-{safe}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    const TEXT: &str = r#"
+name = "t"
+seeds = [5, 1]
+episodes = 2
+[[envs]]
+name = "pendulum"
+action_repeat = 3
+[[planners]]
+kind = "random"
+label = "a"
+[[planners]]
+kind = "random"
+label = "b"
+[[sweeps]]
+key = "env.action_repeat"
+values = [1, 2]
+planners = ["b"]
+[[sweeps]]
+key = "env.episode_steps"
+values = [10, 20]
+planners = ["b"]
+"#;
+
+    #[test]
+    fn trials_come_in_manifest_order_with_grid_sweeps() {
+        let manifest = Manifest::parse(Path::new("t.toml"), TEXT).unwrap();
+        let ids: Vec<String> = manifest.trials().unwrap().iter().map(|t| t.id()).collect();
+        assert_eq!(
+            ids,
+            [
+                "pendulum/a/seed-5",
+                "pendulum/a/seed-1",
+                "pendulum/b__action_repeat-1__episode_steps-10/seed-5",
+                "pendulum/b__action_repeat-1__episode_steps-10/seed-1",
+                "pendulum/b__action_repeat-1__episode_steps-20/seed-5",
+                "pendulum/b__action_repeat-1__episode_steps-20/seed-1",
+                "pendulum/b__action_repeat-2__episode_steps-10/seed-5",
+                "pendulum/b__action_repeat-2__episode_steps-10/seed-1",
+                "pendulum/b__action_repeat-2__episode_steps-20/seed-5",
+                "pendulum/b__action_repeat-2__episode_steps-20/seed-1",
+            ]
+        );
+        let swept = &manifest.trials().unwrap()[8];
+        assert_eq!((swept.env.action_repeat(), swept.env.episode_steps()), (2, 20));
+    }
+
+    #[test]
+    fn the_hash_follows_values_not_text() {
+        let hashes = |text: &str| -> Vec<String> {
+            Manifest::parse(Path::new("t.toml"), text).unwrap().trials().unwrap().iter().map(|t| t.hash()).collect()
+        };
+        let base = hashes(TEXT);
+        let commented = hashes(&TEXT.replace("episodes = 2", "episodes = 2 # a comment"));
+        assert_eq!(base, commented);
+        // Writing a default explicitly resolves to the same configuration.
+        let explicit = hashes(&TEXT.replace("action_repeat = 3", "action_repeat = 3\nepisode_steps = 200"));
+        assert_eq!(base, explicit);
+        // Changing a value touches exactly the trials that use it: planner "a" only.
+        let changed = hashes(&TEXT.replace("action_repeat = 3", "action_repeat = 4"));
+        assert_ne!(base[..2], changed[..2]);
+        assert_eq!(base[2..], changed[2..]);
+    }
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use super::atomic::{remove_leftover_temps, write_atomic};
+use super::atomic::write_atomic;
 use super::checkpoint::{CodeChange, TrialState};
 use super::episode::run_episode;
 use super::provenance::{cpu_features, git_commit, git_dirty, Git, Provenance, TrialStatusTag};
@@ -65,9 +65,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
     let hash = trial.hash();
     let commit = git_commit();
     std::fs::create_dir_all(&paths.dir).map_err(|e| format!("cannot create {}: {e}", paths.dir.display()))?;
-    for path in paths.all() {
-        remove_leftover_temps(path);
-    }
+    paths.remove_leftovers(false).map_err(|e| format!("{}: {e}", paths.dir.display()))?;
 
     let mut state = match trial_status(&paths, &hash) {
         TrialStatus::Done => return Ok(()),

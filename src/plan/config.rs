@@ -23,16 +23,19 @@ impl PlannerConfig {
         }
     }
 
-    /// Typed settings of planner `kind` from its manifest table (`kind` and `label` removed).
+    /// Typed settings of planner `kind` from its manifest table (`kind` and `label` removed),
+    /// validated.
     pub fn from_table(kind: &str, table: toml::Table) -> Result<Self, SettingError> {
-        match kind {
+        let config = match kind {
             "random" => deserialize_table(table).map(PlannerConfig::Random),
             other => Err(SettingError::unknown_variant("kind", other, Self::KINDS)),
-        }
+        }?;
+        config.validate()?;
+        Ok(config)
     }
 
     /// Checks serde cannot express (sizes, orderings between keys).
-    pub fn validate(&self) -> Result<(), SettingError> {
+    fn validate(&self) -> Result<(), SettingError> {
         match self {
             PlannerConfig::Random(_) => Ok(()),
         }
