@@ -42,6 +42,7 @@ report: build
 ## fixtures: regenerate the oracle fixtures in tests/fixtures/ with pinned gymnasium
 fixtures: $(VENV)/.installed
 	$(VENV)/bin/python tests/fixtures/pendulum/make_fixture.py tests/fixtures/pendulum/trajectories.csv
+	$(VENV)/bin/python tests/fixtures/mountain_car/make_fixture.py tests/fixtures/mountain_car/trajectories.csv
 
 $(VENV)/.installed:
 	$(PYTHON) -m venv $(VENV)

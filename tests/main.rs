@@ -5,6 +5,8 @@ mod common;
 mod analysis;
 mod determinism;
 mod docs;
+mod envs;
 mod manifest_validation;
+mod mountain_car_oracle;
 mod pendulum_oracle;
 mod resume;

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{AgentEnv, Env, Pendulum, PendulumConfig};
+use super::{AgentEnv, Env, MountainCar, MountainCarConfig, Pendulum, PendulumConfig};
 use crate::settings::{at_least, deserialize_table, SettingError};
 
 /// One environment and its settings, tagged by its registered name.
@@ -10,15 +10,17 @@ use crate::settings::{at_least, deserialize_table, SettingError};
 #[serde(tag = "name", rename_all = "kebab-case")]
 pub enum EnvConfig {
     Pendulum(PendulumConfig),
+    SparseMountainCar(MountainCarConfig),
 }
 
 impl EnvConfig {
     /// Every environment name a manifest may use.
-    pub const NAMES: &'static [&'static str] = &["pendulum"];
+    pub const NAMES: &'static [&'static str] = &["pendulum", "sparse-mountain-car"];
 
     pub fn name(&self) -> &'static str {
         match self {
             EnvConfig::Pendulum(_) => "pendulum",
+            EnvConfig::SparseMountainCar(_) => "sparse-mountain-car",
         }
     }
 
@@ -27,6 +29,7 @@ impl EnvConfig {
     pub fn from_table(name: &str, table: toml::Table) -> Result<Self, SettingError> {
         let config = match name {
             "pendulum" => deserialize_table(table).map(EnvConfig::Pendulum),
+            "sparse-mountain-car" => deserialize_table(table).map(EnvConfig::SparseMountainCar),
             other => Err(SettingError::unknown_variant("name", other, Self::NAMES)),
         }?;
         config.validate()?;
@@ -36,24 +39,33 @@ impl EnvConfig {
     pub fn episode_steps(&self) -> usize {
         match self {
             EnvConfig::Pendulum(c) => c.episode_steps,
+            EnvConfig::SparseMountainCar(c) => c.episode_steps,
         }
     }
 
     pub fn action_repeat(&self) -> usize {
         match self {
             EnvConfig::Pendulum(c) => c.action_repeat,
+            EnvConfig::SparseMountainCar(c) => c.action_repeat,
         }
     }
 
     /// Size checks serde cannot express.
     fn validate(&self) -> Result<(), SettingError> {
         at_least("episode_steps", self.episode_steps(), 1)?;
-        at_least("action_repeat", self.action_repeat(), 1)
+        at_least("action_repeat", self.action_repeat(), 1)?;
+        if let EnvConfig::SparseMountainCar(c) = self {
+            if !c.step_reward.is_finite() {
+                return Err(SettingError::new("step_reward", format!("= {} must be a finite number", c.step_reward)));
+            }
+        }
+        Ok(())
     }
 
     pub fn build(&self) -> Box<dyn Env> {
         match self {
             EnvConfig::Pendulum(_) => Box::new(Pendulum::new()),
+            EnvConfig::SparseMountainCar(c) => Box::new(MountainCar::new(c.step_reward)),
         }
     }
 

@@ -5,11 +5,15 @@
 //! [`AgentEnv`], which is what the runner drives.
 
 mod action_repeat;
+mod check;
 mod config;
+mod mountain_car;
 mod pendulum;
 
 pub use action_repeat::{AgentEnv, AgentStep};
+pub use check::{check_env, Check};
 pub use config::EnvConfig;
+pub use mountain_car::{MountainCar, MountainCarConfig};
 pub use pendulum::{Pendulum, PendulumConfig};
 
 use rand_chacha::ChaCha8Rng;

@@ -1,4 +1,7 @@
-//! The `mcts-cem` command line: `run`, `resume`, `analyze`.
+//! The `mcts-cem` command line: `run`, `resume`, `analyze`, `envs`, `check-env`, `replay`.
+
+mod envs;
+mod replay;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -21,6 +24,12 @@ enum Command {
     Resume(RunArgs),
     /// Read a results directory and write its figures and summary table.
     Analyze(AnalyzeArgs),
+    /// List the environments: observation and action sizes, bounds, episode length, repeat.
+    Envs,
+    /// Run gymnasium-style sanity checks on an environment.
+    CheckEnv(envs::CheckEnvArgs),
+    /// Step an environment from an explicit physical state through a CSV of actions.
+    Replay(replay::ReplayArgs),
 }
 
 #[derive(Args)]
@@ -69,6 +78,9 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Run(args) | Command::Resume(args) => run_command(args),
         Command::Analyze(args) => analyze_command(args),
+        Command::Envs => envs::list(),
+        Command::CheckEnv(args) => envs::check(args),
+        Command::Replay(args) => replay::replay(args),
     };
     match result {
         Ok(code) => code,
