@@ -4,16 +4,20 @@
 CARGO ?= cargo
 BIN := target/release/mcts-cem
 PYTHON ?= python3
+# A project-local venv with the pinned oracles (tests/fixtures/requirements.txt): gymnasium,
+# numpy and the MuJoCo 3.17.0 wheel, whose libmujoco.so and headers the Rust build links.
 VENV := .venv
-# Oracle packages for the fixture scripts, pinned (DESIGN.md §4).
-GYMNASIUM := gymnasium==1.4.0
-NUMPY := numpy==2.4.6
+REQUIREMENTS := tests/fixtures/requirements.txt
+# MuJoCo for the build: lib/ (libmujoco.so.3.17.0 + libmujoco.so), include/, assets/half_cheetah.xml.
+# .cargo/config.toml points MUJOCO_DYNAMIC_LINK_DIR here; build.rs sets the rpath.
+MUJOCO := .cache/mujoco
 THREADS ?= 2
 
-.PHONY: build smoke test replicate report fixtures bench clean-smoke
+.PHONY: build smoke test replicate report fixtures mujoco
 
-## build: the release binary target/release/mcts-cem (runs with no extra environment)
-build:
+## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
+## (it runs with no extra environment variables)
+build: $(MUJOCO)/.installed
 	$(CARGO) build --release --locked
 
 ## smoke: build, run experiments/smoke.toml from scratch, analyze it
@@ -21,10 +25,10 @@ smoke: build
 	rm -rf results/smoke report/smoke
 	$(BIN) run experiments/smoke.toml --threads $(THREADS)
 	$(BIN) analyze results/smoke
-	@echo "smoke: results in results/smoke/, figure report/smoke/pendulum.svg, table report/smoke/summary.md"
+	@echo "smoke: results in results/smoke/, figures report/smoke/pendulum.svg and report/smoke/halfcheetah-run.svg, table report/smoke/summary.md"
 
-## test: the whole test suite (unit and integration), on the release profile `build` uses
-test:
+## test: install MuJoCo if needed, then the whole test suite, on the release profile `build` uses
+test: $(MUJOCO)/.installed
 	$(CARGO) test --release --locked
 
 ## replicate: every manifest in experiments/paper/, then the report (resumes where it stopped)
@@ -39,12 +43,29 @@ replicate: build
 report: build
 	@set -e; for d in results/*/; do [ -d "$$d" ] && [ "$$d" != "results/bench/" ] && $(BIN) analyze $$d; done; true
 
-## fixtures: regenerate the oracle fixtures in tests/fixtures/ with pinned gymnasium
+## fixtures: regenerate the oracle fixtures in tests/fixtures/ with the pinned oracles
 fixtures: $(VENV)/.installed
 	$(VENV)/bin/python tests/fixtures/pendulum/make_fixture.py tests/fixtures/pendulum/trajectories.csv
 	$(VENV)/bin/python tests/fixtures/mountain_car/make_fixture.py tests/fixtures/mountain_car/trajectories.csv
+	$(VENV)/bin/python tests/fixtures/half_cheetah/make_fixture.py tests/fixtures/half_cheetah
 
-$(VENV)/.installed:
-	$(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/pip install --quiet $(GYMNASIUM) $(NUMPY)
-	touch $@
+## mujoco: the MuJoCo 3.17.0 library, headers and half_cheetah.xml under .cache/mujoco
+mujoco: $(MUJOCO)/.installed
+
+$(VENV)/.installed: $(REQUIREMENTS)
+	@$(PYTHON) -m venv $(VENV) || { echo "error: '$(PYTHON) -m venv' failed: install Python 3 with venv (Debian: apt-get install python3-venv)" >&2; exit 2; }
+	@$(VENV)/bin/pip install --quiet --disable-pip-version-check -r $(REQUIREMENTS) || { \
+	  echo "error: could not install the pinned oracles ($(REQUIREMENTS)) from PyPI;" >&2; \
+	  echo "       MuJoCo 3.17.0 comes from the wheel mujoco==3.17.0 (pip install mujoco==3.17.0)" >&2; exit 2; }
+	@touch $@
+
+$(MUJOCO)/.installed: $(VENV)/.installed
+	@set -e; \
+	mj=$$($(VENV)/bin/python -c 'import mujoco, os; print(os.path.dirname(mujoco.__file__))'); \
+	gym=$$($(VENV)/bin/python -c 'import gymnasium, os; print(os.path.dirname(gymnasium.__file__))'); \
+	test -f "$$mj/libmujoco.so.3.17.0" || { echo "error: $$mj has no libmujoco.so.3.17.0 (is mujoco==3.17.0 installed?)" >&2; exit 2; }; \
+	rm -rf $(MUJOCO); mkdir -p $(MUJOCO)/lib $(MUJOCO)/assets; \
+	cp "$$mj/libmujoco.so.3.17.0" $(MUJOCO)/lib/; ln -s libmujoco.so.3.17.0 $(MUJOCO)/lib/libmujoco.so; \
+	cp -r "$$mj/include" $(MUJOCO)/include; \
+	cp "$$gym/envs/mujoco/assets/half_cheetah.xml" $(MUJOCO)/assets/; \
+	touch $@; echo "MuJoCo 3.17.0 installed in $(MUJOCO)"

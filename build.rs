@@ -1,7 +1,9 @@
 //! Stamps the binary with the git commit it was built from and whether its code was dirty,
-//! for every trial's provenance (DESIGN.md §5).
+//! for every trial's provenance (DESIGN.md §5); finds MuJoCo 3.17.0 in `.cache/mujoco` (put
+//! there by `make mujoco`), sets the rpath so the binary runs with no extra environment, and
+//! points the build at `half_cheetah.xml`, which is embedded in the binary.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn git(args: &[&str]) -> Option<String> {
@@ -9,7 +11,28 @@ fn git(args: &[&str]) -> Option<String> {
     out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
+fn mujoco() {
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it")).join(".cache/mujoco");
+    let lib = root.join("lib");
+    let xml = root.join("assets/half_cheetah.xml");
+    for path in [lib.join("libmujoco.so"), xml.clone()] {
+        println!("cargo:rerun-if-changed={}", path.display());
+        if !path.exists() {
+            panic!(
+                "\n\nMuJoCo 3.17.0 is not installed: {} is missing.\n\
+                 Run `make build` (or `make mujoco`): it installs the PyPI wheel mujoco==3.17.0 and\n\
+                 gymnasium==1.4.0 into .venv and unpacks libmujoco.so, its headers and half_cheetah.xml\n\
+                 into .cache/mujoco. Then `cargo build --release` works as well.\n",
+                path.display()
+            );
+        }
+    }
+    println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
+    println!("cargo:rustc-env=MCTS_CEM_HALF_CHEETAH_XML={}", xml.display());
+}
+
 fn main() {
+    mujoco();
     let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
     let code = ["src", "build.rs", "Cargo.toml", "Cargo.lock"];
     let mut status_args = vec!["status", "--porcelain", "--untracked-files=no", "--"];

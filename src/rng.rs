@@ -29,6 +29,15 @@ pub fn uniform(rng: &mut ChaCha8Rng, low: f64, high: f64) -> f64 {
     low + (high - low) * rng.random::<f64>()
 }
 
+/// One standard normal draw by the Box–Muller transform (two uniforms, the cosine branch):
+/// `sqrt(−2 ln u₁)·cos(2π u₂)` with u₁ ∈ (0, 1]. Written out, not taken from a distribution
+/// crate, so the stream's use is fixed by this file alone.
+pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1 = 1.0 - rng.random::<f64>();
+    let u2 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
 /// One action drawn uniformly inside the box bounds (gymnasium's `Box.sample` for finite bounds).
 pub fn uniform_action(rng: &mut ChaCha8Rng, bounds: &ActionBounds) -> Vec<f64> {
     bounds.low.iter().zip(&bounds.high).map(|(&lo, &hi)| uniform(rng, lo, hi)).collect()
@@ -38,6 +47,18 @@ pub fn uniform_action(rng: &mut ChaCha8Rng, bounds: &ActionBounds) -> Vec<f64> {
 mod tests {
     use super::*;
     use rand::Rng;
+
+    #[test]
+    fn standard_normal_has_mean_0_and_variance_1() {
+        let mut rng = stream(&["normal"]);
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng)).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        let tail = xs.iter().filter(|x| x.abs() > 1.959964).count() as f64 / n as f64;
+        // Standard errors: mean 0.0022, variance 0.0032, two-sided 5% tail 0.0005.
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.015 && (tail - 0.05).abs() < 0.003, "{mean} {var} {tail}");
+    }
 
     #[test]
     fn streams_depend_on_every_part_and_its_boundaries() {

@@ -29,7 +29,7 @@ fn the_smoke_manifest_is_deterministic() {
         assert!(out.status.success(), "{}", stderr(&out));
     }
     let (a, b) = (result_csvs(&a), result_csvs(&b));
-    assert_eq!(a.len(), 6, "3 seeds × 2 action repeats");
+    assert_eq!(a.len(), 12, "2 envs × 3 seeds × 2 action repeats");
     assert_eq!(a, b);
 }
 

@@ -6,6 +6,7 @@ mod analysis;
 mod determinism;
 mod docs;
 mod envs;
+mod half_cheetah_oracle;
 mod manifest_validation;
 mod mountain_car_oracle;
 mod pendulum_oracle;

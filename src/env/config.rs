@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{AgentEnv, Env, MountainCar, MountainCarConfig, Pendulum, PendulumConfig};
+use super::{AgentEnv, Env, HalfCheetah, HalfCheetahConfig, HalfCheetahV5Config, MountainCar, MountainCarConfig, Pendulum, PendulumConfig, Task};
 use crate::settings::{at_least, deserialize_table, SettingError};
 
 /// One environment and its settings, tagged by its registered name.
@@ -11,16 +11,25 @@ use crate::settings::{at_least, deserialize_table, SettingError};
 pub enum EnvConfig {
     Pendulum(PendulumConfig),
     SparseMountainCar(MountainCarConfig),
+    #[serde(rename = "halfcheetah-run")]
+    HalfCheetahRun(HalfCheetahConfig),
+    #[serde(rename = "halfcheetah-flip")]
+    HalfCheetahFlip(HalfCheetahConfig),
+    #[serde(rename = "halfcheetah-v5")]
+    HalfCheetahV5(HalfCheetahV5Config),
 }
 
 impl EnvConfig {
     /// Every environment name a manifest may use.
-    pub const NAMES: &'static [&'static str] = &["pendulum", "sparse-mountain-car"];
+    pub const NAMES: &'static [&'static str] = &["pendulum", "sparse-mountain-car", "halfcheetah-run", "halfcheetah-flip", "halfcheetah-v5"];
 
     pub fn name(&self) -> &'static str {
         match self {
             EnvConfig::Pendulum(_) => "pendulum",
             EnvConfig::SparseMountainCar(_) => "sparse-mountain-car",
+            EnvConfig::HalfCheetahRun(_) => "halfcheetah-run",
+            EnvConfig::HalfCheetahFlip(_) => "halfcheetah-flip",
+            EnvConfig::HalfCheetahV5(_) => "halfcheetah-v5",
         }
     }
 
@@ -30,6 +39,9 @@ impl EnvConfig {
         let config = match name {
             "pendulum" => deserialize_table(table).map(EnvConfig::Pendulum),
             "sparse-mountain-car" => deserialize_table(table).map(EnvConfig::SparseMountainCar),
+            "halfcheetah-run" => deserialize_table(table).map(EnvConfig::HalfCheetahRun),
+            "halfcheetah-flip" => deserialize_table(table).map(EnvConfig::HalfCheetahFlip),
+            "halfcheetah-v5" => deserialize_table(table).map(EnvConfig::HalfCheetahV5),
             other => Err(SettingError::unknown_variant("name", other, Self::NAMES)),
         }?;
         config.validate()?;
@@ -40,6 +52,8 @@ impl EnvConfig {
         match self {
             EnvConfig::Pendulum(c) => c.episode_steps,
             EnvConfig::SparseMountainCar(c) => c.episode_steps,
+            EnvConfig::HalfCheetahRun(c) | EnvConfig::HalfCheetahFlip(c) => c.episode_steps,
+            EnvConfig::HalfCheetahV5(c) => c.episode_steps,
         }
     }
 
@@ -47,6 +61,8 @@ impl EnvConfig {
         match self {
             EnvConfig::Pendulum(c) => c.action_repeat,
             EnvConfig::SparseMountainCar(c) => c.action_repeat,
+            EnvConfig::HalfCheetahRun(c) | EnvConfig::HalfCheetahFlip(c) => c.action_repeat,
+            EnvConfig::HalfCheetahV5(c) => c.action_repeat,
         }
     }
 
@@ -66,6 +82,9 @@ impl EnvConfig {
         match self {
             EnvConfig::Pendulum(_) => Box::new(Pendulum::new()),
             EnvConfig::SparseMountainCar(c) => Box::new(MountainCar::new(c.step_reward)),
+            EnvConfig::HalfCheetahRun(_) => Box::new(HalfCheetah::new(Task::Run)),
+            EnvConfig::HalfCheetahFlip(_) => Box::new(HalfCheetah::new(Task::Flip)),
+            EnvConfig::HalfCheetahV5(_) => Box::new(HalfCheetah::new(Task::V5)),
         }
     }
 

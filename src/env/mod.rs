@@ -7,12 +7,14 @@
 mod action_repeat;
 mod check;
 mod config;
+mod half_cheetah;
 mod mountain_car;
 mod pendulum;
 
 pub use action_repeat::{AgentEnv, AgentStep};
 pub use check::{check_env, Check};
 pub use config::EnvConfig;
+pub use half_cheetah::{HalfCheetah, HalfCheetahConfig, HalfCheetahV5Config, Task};
 pub use mountain_car::{MountainCar, MountainCarConfig};
 pub use pendulum::{Pendulum, PendulumConfig};
 
