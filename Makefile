@@ -13,7 +13,7 @@ REQUIREMENTS := tests/fixtures/requirements.txt
 MUJOCO := .cache/mujoco
 THREADS ?= 2
 
-.PHONY: build smoke test replicate report fixtures mujoco
+.PHONY: build smoke test bench replicate report fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
@@ -30,6 +30,10 @@ smoke: build
 ## test: install MuJoCo if needed, then the whole test suite, on the release profile `build` uses
 test: $(MUJOCO)/.installed
 	$(CARGO) test --release --locked
+
+## bench: speed benchmarks, results in results/bench/ (never timed in unit tests)
+bench: $(MUJOCO)/.installed
+	$(CARGO) bench --locked --bench envs
 
 ## replicate: every manifest in experiments/paper/, then the report (resumes where it stopped)
 replicate: build

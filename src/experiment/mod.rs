@@ -15,7 +15,7 @@ mod trial_run;
 pub use checkpoint::{CodeChange, TrialState};
 pub use episode::{run_episode, EpisodeOutcome};
 pub use manifest::Manifest;
-pub use provenance::{Provenance, TrialStatusTag};
+pub use provenance::{cpu_features, Provenance, TrialStatusTag};
 pub use runner::{plan_trials, run, PlannedTrial, RunOptions, RunSummary};
 pub use store::{TrialPaths, TrialStatus};
 pub use trial::TrialConfig;
