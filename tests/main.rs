@@ -8,6 +8,7 @@ mod docs;
 mod envs;
 mod half_cheetah_oracle;
 mod manifest_validation;
+mod model;
 mod mountain_car_oracle;
 mod pendulum_oracle;
 mod resume;

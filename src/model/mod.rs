@@ -1,6 +1,20 @@
-//! What the agent learns from: the replay buffer of agent-level transitions (and, with the
-//! model issue, the probabilistic ensemble trained on it).
+//! What the agent learns from and plans through: the replay buffer of agent-level
+//! transitions, the probabilistic dynamics ensemble and the reward model (candle), trained
+//! deterministically from our own random streams.
 
 mod buffer;
+mod config;
+mod ensemble;
+mod init;
+mod learned;
+mod normalizer;
+mod reward;
+mod train;
 
 pub use buffer::{ReplayBuffer, Transition};
+pub use config::{ModelConfig, RewardSource, Retrain};
+pub use ensemble::{Ensemble, EnsembleShape};
+pub use learned::{LearnedModel, Normalization};
+pub use normalizer::Normalizer;
+pub use reward::RewardModel;
+pub use train::{train, TrainError, TrainReport};

@@ -1,0 +1,120 @@
+//! The manifest's `[model]` table: the ensemble, the reward model and their training.
+
+use serde::{Deserialize, Serialize};
+
+use crate::settings::{at_least, SettingError};
+
+/// Where planners get rewards from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RewardSource {
+    /// The learned reward model (Tschantz; the default).
+    Learned,
+    /// The environment's own reward function (an ablation): no reward model is trained.
+    True,
+}
+
+/// Whether each training starts from fresh weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Retrain {
+    /// Fresh weights before every planned episode (Tschantz's protocol).
+    Scratch,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelConfig {
+    /// Members of the ensemble, E (Tschantz: 10 Pendulum, 25 Mountain Car, 15 HalfCheetah).
+    #[serde(default = "ModelConfig::default_ensemble_size")]
+    pub ensemble_size: usize,
+    /// Width of the hidden layers of the ensemble and of the reward model (64 / 200 / 400).
+    #[serde(default = "ModelConfig::default_hidden")]
+    pub hidden: usize,
+    /// Passes over the whole buffer per training (Tschantz: 100; 400 in his Pendulum config).
+    #[serde(default = "ModelConfig::default_epochs")]
+    pub epochs: usize,
+    /// Transitions per member per gradient step (Tschantz: 50).
+    #[serde(default = "ModelConfig::default_batch_size")]
+    pub batch_size: usize,
+    /// Adam's learning rate (Tschantz: 1e-3).
+    #[serde(default = "ModelConfig::default_learning_rate")]
+    pub learning_rate: f64,
+    /// Adam's ε (Tschantz: 1e-8).
+    #[serde(default = "ModelConfig::default_adam_eps")]
+    pub adam_eps: f64,
+    /// Largest global gradient norm; larger gradients are scaled down (Tschantz: 1000).
+    #[serde(default = "ModelConfig::default_grad_clip")]
+    pub grad_clip: f64,
+    /// Lower bound of the predicted log-variance (Tschantz: −5).
+    #[serde(default = "ModelConfig::default_min_logvar")]
+    pub min_logvar: f64,
+    /// Upper bound of the predicted log-variance (Tschantz: −1).
+    #[serde(default = "ModelConfig::default_max_logvar")]
+    pub max_logvar: f64,
+    /// `"learned"` (a reward model) or `"true"` (the environment's reward function, an ablation).
+    #[serde(default = "ModelConfig::default_reward")]
+    pub reward: RewardSource,
+    /// `"scratch"`: fresh weights before every planned episode (Tschantz's protocol).
+    #[serde(default = "ModelConfig::default_retrain")]
+    pub retrain: Retrain,
+}
+
+impl ModelConfig {
+    fn default_ensemble_size() -> usize {
+        10
+    }
+    fn default_hidden() -> usize {
+        64
+    }
+    fn default_epochs() -> usize {
+        100
+    }
+    fn default_batch_size() -> usize {
+        50
+    }
+    fn default_learning_rate() -> f64 {
+        1e-3
+    }
+    fn default_adam_eps() -> f64 {
+        1e-8
+    }
+    fn default_grad_clip() -> f64 {
+        1000.0
+    }
+    fn default_min_logvar() -> f64 {
+        -5.0
+    }
+    fn default_max_logvar() -> f64 {
+        -1.0
+    }
+    fn default_reward() -> RewardSource {
+        RewardSource::Learned
+    }
+    fn default_retrain() -> Retrain {
+        Retrain::Scratch
+    }
+
+    pub fn from_table(table: toml::Table) -> Result<Self, SettingError> {
+        let config: Self = crate::settings::deserialize_table(table)?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    fn validate(&self) -> Result<(), SettingError> {
+        at_least("ensemble_size", self.ensemble_size, 1)?;
+        at_least("hidden", self.hidden, 1)?;
+        at_least("epochs", self.epochs, 1)?;
+        at_least("batch_size", self.batch_size, 1)?;
+        for (key, value) in [("learning_rate", self.learning_rate), ("adam_eps", self.adam_eps), ("grad_clip", self.grad_clip)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SettingError::new(key, format!("= {value} must be a positive number")));
+            }
+        }
+        if !(self.min_logvar.is_finite() && self.max_logvar.is_finite() && self.min_logvar < self.max_logvar) {
+            let why = format!("= {} must be finite and below `max_logvar` = {}", self.min_logvar, self.max_logvar);
+            return Err(SettingError::new("min_logvar", why));
+        }
+        Ok(())
+    }
+}

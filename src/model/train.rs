@@ -1,0 +1,164 @@
+//! Training the ensemble and the reward model together (Tschantz's protocol, DESIGN.md §2):
+//! fresh weights, `epochs` passes over the whole buffer, `batch_size` transitions per member per
+//! step, each member its own permutation every epoch, one Adam over both models on the summed
+//! loss (ensemble NLL summed over members + reward MSE), global gradient-norm clipping.
+
+use candle_core::{backprop::GradStore, Device, Tensor, Var};
+use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+use super::{Ensemble, EnsembleShape, LearnedModel, ModelConfig, Normalization, ReplayBuffer, RewardModel, RewardSource};
+
+/// How training went, for the results row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainReport {
+    /// Mean per-member NLL over the last epoch's batches.
+    pub final_nll: f64,
+    /// Reward-model MSE over the last epoch's batches (`None` with the true reward).
+    pub final_reward_mse: Option<f64>,
+}
+
+/// Why training stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("model diverged at epoch {epoch}, {which}: loss is {loss}")]
+    Diverged { epoch: usize, which: String, loss: f64 },
+    #[error("the replay buffer is empty: nothing to train on")]
+    Empty,
+    #[error("candle: {0}")]
+    Candle(#[from] candle_core::Error),
+}
+
+/// Fisher–Yates shuffle of 0..n from `rng`.
+fn permutation(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let mut p: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = rng.random_range(0..=i);
+        p.swap(i, j);
+    }
+    p
+}
+
+/// PyTorch's `clip_grad_norm_`: scale every gradient by max / (norm + 1e-6) when the global
+/// norm exceeds `max`.
+fn clip_grad_norm(grads: &mut GradStore, vars: &[Var], max: f64) -> candle_core::Result<f64> {
+    let mut sq = 0.0;
+    for v in vars {
+        if let Some(g) = grads.get(v) {
+            sq += g.sqr()?.sum_all()?.to_scalar::<f32>()? as f64;
+        }
+    }
+    let norm = sq.sqrt();
+    let coef = max / (norm + 1e-6);
+    if coef < 1.0 {
+        for v in vars {
+            if let Some(g) = grads.get(v) {
+                let scaled = (g * coef)?;
+                grads.insert(v, scaled);
+            }
+        }
+    }
+    Ok(norm)
+}
+
+/// Train a fresh model on `buffer`. `init` draws the weights, `batches` the permutations.
+pub fn train(
+    buffer: &ReplayBuffer,
+    config: &ModelConfig,
+    init: &mut ChaCha8Rng,
+    batches: &mut ChaCha8Rng,
+) -> Result<(LearnedModel, TrainReport), TrainError> {
+    if buffer.is_empty() {
+        return Err(TrainError::Empty);
+    }
+    let norm = Normalization::of(buffer);
+    let transitions = buffer.transitions();
+    let (n, s, a) = (transitions.len(), transitions[0].state.len(), transitions[0].action.len());
+    let e = config.ensemble_size;
+    let shape = EnsembleShape {
+        members: e,
+        input: s + a,
+        output: s,
+        hidden: config.hidden,
+        min_logvar: config.min_logvar,
+        max_logvar: config.max_logvar,
+    };
+    let ensemble = Ensemble::new(shape, init)?;
+    let reward = match config.reward {
+        RewardSource::Learned => Some(RewardModel::new(s + a, config.hidden, init)?),
+        RewardSource::True => None,
+    };
+
+    // Everything the batches are gathered from, prepared once.
+    let pairs: Vec<(&[f64], &[f64])> = transitions.iter().map(|t| (t.state.as_slice(), t.action.as_slice())).collect();
+    let inputs = norm.inputs(&pairs);
+    let d_std = norm.delta.std();
+    let mut targets = Vec::with_capacity(n * s);
+    for t in transitions {
+        let delta: Vec<f64> = t.next_state.iter().zip(&t.state).map(|(x, y)| x - y).collect();
+        norm.delta.normalize_into(&delta, &d_std, &mut targets);
+    }
+    let raw_inputs: Vec<f32> = transitions.iter().flat_map(|t| t.state.iter().chain(&t.action).map(|&x| x as f32)).collect();
+    let rewards: Vec<f32> = transitions.iter().map(|t| t.reward as f32).collect();
+
+    let mut vars = ensemble.vars();
+    if let Some(r) = &reward {
+        vars.extend(r.vars());
+    }
+    let params = ParamsAdamW { lr: config.learning_rate, eps: config.adam_eps, weight_decay: 0.0, ..Default::default() };
+    let mut adam = AdamW::new(vars.clone(), params)?;
+
+    let width = s + a;
+    let mut report = TrainReport { final_nll: f64::NAN, final_reward_mse: None };
+    for epoch in 0..config.epochs {
+        let perms: Vec<Vec<usize>> = (0..e).map(|_| permutation(n, batches)).collect();
+        let (mut nll_sum, mut mse_sum, mut steps) = (0.0, 0.0, 0);
+        let mut start = 0;
+        while start < n {
+            let end = (start + config.batch_size).min(n);
+            // Tschantz drops a last, short batch (unless it is the only one).
+            if end - start < config.batch_size && start != 0 {
+                break;
+            }
+            let b = end - start;
+            let (mut x, mut y, mut rx, mut ry) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for perm in &perms {
+                for &i in &perm[start..end] {
+                    x.extend_from_slice(&inputs[i * width..(i + 1) * width]);
+                    y.extend_from_slice(&targets[i * s..(i + 1) * s]);
+                    rx.extend_from_slice(&raw_inputs[i * width..(i + 1) * width]);
+                    ry.push(rewards[i]);
+                }
+            }
+            let x = Tensor::from_vec(x, (e, b, width), &Device::Cpu)?;
+            let y = Tensor::from_vec(y, (e, b, s), &Device::Cpu)?;
+            let per_member = ensemble.nll_per_member(&x, &y)?;
+            let member_losses = per_member.to_vec1::<f32>()?;
+            if let Some((m, &loss)) = member_losses.iter().enumerate().find(|(_, l)| !l.is_finite()) {
+                return Err(TrainError::Diverged { epoch, which: format!("ensemble member {m}"), loss: loss as f64 });
+            }
+            let mut loss = per_member.sum_all()?;
+            if let Some(r) = &reward {
+                let rx = Tensor::from_vec(rx, (e * b, width), &Device::Cpu)?;
+                let ry = Tensor::from_vec(ry, (e * b, 1), &Device::Cpu)?;
+                let mse = r.mse(&rx, &ry)?;
+                let value = mse.to_scalar::<f32>()? as f64;
+                if !value.is_finite() {
+                    return Err(TrainError::Diverged { epoch, which: "the reward model".into(), loss: value });
+                }
+                mse_sum += value;
+                loss = (loss + mse)?;
+            }
+            nll_sum += member_losses.iter().map(|&l| l as f64).sum::<f64>() / e as f64;
+            steps += 1;
+            let mut grads = loss.backward()?;
+            clip_grad_norm(&mut grads, &vars, config.grad_clip)?;
+            adam.step(&grads)?;
+            start = end;
+        }
+        report.final_nll = nll_sum / steps as f64;
+        report.final_reward_mse = reward.as_ref().map(|_| mse_sum / steps as f64);
+    }
+    Ok((LearnedModel { norm, ensemble, reward }, report))
+}

@@ -1,0 +1,118 @@
+//! The ensemble and reward model learn real dynamics, deterministically; divergence is an error.
+
+use mcts_cem::env::{Env, Pendulum};
+use mcts_cem::model::{train, LearnedModel, ModelConfig, ReplayBuffer, Transition};
+use mcts_cem::rng::{stream, uniform_action};
+
+/// `n` transitions of raw Pendulum steps under uniform random actions, resetting every 200.
+fn pendulum_data(n: usize, key: &str) -> ReplayBuffer {
+    let mut env = Pendulum::new();
+    let mut rng = stream(&["model-test", key]);
+    let bounds = env.action_bounds().clone();
+    let mut buffer = ReplayBuffer::default();
+    let mut obs = env.reset(&mut rng);
+    for i in 0..n {
+        if i % 200 == 0 {
+            obs = env.reset(&mut rng);
+        }
+        let action = uniform_action(&mut rng, &bounds);
+        let step = env.step(&action);
+        buffer.push(Transition { state: obs.clone(), action, reward: step.reward, next_state: step.obs.clone() });
+        obs = step.obs;
+    }
+    buffer
+}
+
+fn config(text: &str) -> ModelConfig {
+    ModelConfig::from_table(toml::from_str(text).unwrap()).unwrap()
+}
+
+const SMALL: &str = "ensemble_size = 5\nhidden = 32\nepochs = 25\nbatch_size = 50";
+
+fn trained(data: &ReplayBuffer, cfg: &ModelConfig, seed: &str) -> LearnedModel {
+    train(data, cfg, &mut stream(&["init", seed]), &mut stream(&["batches", seed])).unwrap().0
+}
+
+#[test]
+fn the_ensemble_learns_pendulum_dynamics_and_is_unsure_off_distribution() {
+    let data = pendulum_data(2000, "train");
+    let held_out = pendulum_data(500, "held-out");
+    let cfg = config(SMALL);
+    let (model, report) = train(&data, &cfg, &mut stream(&["init"]), &mut stream(&["batches"])).unwrap();
+    // Threshold: an RMSE of 5% of the delta's std (the dynamics are deterministic and smooth,
+    // so a fitted model should do far better; the untrained ensemble scores about 1).
+    let error = model.one_step_error(held_out.transitions()).unwrap();
+    eprintln!("final nll {:.3}, reward mse {:?}, held-out one-step error {error:.5} of the delta variance", report.final_nll, report.final_reward_mse);
+    assert!(error < 0.05 * 0.05, "held-out one-step error {error} ≥ (5% of the delta std)²");
+    assert!(report.final_reward_mse.unwrap() < 0.1 * data.transitions().iter().map(|t| t.reward.powi(2)).sum::<f64>() / 2000.0);
+
+    // Off-distribution: angular velocities of 20–30 rad/s (the data never exceeds 8).
+    let on: Vec<(Vec<f64>, Vec<f64>)> = held_out.transitions().iter().take(100).map(|t| (t.state.clone(), t.action.clone())).collect();
+    let off: Vec<(Vec<f64>, Vec<f64>)> = on.iter().map(|(s, a)| (vec![s[0], s[1], 20.0 + s[2].abs() * 1.25], a.clone())).collect();
+    let var = |set: &[(Vec<f64>, Vec<f64>)]| -> f64 {
+        let pairs: Vec<(&[f64], &[f64])> = set.iter().map(|(s, a)| (s.as_slice(), a.as_slice())).collect();
+        let v = model.predictive_variance(&pairs).unwrap();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (v_on, v_off) = (var(&on), var(&off));
+    eprintln!("predictive variance on {v_on:.4}, off {v_off:.4}");
+    assert!(v_off > 3.0 * v_on, "off-distribution variance {v_off} vs on {v_on}");
+}
+
+#[test]
+fn training_is_bit_identical_with_one_and_two_threads_and_differs_across_seeds() {
+    let data = pendulum_data(400, "determinism");
+    let cfg = config("ensemble_size = 3\nhidden = 16\nepochs = 3\nbatch_size = 25");
+    let run = |threads: usize, seed: &str| -> (Vec<u32>, Vec<u64>) {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let model = trained(&data, &cfg, seed);
+            let params = model.ensemble.parameters_flat().unwrap().iter().map(|x| x.to_bits()).collect();
+            let pairs: Vec<(&[f64], &[f64])> = data.transitions().iter().take(50).map(|t| (t.state.as_slice(), t.action.as_slice())).collect();
+            let predictions = model.predict_mean_next_state(&pairs).unwrap().concat().iter().map(|x| x.to_bits()).collect();
+            (params, predictions)
+        })
+    };
+    let one = run(1, "a");
+    assert_eq!(one, run(2, "a"), "1 vs 2 threads");
+    assert_eq!(one, run(2, "a"), "run to run");
+    assert_ne!(one.0, run(1, "b").0, "another seed, other weights");
+}
+
+#[test]
+fn a_diverging_model_is_an_error_naming_epoch_and_member() {
+    let data = pendulum_data(400, "nan");
+    let cfg = config("ensemble_size = 3\nhidden = 16\nepochs = 50\nbatch_size = 25\nlearning_rate = 1e6\ngrad_clip = 1e30");
+    let err = train(&data, &cfg, &mut stream(&["i"]), &mut stream(&["b"])).err().expect("a learning rate of 1e6 diverges");
+    let msg = err.to_string();
+    assert!(msg.contains("diverged at epoch") && (msg.contains("member") || msg.contains("reward model")), "{msg}");
+}
+
+#[test]
+fn candle_adamw_without_decay_is_plain_adam() {
+    use candle_core::{Device, Tensor, Var};
+    use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+    // Minimise f(x) = Σ c_i (x_i − t_i)² for 20 steps with candle, and with Adam written out
+    // (Kingma & Ba 2015, Algorithm 1) in f64.
+    let (c, t, x0) = ([1.0f64, 3.0, 0.5], [2.0f64, -1.0, 0.25], [0.0f64, 0.5, -2.0]);
+    let x = Var::from_tensor(&Tensor::new(&[x0[0] as f32, x0[1] as f32, x0[2] as f32], &Device::Cpu).unwrap()).unwrap();
+    let (ct, tt) = (Tensor::new(&[1.0f32, 3.0, 0.5], &Device::Cpu).unwrap(), Tensor::new(&[2.0f32, -1.0, 0.25], &Device::Cpu).unwrap());
+    let params = ParamsAdamW { lr: 0.1, eps: 1e-8, weight_decay: 0.0, ..Default::default() };
+    let mut adam = AdamW::new(vec![x.clone()], params).unwrap();
+    let (mut xs, mut m, mut v) = (x0, [0.0; 3], [0.0; 3]);
+    for step in 1..=20 {
+        let loss = ((x.as_tensor() - &tt).unwrap().sqr().unwrap() * &ct).unwrap().sum_all().unwrap();
+        adam.step(&loss.backward().unwrap()).unwrap();
+        for i in 0..3 {
+            let g = 2.0 * c[i] * (xs[i] - t[i]);
+            m[i] = 0.9 * m[i] + 0.1 * g;
+            v[i] = 0.999 * v[i] + 0.001 * g * g;
+            let (m_hat, v_hat) = (m[i] / (1.0 - 0.9f64.powi(step)), v[i] / (1.0 - 0.999f64.powi(step)));
+            xs[i] -= 0.1 * m_hat / (v_hat.sqrt() + 1e-8);
+        }
+    }
+    let got = x.as_tensor().to_vec1::<f32>().unwrap();
+    for i in 0..3 {
+        assert!((got[i] as f64 - xs[i]).abs() < 1e-5, "component {i}: candle {} vs Adam {}", got[i], xs[i]);
+    }
+}
