@@ -51,3 +51,43 @@ fn planners_of_one_seed_meet_the_same_initial_states_and_seed_data() {
     assert_eq!(seed_row(&a), seed_row(&b), "seed episodes share their stream");
     assert_ne!(a, b, "planned episodes use each planner's own stream");
 }
+
+#[test]
+fn planned_episodes_record_the_model_they_planned_with() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let csv = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-2/seed-3.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0], ["episode", "phase", "return", "steps", "running_max", "train_nll", "reward_mse", "model_error"]);
+    assert_eq!(&rows[1][5..], ["", "", ""], "the seed episode has no model");
+    for row in &rows[2..] {
+        for cell in &row[5..] {
+            assert!(cell.parse::<f64>().unwrap().is_finite(), "{row:?}");
+        }
+    }
+    let timing = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-2/timing-3.csv")).unwrap();
+    let train_seconds: Vec<f64> = timing.lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse().unwrap()).collect();
+    assert!(train_seconds[0] == 0.0 && train_seconds[1..].iter().all(|&s| s > 0.0), "{timing}");
+}
+
+#[test]
+fn a_diverging_model_fails_its_trial_only_and_the_run_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = SMALL.replace("batch_size = 16\n", "batch_size = 16\nlearning_rate = 1e-3\ngrad_clip = 1e30\nepochs = 30\n").replace("epochs = 2\n", "")
+        + "\n[[sweeps]]\nkey = \"model.learning_rate\"\nvalues = [1e-3, 1e7]\n";
+    let manifest = write_manifest(dir.path(), "nan.toml", &text);
+    let results = dir.path().join("results");
+    let out = run(&manifest, &results, &[], &[]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let msg = stderr(&out);
+    assert!(msg.contains("learning_rate-10000000") && msg.contains("diverged at epoch"), "{msg}");
+    let files = tree(&results);
+    let failed: Vec<&String> = files.keys().filter(|k| k.ends_with(".json") && String::from_utf8_lossy(&files[*k]).contains("\"status\": \"failed\"")).collect();
+    let complete = files.keys().filter(|k| k.ends_with(".json") && String::from_utf8_lossy(&files[*k]).contains("\"status\": \"complete\"")).count();
+    assert_eq!((failed.len(), complete), (4, 4), "{:?}", files.keys());
+    assert!(failed.iter().all(|k| k.contains("learning_rate-10000000")));
+    let json = String::from_utf8_lossy(&files[failed[0]]).into_owned();
+    assert!(json.contains("\"failure\": \"episode 1: model diverged at epoch"), "{json}");
+}

@@ -37,6 +37,10 @@ fn experiments_readme_documents_every_manifest_key() {
         let err = PlannerConfig::from_table(kind, bogus_table()).unwrap_err();
         missing.extend(expected_fields(&err.message).into_iter().filter(|k| !documented(k)));
     }
+    let model_err = mcts_cem::model::ModelConfig::from_table(bogus_table()).unwrap_err();
+    let model_keys = expected_fields(&model_err.message);
+    assert!(model_keys.contains(&"epochs".to_string()), "{}", model_err.message);
+    missing.extend(model_keys.into_iter().filter(|k| !documented(k)));
     let sweep = "name='x'\nseeds=1\nepisodes=1\n[[envs]]\nname='pendulum'\n[[planners]]\nkind='random'\n[[sweeps]]\nzz_not_a_key=1\n";
     let sweep_err = Manifest::parse(std::path::Path::new("x.toml"), sweep).unwrap_err().message;
     let sweep_keys = expected_fields(&sweep_err);

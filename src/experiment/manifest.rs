@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use crate::env::EnvConfig;
+use crate::model::ModelConfig;
 use crate::error::InputError;
 use crate::plan::PlannerConfig;
 use crate::settings::{key_path, quoted_list, SettingError};
@@ -28,7 +29,17 @@ pub struct Manifest {
     pub seed_episodes: usize,
     pub envs: Vec<EnvEntry>,
     pub planners: Vec<PlannerEntry>,
+    /// The `[model]` table: trained before every planned episode when present.
+    pub model: Option<ModelEntry>,
     pub sweeps: Vec<Sweep>,
+}
+
+/// The `[model]` table: its typed settings and the raw table sweeps are applied to.
+#[derive(Debug, Clone)]
+pub struct ModelEntry {
+    pub config: ModelConfig,
+    pub table: toml::Table,
+    pub line: usize,
 }
 
 /// One `[[envs]]` entry: its typed settings and the raw table sweeps are applied to.
@@ -51,7 +62,7 @@ pub struct PlannerEntry {
 /// One `[[sweeps]]` entry: a key set to each of several values, one trial per value.
 #[derive(Debug, Clone)]
 pub struct Sweep {
-    /// `planner.<key>` or `env.<key>` (dotted paths reach nested tables).
+    /// `planner.<key>`, `env.<key>` or `model.<key>` (dotted paths reach nested tables).
     pub key: String,
     pub values: Vec<toml::Value>,
     /// Labels of the planners it applies to (all of them when the manifest gives none).
@@ -65,6 +76,7 @@ impl Sweep {
         let mut parts = self.key.split('.');
         let target = match parts.next() {
             Some("env") => SweepTarget::Env,
+            Some("model") => SweepTarget::Model,
             _ => SweepTarget::Planner,
         };
         (target, parts.collect())
@@ -75,6 +87,7 @@ impl Sweep {
 pub enum SweepTarget {
     Env,
     Planner,
+    Model,
 }
 
 #[derive(Deserialize)]
@@ -87,6 +100,8 @@ struct RawManifest {
     seed_episodes: Option<Spanned<i64>>,
     envs: Spanned<Vec<Spanned<toml::Table>>>,
     planners: Spanned<Vec<Spanned<toml::Table>>>,
+    #[serde(default)]
+    model: Option<Spanned<toml::Table>>,
     #[serde(default)]
     sweeps: Vec<Spanned<RawSweep>>,
 }
@@ -143,8 +158,16 @@ impl Manifest {
 
         let envs = ctx.envs(&raw.envs)?;
         let planners = ctx.planners(&raw.planners)?;
-        let sweeps = ctx.sweeps(&raw.sweeps, &planners)?;
-        let manifest = Manifest { path: path.to_path_buf(), name, seeds, episodes, seed_episodes, envs, planners, sweeps };
+        let model = match &raw.model {
+            None => None,
+            Some(table) => {
+                let line = line_of(source, table.span().start);
+                let config = ModelConfig::from_table(table.get_ref().clone()).map_err(|e| ctx.error_at_line(line, "[model]", e))?;
+                Some(ModelEntry { config, table: table.get_ref().clone(), line })
+            }
+        };
+        let sweeps = ctx.sweeps(&raw.sweeps, &planners, model.is_some())?;
+        let manifest = Manifest { path: path.to_path_buf(), name, seeds, episodes, seed_episodes, envs, planners, model, sweeps };
         // Expanding checks what only the whole can: sweep values, labels after suffixes.
         manifest.trials()?;
         Ok(manifest)
@@ -289,7 +312,7 @@ impl Ctx<'_> {
         Ok(out)
     }
 
-    fn sweeps(&self, raw: &[Spanned<RawSweep>], planners: &[PlannerEntry]) -> Result<Vec<Sweep>, InputError> {
+    fn sweeps(&self, raw: &[Spanned<RawSweep>], planners: &[PlannerEntry], has_model: bool) -> Result<Vec<Sweep>, InputError> {
         let mut out = Vec::new();
         for entry in raw {
             let line = line_of(self.source, entry.span().start);
@@ -297,8 +320,11 @@ impl Ctx<'_> {
             let what = format!("sweep over \"{}\"", sweep.key);
             let err = |e: SettingError| self.error_at_line(line, &what, e);
             let parts: Vec<&str> = sweep.key.split('.').collect();
-            if parts.len() < 2 || !matches!(parts[0], "planner" | "env") || parts.iter().any(|p| p.is_empty()) {
-                return Err(err(SettingError::new("key", "must be `planner.<key>` or `env.<key>`")));
+            if parts.len() < 2 || !matches!(parts[0], "planner" | "env" | "model") || parts.iter().any(|p| p.is_empty()) {
+                return Err(err(SettingError::new("key", "must be `planner.<key>`, `env.<key>` or `model.<key>`")));
+            }
+            if parts[0] == "model" && !has_model {
+                return Err(err(SettingError::new("key", "sweeps a `model.` key, but the manifest has no [model] table")));
             }
             if sweep.values.is_empty() {
                 return Err(err(SettingError::new("values", "is empty: give at least one value")));

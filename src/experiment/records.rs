@@ -32,6 +32,13 @@ pub struct EpisodeRecord {
     pub steps: usize,
     /// Best return of any episode so far, this one included (what PETS-style papers plot).
     pub running_max: f64,
+    /// Final training NLL (mean per member, last epoch) of the model this episode planned with.
+    pub train_nll: Option<f64>,
+    /// Final reward-model MSE of that model (none with the true reward).
+    pub reward_mse: Option<f64>,
+    /// That model's one-step error on this episode's transitions, which it was not trained on,
+    /// in units of the delta variance (`LearnedModel::one_step_error`).
+    pub model_error: Option<f64>,
 }
 
 /// One row of `timing-<k>.csv`: wall seconds, the only non-deterministic figures.
@@ -41,18 +48,26 @@ pub struct TimingRecord {
     pub episode_seconds: f64,
     /// Seconds inside the planner over the episode (0 for seed episodes).
     pub plan_seconds: f64,
+    /// Seconds training the model before the episode (0 without one).
+    pub train_seconds: f64,
 }
 
 /// Header of `seed-<k>.csv`. Other tools read these names: keep them.
-pub const EPISODE_HEADER: &str = "episode,phase,return,steps,running_max";
+pub const EPISODE_HEADER: &str = "episode,phase,return,steps,running_max,train_nll,reward_mse,model_error";
 /// Header of `timing-<k>.csv`.
-pub const TIMING_HEADER: &str = "episode,episode_seconds,plan_seconds";
+pub const TIMING_HEADER: &str = "episode,episode_seconds,plan_seconds,train_seconds";
+
+/// An optional figure: empty when absent.
+fn opt(x: Option<f64>) -> String {
+    x.map(|v| v.to_string()).unwrap_or_default()
+}
 
 /// `seed-<k>.csv`. Floats print as the shortest decimal that reads back to the same f64.
 pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
     let mut out = format!("{EPISODE_HEADER}\n");
     for r in records {
-        writeln!(out, "{},{},{},{},{}", r.episode, r.phase.as_str(), r.ret, r.steps, r.running_max).unwrap();
+        let (nll, mse, err) = (opt(r.train_nll), opt(r.reward_mse), opt(r.model_error));
+        writeln!(out, "{},{},{},{},{},{nll},{mse},{err}", r.episode, r.phase.as_str(), r.ret, r.steps, r.running_max).unwrap();
     }
     out
 }
@@ -61,7 +76,7 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
 pub fn timing_csv(records: &[TimingRecord]) -> String {
     let mut out = format!("{TIMING_HEADER}\n");
     for r in records {
-        writeln!(out, "{},{},{}", r.episode, r.episode_seconds, r.plan_seconds).unwrap();
+        writeln!(out, "{},{},{},{}", r.episode, r.episode_seconds, r.plan_seconds, r.train_seconds).unwrap();
     }
     out
 }

@@ -9,6 +9,7 @@ use sha2::{Digest, Sha256};
 
 use super::manifest::{Manifest, Sweep, SweepTarget};
 use crate::env::EnvConfig;
+use crate::model::ModelConfig;
 use crate::error::InputError;
 use crate::plan::PlannerConfig;
 use crate::settings::SettingError;
@@ -21,6 +22,9 @@ pub struct TrialConfig {
     /// The planner's label plus its sweep suffix (`mcts-cem__lambda-0.1`).
     pub planner_label: String,
     pub planner: PlannerConfig,
+    /// The learned model, when the manifest has a `[model]` table (absent from the hash otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelConfig>,
     pub seed: u64,
     pub episodes: usize,
     pub seed_episodes: usize,
@@ -54,12 +58,14 @@ impl Manifest {
                 for variant in variants(&sweeps) {
                     let mut env_table = env.table.clone();
                     let mut planner_table = planner.table.clone();
+                    let mut model_table = self.model.as_ref().map(|m| m.table.clone()).unwrap_or_default();
                     let mut label = planner.label.clone();
                     for (sweep, value) in sweeps.iter().zip(&variant) {
                         let (target, path) = sweep.target();
                         let table = match target {
                             SweepTarget::Env => &mut env_table,
                             SweepTarget::Planner => &mut planner_table,
+                            SweepTarget::Model => &mut model_table,
                         };
                         set_path(table, &path, (*value).clone()).map_err(|e| {
                             self.error_at_line(sweep.line, &format!("sweep over \"{}\" on planner \"{}\"", sweep.key, planner.label), e)
@@ -77,6 +83,10 @@ impl Manifest {
                     let bad = |e: SettingError| self.error_at_line(line, &what, e);
                     let env_config = EnvConfig::from_table(env.config.name(), env_table).map_err(bad)?;
                     let planner_config = PlannerConfig::from_table(planner.config.kind(), planner_table).map_err(bad)?;
+                    let model_config = match &self.model {
+                        Some(_) => Some(ModelConfig::from_table(model_table).map_err(bad)?),
+                        None => None,
+                    };
                     if !labels.insert((env.config.name(), label.clone())) {
                         let err = SettingError::new("label", "is produced twice (a planner label collides with a sweep suffix)");
                         return Err(bad(err));
@@ -87,6 +97,7 @@ impl Manifest {
                             env: env_config.clone(),
                             planner_label: label.clone(),
                             planner: planner_config.clone(),
+                            model: model_config.clone(),
                             seed,
                             episodes: self.episodes,
                             seed_episodes: self.seed_episodes,

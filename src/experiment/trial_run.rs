@@ -15,6 +15,7 @@ use super::provenance::{cpu_features, git_commit, git_dirty, Git, Provenance, Tr
 use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecord};
 use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
+use crate::model::train;
 use crate::plan::{Planner, RandomPlanner};
 use crate::rng::stream;
 
@@ -42,8 +43,22 @@ impl EpisodeStreams {
     }
 
     pub fn planner(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
+        Self::keyed("planner", trial, episode)
+    }
+
+    /// The model's initial weights before `episode`.
+    pub fn model_init(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
+        Self::keyed("model-init", trial, episode)
+    }
+
+    /// The training minibatch order before `episode`.
+    pub fn minibatches(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
+        Self::keyed("minibatches", trial, episode)
+    }
+
+    fn keyed(purpose: &str, trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
         let seed = trial.seed.to_string();
-        stream(&["planner", trial.env.name(), &trial.planner_label, &seed, &episode.to_string()])
+        stream(&[purpose, trial.env.name(), &trial.planner_label, &seed, &episode.to_string()])
     }
 }
 
@@ -135,21 +150,53 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
     for episode in state.episodes_done()..trial.episodes {
         let started = Instant::now();
         let phase = if episode < trial.seed_episodes { Phase::Seed } else { Phase::Plan };
+        // Tschantz's protocol: a fresh model, trained on everything so far, before every
+        // planned episode (none before the first data).
+        let trained = match (&trial.model, phase) {
+            (Some(config), Phase::Plan) if !state.buffer.is_empty() => {
+                let t = Instant::now();
+                let (mut init, mut batches) = (EpisodeStreams::model_init(trial, episode), EpisodeStreams::minibatches(trial, episode));
+                let (model, report) = train(&state.buffer, config, &mut init, &mut batches).map_err(|e| format!("episode {episode}: {e}"))?;
+                Some((model, report, t.elapsed().as_secs_f64()))
+            }
+            _ => None,
+        };
         let mut reset_rng = EpisodeStreams::reset(trial, episode);
         let (policy, mut action_rng): (&mut dyn Planner, _) = match phase {
             Phase::Seed => (&mut seed_policy, EpisodeStreams::seed_actions(trial, episode)),
             Phase::Plan => (planner.as_mut(), EpisodeStreams::planner(trial, episode)),
         };
+        let first_new = state.buffer.len();
         let outcome = run_episode(&mut env, policy, &mut reset_rng, &mut action_rng, &mut state.buffer);
         if !outcome.ret.is_finite() {
             return Err(format!("episode {episode}: return is {} (not finite)", outcome.ret));
         }
+        let model_error = match &trained {
+            Some((model, _, _)) => {
+                let error = model.one_step_error(&state.buffer.transitions()[first_new..]).map_err(|e| format!("episode {episode}: {e}"))?;
+                if !error.is_finite() {
+                    return Err(format!("episode {episode}: the model's one-step error is {error} (not finite)"));
+                }
+                Some(error)
+            }
+            None => None,
+        };
         let running_max = state.records.last().map_or(outcome.ret, |r| r.running_max.max(outcome.ret));
-        state.records.push(EpisodeRecord { episode, phase, ret: outcome.ret, steps: outcome.raw_steps, running_max });
+        state.records.push(EpisodeRecord {
+            episode,
+            phase,
+            ret: outcome.ret,
+            steps: outcome.raw_steps,
+            running_max,
+            train_nll: trained.as_ref().map(|(_, r, _)| r.final_nll),
+            reward_mse: trained.as_ref().and_then(|(_, r, _)| r.final_reward_mse),
+            model_error,
+        });
         state.timings.push(TimingRecord {
             episode,
             episode_seconds: started.elapsed().as_secs_f64(),
             plan_seconds: if phase == Phase::Seed { 0.0 } else { outcome.plan_seconds },
+            train_seconds: trained.as_ref().map_or(0.0, |(_, _, seconds)| *seconds),
         });
 
         state.save(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;

@@ -63,7 +63,8 @@ pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-/// Two seeds, two planner variants, a seed episode: small, but every part of the runner.
+/// Two seeds, two planner variants, a seed episode, a tiny model trained before every planned
+/// episode: small, but every part of the runner.
 pub const SMALL: &str = r#"
 name = "small"
 seeds = [3, 7]
@@ -78,6 +79,12 @@ action_repeat = 3
 [[planners]]
 kind = "random"
 label = "random"
+
+[model]
+ensemble_size = 2
+hidden = 8
+epochs = 2
+batch_size = 16
 
 [[sweeps]]
 key = "env.action_repeat"
