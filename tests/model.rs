@@ -116,3 +116,24 @@ fn candle_adamw_without_decay_is_plain_adam() {
         assert!((got[i] as f64 - xs[i]).abs() < 1e-5, "component {i}: candle {} vs Adam {}", got[i], xs[i]);
     }
 }
+
+#[test]
+fn per_member_propagation_agrees_with_the_ensemble_mean_prediction() {
+    use candle_core::{Device, Tensor};
+    let data = pendulum_data(300, "propagate");
+    let model = trained(&data, &config("ensemble_size = 4\nhidden = 16\nepochs = 3\nbatch_size = 25"), "p");
+    let t = &data.transitions()[..10];
+    let (e, n) = (4, t.len());
+    let states: Vec<f32> = (0..e).flat_map(|_| t.iter().flat_map(|x| x.state.iter().map(|&v| v as f32))).collect();
+    let actions: Vec<f32> = (0..e).flat_map(|_| t.iter().flat_map(|x| x.action.iter().map(|&v| v as f32))).collect();
+    let (next, var) = model
+        .propagate(&Tensor::from_vec(states, (e, n, 3), &Device::Cpu).unwrap(), &Tensor::from_vec(actions, (e, n, 1), &Device::Cpu).unwrap())
+        .unwrap();
+    let averaged = next.mean(0).unwrap().to_vec2::<f32>().unwrap();
+    let pairs: Vec<(&[f64], &[f64])> = t.iter().map(|x| (x.state.as_slice(), x.action.as_slice())).collect();
+    let expected = model.predict_mean_next_state(&pairs).unwrap();
+    for (a, b) in averaged.iter().flatten().zip(expected.iter().flatten()) {
+        assert!((*a as f64 - b).abs() < 1e-4 * b.abs().max(1.0), "{a} vs {b}");
+    }
+    assert!(var.flatten_all().unwrap().to_vec1::<f32>().unwrap().iter().all(|&v| v > 0.0 && v.is_finite()));
+}

@@ -46,7 +46,26 @@ pub struct LearnedModel {
     pub reward: Option<RewardModel>,
 }
 
+/// A per-dimension vector as a [1, 1, d] f32 tensor, for broadcasting over [E, N, d].
+fn row(values: &[f64]) -> Result<Tensor> {
+    Tensor::from_vec(values.iter().map(|&v| v as f32).collect::<Vec<f32>>(), (1, 1, values.len()), &Device::Cpu)
+}
+
 impl LearnedModel {
+    /// One step of per-member propagation, in raw units (the CEM rollout's mode): member m
+    /// predicts from its own particle. `states` [E, N, S], `actions` [E, N, A] →
+    /// (next-state means, delta variances), each [E, N, S].
+    pub fn propagate(&self, states: &Tensor, actions: &Tensor) -> Result<(Tensor, Tensor)> {
+        let n = &self.norm;
+        let s = states.broadcast_sub(&row(n.state.mean())?)?.broadcast_div(&row(&n.state.std())?)?;
+        let a = actions.broadcast_sub(&row(n.action.mean())?)?.broadcast_div(&row(&n.action.std())?)?;
+        let (mean, logvar) = self.ensemble.forward(&Tensor::cat(&[s, a], 2)?)?;
+        let d_std = row(&n.delta.std())?;
+        let delta = mean.broadcast_mul(&d_std)?.broadcast_add(&row(n.delta.mean())?)?;
+        let var = logvar.exp()?.broadcast_mul(&d_std.sqr()?)?;
+        Ok(((states + delta)?, var))
+    }
+
     /// Every member's predicted delta for each (state, action), normalised units:
     /// (means, variances), each [E][N][S].
     pub fn member_predictions(&self, pairs: &[(&[f64], &[f64])]) -> Result<(Vec<Vec<Vec<f32>>>, Vec<Vec<Vec<f32>>>)> {
