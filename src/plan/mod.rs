@@ -4,6 +4,7 @@
 //! an explicit random stream, and returns a [`Decision`].
 
 mod config;
+pub mod info_gain;
 mod random;
 
 pub use config::PlannerConfig;
