@@ -29,7 +29,7 @@ fn the_smoke_manifest_is_deterministic() {
         assert!(out.status.success(), "{}", stderr(&out));
     }
     let (a, b) = (result_csvs(&a), result_csvs(&b));
-    assert_eq!(a.len(), 12, "2 envs × 3 seeds × 2 action repeats");
+    assert_eq!(a.len(), 16, "2 envs × 2 planners × 2 action repeats × 2 seeds");
     assert_eq!(a, b);
 }
 
@@ -60,10 +60,10 @@ fn planned_episodes_record_the_model_they_planned_with() {
     assert!(run(&manifest, &results, &[], &[]).status.success());
     let csv = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-2/seed-3.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows[0], ["episode", "phase", "return", "steps", "running_max", "train_nll", "reward_mse", "model_error"]);
-    assert_eq!(&rows[1][5..], ["", "", ""], "the seed episode has no model");
+    assert_eq!(rows[0][..8], ["episode", "phase", "return", "steps", "running_max", "train_nll", "reward_mse", "model_error"]);
+    assert_eq!(&rows[1][5..8], ["", "", ""], "the seed episode has no model");
     for row in &rows[2..] {
-        for cell in &row[5..] {
+        for cell in &row[5..8] {
             assert!(cell.parse::<f64>().unwrap().is_finite(), "{row:?}");
         }
     }

@@ -11,4 +11,5 @@ mod manifest_validation;
 mod model;
 mod mountain_car_oracle;
 mod pendulum_oracle;
+mod planners;
 mod resume;

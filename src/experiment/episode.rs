@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use crate::env::AgentEnv;
 use crate::model::{ReplayBuffer, Transition};
-use crate::plan::Planner;
+use crate::plan::{Dynamics, Planner};
 
 /// What an episode produced, before it becomes a results row.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,25 +13,42 @@ pub struct EpisodeOutcome {
     /// Sum of raw rewards.
     pub ret: f64,
     pub raw_steps: usize,
+    pub decisions: usize,
     pub plan_seconds: f64,
+    /// Means over the episode's decisions of what the planner reported (when it did).
+    pub predicted_return: Option<f64>,
+    pub info_gain: Option<f64>,
+    pub model_evals: f64,
+    pub nan_returns: u64,
 }
 
-/// Run one episode with `planner`, appending every agent-level transition to `buffer`.
-/// `reset_rng` draws the initial state, `action_rng` feeds the planner.
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
+
+/// Run one episode with `planner` (planning through `model` if it has one), appending every
+/// agent-level transition to `buffer`. `reset_rng` draws the initial state, `action_rng`
+/// feeds the planner.
 pub fn run_episode(
     env: &mut AgentEnv,
     planner: &mut dyn Planner,
+    model: Option<&dyn Dynamics>,
     reset_rng: &mut ChaCha8Rng,
     action_rng: &mut ChaCha8Rng,
     buffer: &mut ReplayBuffer,
-) -> EpisodeOutcome {
+) -> Result<EpisodeOutcome, String> {
     let mut obs = env.reset(reset_rng);
-    let mut ret = 0.0;
-    let mut plan_seconds = 0.0;
+    let (mut ret, mut plan_seconds, mut decisions) = (0.0, 0.0, 0);
+    let (mut predicted, mut gains, mut evals, mut nans) = (Vec::new(), Vec::new(), 0u64, 0u64);
     loop {
         let started = Instant::now();
-        let decision = planner.plan(&obs, action_rng);
+        let decision = planner.plan(&obs, model, action_rng).map_err(|e| format!("decision {decisions}: {e}"))?;
         plan_seconds += started.elapsed().as_secs_f64();
+        decisions += 1;
+        predicted.extend(decision.stats.predicted_return);
+        gains.extend(decision.stats.info_gain);
+        evals += decision.stats.model_evals;
+        nans += decision.stats.nan_returns;
         let step = env.step(&decision.action);
         ret += step.reward;
         buffer.push(Transition {
@@ -45,5 +62,14 @@ pub fn run_episode(
             break;
         }
     }
-    EpisodeOutcome { ret, raw_steps: env.elapsed(), plan_seconds }
+    Ok(EpisodeOutcome {
+        ret,
+        raw_steps: env.elapsed(),
+        decisions,
+        plan_seconds,
+        predicted_return: mean(&predicted),
+        info_gain: mean(&gains),
+        model_evals: evals as f64 / decisions as f64,
+        nan_returns: nans,
+    })
 }

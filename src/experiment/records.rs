@@ -39,6 +39,14 @@ pub struct EpisodeRecord {
     /// That model's one-step error on this episode's transitions, which it was not trained on,
     /// in units of the delta variance (`LearnedModel::one_step_error`).
     pub model_error: Option<f64>,
+    /// Mean over the episode's decisions of the planner's predicted return of its plan.
+    pub predicted_return: Option<f64>,
+    /// Mean over decisions of the chosen plan's information gain per step (λ > 0 only).
+    pub info_gain: Option<f64>,
+    /// Mean member-forward model evaluations per decision (compute, comparable across planners).
+    pub model_evals: f64,
+    /// Candidate returns that were NaN over the episode (set to 0 by CEM; should be 0).
+    pub nan_returns: u64,
 }
 
 /// One row of `timing-<k>.csv`: wall seconds, the only non-deterministic figures.
@@ -53,7 +61,8 @@ pub struct TimingRecord {
 }
 
 /// Header of `seed-<k>.csv`. Other tools read these names: keep them.
-pub const EPISODE_HEADER: &str = "episode,phase,return,steps,running_max,train_nll,reward_mse,model_error";
+pub const EPISODE_HEADER: &str =
+    "episode,phase,return,steps,running_max,train_nll,reward_mse,model_error,predicted_return,info_gain,model_evals,nan_returns";
 /// Header of `timing-<k>.csv`.
 pub const TIMING_HEADER: &str = "episode,episode_seconds,plan_seconds,train_seconds";
 
@@ -67,7 +76,19 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
     let mut out = format!("{EPISODE_HEADER}\n");
     for r in records {
         let (nll, mse, err) = (opt(r.train_nll), opt(r.reward_mse), opt(r.model_error));
-        writeln!(out, "{},{},{},{},{},{nll},{mse},{err}", r.episode, r.phase.as_str(), r.ret, r.steps, r.running_max).unwrap();
+        let (pred, ig) = (opt(r.predicted_return), opt(r.info_gain));
+        writeln!(
+            out,
+            "{},{},{},{},{},{nll},{mse},{err},{pred},{ig},{},{}",
+            r.episode,
+            r.phase.as_str(),
+            r.ret,
+            r.steps,
+            r.running_max,
+            r.model_evals,
+            r.nan_returns
+        )
+        .unwrap();
     }
     out
 }

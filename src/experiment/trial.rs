@@ -87,6 +87,18 @@ impl Manifest {
                         Some(_) => Some(ModelConfig::from_table(model_table).map_err(bad)?),
                         None => None,
                     };
+                    if planner_config.needs_model() {
+                        let pl = planner.line;
+                        let what = format!("planner \"{label}\"");
+                        let needs = |why: &str| self.error_at_line(pl, &what, SettingError::new("kind", why));
+                        match &model_config {
+                            None => return Err(needs("plans through the learned model: add a [model] table")),
+                            Some(model) => planner_config.validate_with_model(model).map_err(bad)?,
+                        }
+                        if self.seed_episodes == 0 {
+                            return Err(needs("plans through the learned model, which needs data first: set seed_episodes ≥ 1"));
+                        }
+                    }
                     if !labels.insert((env.config.name(), label.clone())) {
                         let err = SettingError::new("label", "is produced twice (a planner label collides with a sweep suffix)");
                         return Err(bad(err));

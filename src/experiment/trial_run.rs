@@ -16,7 +16,7 @@ use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecor
 use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
 use crate::model::train;
-use crate::plan::{Planner, RandomPlanner};
+use crate::plan::{Dynamics, Planner, RandomPlanner};
 use crate::rng::stream;
 
 /// What a trial needs from the run around it.
@@ -167,7 +167,12 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             Phase::Plan => (planner.as_mut(), EpisodeStreams::planner(trial, episode)),
         };
         let first_new = state.buffer.len();
-        let outcome = run_episode(&mut env, policy, &mut reset_rng, &mut action_rng, &mut state.buffer);
+        let model = trained.as_ref().map(|(m, _, _)| m as &dyn Dynamics);
+        if phase == Phase::Plan && trial.planner.needs_model() && model.is_none() {
+            return Err(format!("episode {episode}: the {} planner needs a trained model", trial.planner.kind()));
+        }
+        let outcome = run_episode(&mut env, policy, model, &mut reset_rng, &mut action_rng, &mut state.buffer)
+            .map_err(|e| format!("episode {episode}: {e}"))?;
         if !outcome.ret.is_finite() {
             return Err(format!("episode {episode}: return is {} (not finite)", outcome.ret));
         }
@@ -191,6 +196,10 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             train_nll: trained.as_ref().map(|(_, r, _)| r.final_nll),
             reward_mse: trained.as_ref().and_then(|(_, r, _)| r.final_reward_mse),
             model_error,
+            predicted_return: outcome.predicted_return,
+            info_gain: outcome.info_gain,
+            model_evals: outcome.model_evals,
+            nan_returns: outcome.nan_returns,
         });
         state.timings.push(TimingRecord {
             episode,

@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Planner, RandomConfig, RandomPlanner};
+use super::info_gain::K;
+use super::{CemConfig, CemPlanner, Planner, RandomConfig, RandomPlanner};
+use crate::model::ModelConfig;
 use crate::env::ActionBounds;
 use crate::settings::{deserialize_table, SettingError};
 
@@ -11,15 +13,37 @@ use crate::settings::{deserialize_table, SettingError};
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum PlannerConfig {
     Random(RandomConfig),
+    Cem(CemConfig),
 }
 
 impl PlannerConfig {
     /// Every planner kind a manifest may use.
-    pub const KINDS: &'static [&'static str] = &["random"];
+    pub const KINDS: &'static [&'static str] = &["random", "cem"];
 
     pub fn kind(&self) -> &'static str {
         match self {
             PlannerConfig::Random(_) => "random",
+            PlannerConfig::Cem(_) => "cem",
+        }
+    }
+
+    /// Whether the planner plans through the learned model (the manifest then needs `[model]`
+    /// and at least one seed episode).
+    pub fn needs_model(&self) -> bool {
+        !matches!(self, PlannerConfig::Random(_))
+    }
+
+    /// Checks between the planner's settings and the model's.
+    pub fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
+        match self {
+            PlannerConfig::Cem(c) if c.lambda > 0.0 && model.ensemble_size * c.samples_per_member <= K => {
+                let why = format!(
+                    "with lambda > 0 the information gain needs more than {K} samples: ensemble_size ({}) × samples_per_member ({}) must exceed {K}",
+                    model.ensemble_size, c.samples_per_member
+                );
+                Err(SettingError::new("samples_per_member", why))
+            }
+            _ => Ok(()),
         }
     }
 
@@ -28,6 +52,7 @@ impl PlannerConfig {
     pub fn from_table(kind: &str, table: toml::Table) -> Result<Self, SettingError> {
         let config = match kind {
             "random" => deserialize_table(table).map(PlannerConfig::Random),
+            "cem" => deserialize_table(table).map(PlannerConfig::Cem),
             other => Err(SettingError::unknown_variant("kind", other, Self::KINDS)),
         }?;
         config.validate()?;
@@ -38,12 +63,14 @@ impl PlannerConfig {
     fn validate(&self) -> Result<(), SettingError> {
         match self {
             PlannerConfig::Random(_) => Ok(()),
+            PlannerConfig::Cem(c) => c.validate(),
         }
     }
 
     pub fn build(&self, bounds: &ActionBounds) -> Box<dyn Planner> {
         match self {
             PlannerConfig::Random(_) => Box::new(RandomPlanner::new(bounds.clone())),
+            PlannerConfig::Cem(c) => Box::new(CemPlanner::new(c.clone(), bounds.dim())),
         }
     }
 }

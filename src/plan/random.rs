@@ -4,7 +4,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Decision, Planner};
+use super::{Decision, DecisionStats, Dynamics, Planner};
 use crate::env::ActionBounds;
 use crate::rng::uniform_action;
 
@@ -24,7 +24,7 @@ impl RandomPlanner {
 }
 
 impl Planner for RandomPlanner {
-    fn plan(&mut self, _obs: &[f64], rng: &mut ChaCha8Rng) -> Decision {
-        Decision { action: uniform_action(rng, &self.bounds) }
+    fn plan(&mut self, _obs: &[f64], _model: Option<&dyn Dynamics>, rng: &mut ChaCha8Rng) -> Result<Decision, String> {
+        Ok(Decision { action: uniform_action(rng, &self.bounds), stats: DecisionStats::default() })
     }
 }
