@@ -29,7 +29,7 @@ fn the_smoke_manifest_is_deterministic() {
         assert!(out.status.success(), "{}", stderr(&out));
     }
     let (a, b) = (result_csvs(&a), result_csvs(&b));
-    assert_eq!(a.len(), 16, "2 envs × 2 planners × 2 action repeats × 2 seeds");
+    assert_eq!(a.len(), 32, "2 envs × 4 planners × 2 action repeats × 2 seeds");
     assert_eq!(a, b);
 }
 

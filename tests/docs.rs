@@ -47,5 +47,7 @@ fn experiments_readme_documents_every_manifest_key() {
     assert!(sweep_keys.contains(&"values".to_string()), "{sweep_err}");
     missing.extend(top_keys.into_iter().chain(sweep_keys).filter(|k| !documented(k)));
     missing.extend(["kind", "label"].into_iter().filter(|k| !documented(k)).map(str::to_string));
+    let tree_err: Result<mcts_cem::plan::TreeConfig, _> = mcts_cem::settings::deserialize_table(bogus_table());
+    missing.extend(expected_fields(&tree_err.unwrap_err().message).into_iter().filter(|k| !documented(k)));
     assert!(missing.is_empty(), "undocumented manifest keys: {missing:?}");
 }

@@ -51,6 +51,43 @@ fn cem_runs_end_to_end_and_records_its_decisions() {
     }
 }
 
+/// The same trial with an MCTS planner in place of CEM.
+fn mcts_manifest(kind: &str) -> String {
+    let planner = match kind {
+        "mcts-random" => "[[planners]]\nkind = \"mcts-random\"\nhorizon = 4\n[planners.tree]\nsimulations = 12\nchildren = 3\nmax_depth = 2\n",
+        _ => "[[planners]]\nkind = \"mcts-cem\"\n[planners.cem]\nhorizon = 4\niterations = 2\ncandidates = 24\ntop_k = 6\nlambda = 0.5\nsamples_per_member = 2\n[planners.tree]\nsimulations = 12\nchildren = 3\nmax_depth = 2\n",
+    };
+    let start = CEM.find("[[planners]]").unwrap();
+    let end = CEM.find("[model]").unwrap();
+    format!("{}{planner}\n{}", &CEM[..start], &CEM[end..])
+}
+
+#[test]
+fn mcts_planners_run_end_to_end_and_record_their_trees() {
+    let dir = tempfile::tempdir().unwrap();
+    for (kind, evals) in [("mcts-random", None), ("mcts-cem", Some(576.0))] {
+        let manifest = write_manifest(dir.path(), &format!("{kind}.toml"), &mcts_manifest(kind));
+        let results = dir.path().join("results");
+        let out = run(&manifest, &results, &[], &[]);
+        assert!(out.status.success(), "{kind}: {}", stderr(&out));
+        let csv = std::fs::read_to_string(results.join(format!("cem-e2e/pendulum/{kind}/seed-1.csv"))).unwrap();
+        let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+        let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+        for row in &rows[2..] {
+            let nodes: f64 = row[col("tree_nodes")].parse().unwrap();
+            let depth: f64 = row[col("tree_depth")].parse().unwrap();
+            // 12 simulations add at most 12 nodes to the root; a depth-2 tree has at most 1 + 3 + 9.
+            assert!((4.0..=13.0).contains(&nodes) && (1.0..=2.0).contains(&depth), "{kind}: {row:?}");
+            let model_evals: f64 = row[col("model_evals")].parse().unwrap();
+            // The tree: 12 simulations, each an expansion (or none at max depth) and a rollout
+            // of at most 4 steps, 3 members each; MCTS-CEM adds its whole CEM fit.
+            let tree_max = 12.0 * 5.0 * 3.0;
+            assert!(model_evals > evals.unwrap_or(0.0) && model_evals <= evals.unwrap_or(0.0) + tree_max, "{kind}: {model_evals}");
+            assert_eq!(row[col("info_gain")].is_empty(), kind == "mcts-random");
+        }
+    }
+}
+
 #[test]
 fn a_model_based_planner_without_a_model_or_seed_data_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();

@@ -20,6 +20,8 @@ pub struct EpisodeOutcome {
     pub info_gain: Option<f64>,
     pub model_evals: f64,
     pub nan_returns: u64,
+    pub tree_nodes: Option<f64>,
+    pub tree_depth: Option<f64>,
 }
 
 fn mean(values: &[f64]) -> Option<f64> {
@@ -40,6 +42,7 @@ pub fn run_episode(
     let mut obs = env.reset(reset_rng);
     let (mut ret, mut plan_seconds, mut decisions) = (0.0, 0.0, 0);
     let (mut predicted, mut gains, mut evals, mut nans) = (Vec::new(), Vec::new(), 0u64, 0u64);
+    let (mut nodes, mut depths) = (Vec::new(), Vec::new());
     loop {
         let started = Instant::now();
         let decision = planner.plan(&obs, model, action_rng).map_err(|e| format!("decision {decisions}: {e}"))?;
@@ -49,6 +52,8 @@ pub fn run_episode(
         gains.extend(decision.stats.info_gain);
         evals += decision.stats.model_evals;
         nans += decision.stats.nan_returns;
+        nodes.extend(decision.stats.tree_nodes);
+        depths.extend(decision.stats.tree_depth);
         let step = env.step(&decision.action);
         ret += step.reward;
         buffer.push(Transition {
@@ -71,5 +76,7 @@ pub fn run_episode(
         info_gain: mean(&gains),
         model_evals: evals as f64 / decisions as f64,
         nan_returns: nans,
+        tree_nodes: mean(&nodes),
+        tree_depth: mean(&depths),
     })
 }

@@ -47,6 +47,10 @@ pub struct EpisodeRecord {
     pub model_evals: f64,
     /// Candidate returns that were NaN over the episode (set to 0 by CEM; should be 0).
     pub nan_returns: u64,
+    /// Mean search-tree size (nodes) per decision (tree planners).
+    pub tree_nodes: Option<f64>,
+    /// Mean depth of the deepest node per decision (tree planners).
+    pub tree_depth: Option<f64>,
 }
 
 /// One row of `timing-<k>.csv`: wall seconds, the only non-deterministic figures.
@@ -62,7 +66,7 @@ pub struct TimingRecord {
 
 /// Header of `seed-<k>.csv`. Other tools read these names: keep them.
 pub const EPISODE_HEADER: &str =
-    "episode,phase,return,steps,running_max,train_nll,reward_mse,model_error,predicted_return,info_gain,model_evals,nan_returns";
+    "episode,phase,return,steps,running_max,train_nll,reward_mse,model_error,predicted_return,info_gain,model_evals,nan_returns,tree_nodes,tree_depth";
 /// Header of `timing-<k>.csv`.
 pub const TIMING_HEADER: &str = "episode,episode_seconds,plan_seconds,train_seconds";
 
@@ -77,9 +81,10 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
     for r in records {
         let (nll, mse, err) = (opt(r.train_nll), opt(r.reward_mse), opt(r.model_error));
         let (pred, ig) = (opt(r.predicted_return), opt(r.info_gain));
+        let (nodes, depth) = (opt(r.tree_nodes), opt(r.tree_depth));
         writeln!(
             out,
-            "{},{},{},{},{},{nll},{mse},{err},{pred},{ig},{},{}",
+            "{},{},{},{},{},{nll},{mse},{err},{pred},{ig},{},{},{nodes},{depth}",
             r.episode,
             r.phase.as_str(),
             r.ret,

@@ -200,6 +200,8 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             info_gain: outcome.info_gain,
             model_evals: outcome.model_evals,
             nan_returns: outcome.nan_returns,
+            tree_nodes: outcome.tree_nodes,
+            tree_depth: outcome.tree_depth,
         });
         state.timings.push(TimingRecord {
             episode,

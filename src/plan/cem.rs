@@ -89,6 +89,12 @@ impl CemConfig {
     }
 }
 
+impl Default for CemConfig {
+    fn default() -> Self {
+        crate::settings::deserialize_table(toml::Table::new()).expect("every CEM setting has a default")
+    }
+}
+
 /// A fitted diagonal Gaussian over H-step sequences, [H × A] row-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SequenceGaussian {

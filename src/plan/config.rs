@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::info_gain::K;
-use super::{CemConfig, CemPlanner, Planner, RandomConfig, RandomPlanner};
+use super::{CemConfig, CemPlanner, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, Planner, RandomConfig, RandomPlanner};
 use crate::model::ModelConfig;
 use crate::env::ActionBounds;
 use crate::settings::{deserialize_table, SettingError};
@@ -14,16 +14,20 @@ use crate::settings::{deserialize_table, SettingError};
 pub enum PlannerConfig {
     Random(RandomConfig),
     Cem(CemConfig),
+    MctsRandom(MctsRandomConfig),
+    MctsCem(MctsCemConfig),
 }
 
 impl PlannerConfig {
     /// Every planner kind a manifest may use.
-    pub const KINDS: &'static [&'static str] = &["random", "cem"];
+    pub const KINDS: &'static [&'static str] = &["random", "cem", "mcts-random", "mcts-cem"];
 
     pub fn kind(&self) -> &'static str {
         match self {
             PlannerConfig::Random(_) => "random",
             PlannerConfig::Cem(_) => "cem",
+            PlannerConfig::MctsRandom(_) => "mcts-random",
+            PlannerConfig::MctsCem(_) => "mcts-cem",
         }
     }
 
@@ -36,7 +40,9 @@ impl PlannerConfig {
     /// Checks between the planner's settings and the model's.
     pub fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
         match self {
-            PlannerConfig::Cem(c) if c.lambda > 0.0 && model.ensemble_size * c.samples_per_member <= K => {
+            PlannerConfig::Cem(c) | PlannerConfig::MctsCem(MctsCemConfig { cem: c, .. })
+                if c.lambda > 0.0 && model.ensemble_size * c.samples_per_member <= K =>
+            {
                 let why = format!(
                     "with lambda > 0 the information gain needs more than {K} samples: ensemble_size ({}) × samples_per_member ({}) must exceed {K}",
                     model.ensemble_size, c.samples_per_member
@@ -53,6 +59,8 @@ impl PlannerConfig {
         let config = match kind {
             "random" => deserialize_table(table).map(PlannerConfig::Random),
             "cem" => deserialize_table(table).map(PlannerConfig::Cem),
+            "mcts-random" => deserialize_table(table).map(PlannerConfig::MctsRandom),
+            "mcts-cem" => deserialize_table(table).map(PlannerConfig::MctsCem),
             other => Err(SettingError::unknown_variant("kind", other, Self::KINDS)),
         }?;
         config.validate()?;
@@ -64,6 +72,8 @@ impl PlannerConfig {
         match self {
             PlannerConfig::Random(_) => Ok(()),
             PlannerConfig::Cem(c) => c.validate(),
+            PlannerConfig::MctsRandom(c) => c.validate(),
+            PlannerConfig::MctsCem(c) => c.validate(),
         }
     }
 
@@ -71,6 +81,8 @@ impl PlannerConfig {
         match self {
             PlannerConfig::Random(_) => Box::new(RandomPlanner::new(bounds.clone())),
             PlannerConfig::Cem(c) => Box::new(CemPlanner::new(c.clone(), bounds.dim())),
+            PlannerConfig::MctsRandom(c) => Box::new(MctsRandomPlanner::new(c.clone(), bounds.clone())),
+            PlannerConfig::MctsCem(c) => Box::new(MctsCemPlanner::new(c.clone(), bounds.dim())),
         }
     }
 }

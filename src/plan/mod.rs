@@ -8,12 +8,16 @@ mod cem;
 mod config;
 mod dynamics;
 pub mod info_gain;
+mod mcts;
 mod random;
+mod tree;
 
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
 pub use config::PlannerConfig;
 pub use dynamics::Dynamics;
+pub use mcts::{search, ActionSource, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform};
 pub use random::{RandomConfig, RandomPlanner};
+pub use tree::{NodeId, Tree, ROOT};
 
 use rand_chacha::ChaCha8Rng;
 
@@ -28,6 +32,10 @@ pub struct DecisionStats {
     pub model_evals: u64,
     /// Candidate returns that came out NaN (counted, set to 0: a NaN is a bug to report).
     pub nan_returns: u64,
+    /// Nodes of the search tree (tree planners).
+    pub tree_nodes: Option<f64>,
+    /// Depth of the deepest node (tree planners).
+    pub tree_depth: Option<f64>,
 }
 
 /// The action chosen for one agent step.
@@ -65,6 +73,7 @@ impl Planner for CemPlanner {
                 info_gain: (self.config.lambda > 0.0).then_some(fit.info_gain),
                 model_evals: fit.model_evals,
                 nan_returns: fit.nan_returns,
+                ..DecisionStats::default()
             },
         })
     }
