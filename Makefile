@@ -33,7 +33,7 @@ test: $(MUJOCO)/.installed
 
 ## bench: speed benchmarks, results in results/bench/ (never timed in unit tests)
 bench: $(MUJOCO)/.installed
-	$(CARGO) bench --locked --bench envs --bench model
+	$(CARGO) bench --locked --bench envs --bench model --bench plan
 
 ## replicate: every manifest in experiments/paper/, then the report (resumes where it stopped)
 replicate: build
