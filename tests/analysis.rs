@@ -57,3 +57,19 @@ fn analyze_of_a_missing_directory_is_bad_input() {
     let out = bin().args(["analyze", "/nonexistent/results/x"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn analyze_reads_planners_whose_columns_differ_in_type() {
+    // random's model_evals is 0 (an integer), cem's a mean like 576.5, and random's info_gain is
+    // empty throughout: the loader must not let polars infer a different type per file.
+    let dir = tempfile::tempdir().unwrap();
+    let text = SMALL.replace("[model]", "[[planners]]\nkind = \"cem\"\nhorizon = 2\niterations = 1\ncandidates = 8\ntop_k = 2\nlambda = 0.0\n\n[model]");
+    let manifest = write_manifest(dir.path(), "mixed.toml", &text);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let report = dir.path().join("report");
+    let out = bin().arg("analyze").arg(results.join("small")).arg("--report").arg(&report).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
+    assert!(summary.contains("| cem__action_repeat-1 |") && summary.contains("| random__action_repeat-1 |"), "{summary}");
+}

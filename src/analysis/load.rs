@@ -1,7 +1,7 @@
 //! Reading a results tree into one polars frame.
 
 use anyhow::Context;
-use polars::prelude::{Column, CsvReadOptions, DataFrame, SerReader};
+use polars::prelude::{Column, CsvReadOptions, DataFrame, DataType, SerReader};
 use std::path::{Path, PathBuf};
 
 use crate::experiment::{Provenance, TrialStatusTag};
@@ -51,12 +51,20 @@ pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
     Ok(Results { frame, incomplete })
 }
 
+/// One results file, every column but `phase` as Float64: inference would make a column Int64
+/// in one file and Float64 in another (`900` vs `576.5`), or String where it is all empty.
 fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
-    CsvReadOptions::default()
+    let mut frame = CsvReadOptions::default()
         .with_has_header(true)
         .try_into_reader_with_file_path(Some(path.to_path_buf()))
         .and_then(|r| r.finish())
-        .with_context(|| format!("reading {}", path.display()))
+        .with_context(|| format!("reading {}", path.display()))?;
+    let names: Vec<String> = frame.get_column_names().iter().map(|n| n.to_string()).collect();
+    for name in names.iter().filter(|n| n.as_str() != "phase") {
+        let column = frame.column(name)?.cast(&DataType::Float64).with_context(|| format!("{}: column {name}", path.display()))?;
+        frame.with_column(column)?;
+    }
+    Ok(frame)
 }
 
 fn is_complete(provenance: &Path) -> bool {
