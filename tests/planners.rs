@@ -102,3 +102,21 @@ fn a_model_based_planner_without_a_model_or_seed_data_is_bad_input() {
     }
     assert!(!results.exists());
 }
+
+#[test]
+fn with_the_true_reward_no_reward_model_is_trained_and_cem_plans_with_the_environments() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = CEM.replace("batch_size = 10", "batch_size = 10\nreward = \"true\"").replace("action_repeat = 3", "action_repeat = 1");
+    let manifest = write_manifest(dir.path(), "true.toml", &text);
+    let results = dir.path().join("results");
+    let out = run(&manifest, &results, &[], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(results.join("cem-e2e/pendulum/cem/seed-1.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+    for row in &rows[2..] {
+        assert_eq!(row[col("reward_mse")], "", "no reward model");
+        // Pendulum's rewards are costs: a predicted return from the true reward is negative.
+        assert!(row[col("predicted_return")].parse::<f64>().unwrap() < 0.0, "{row:?}");
+    }
+}

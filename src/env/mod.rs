@@ -10,6 +10,7 @@ mod config;
 mod half_cheetah;
 mod mountain_car;
 mod pendulum;
+mod true_reward;
 
 pub use action_repeat::{AgentEnv, AgentStep};
 pub use check::{check_env, Check};
@@ -17,6 +18,7 @@ pub use config::EnvConfig;
 pub use half_cheetah::{HalfCheetah, HalfCheetahConfig, HalfCheetahV5Config, Task};
 pub use mountain_car::{MountainCar, MountainCarConfig};
 pub use pendulum::{Pendulum, PendulumConfig};
+pub use true_reward::TrueReward;
 
 use rand_chacha::ChaCha8Rng;
 

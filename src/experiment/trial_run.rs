@@ -16,7 +16,8 @@ use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecor
 use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
 use crate::model::train;
-use crate::plan::{Dynamics, Planner, RandomPlanner};
+use crate::model::RewardSource;
+use crate::plan::{Dynamics, Planner, RandomPlanner, WithTrueReward};
 use crate::rng::stream;
 
 /// What a trial needs from the run around it.
@@ -145,6 +146,7 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
     let mut env = trial.env.build_agent_env();
     let mut seed_policy = RandomPlanner::new(env.action_bounds().clone());
     let mut planner = trial.planner.build(env.action_bounds());
+    let true_reward = trial.env.true_reward();
     let write = |path: &Path, text: String| write_atomic(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()));
 
     for episode in state.episodes_done()..trial.episodes {
@@ -167,7 +169,12 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             Phase::Plan => (planner.as_mut(), EpisodeStreams::planner(trial, episode)),
         };
         let first_new = state.buffer.len();
-        let model = trained.as_ref().map(|(m, _, _)| m as &dyn Dynamics);
+        let with_true_reward = trained.as_ref().map(|(m, _, _)| WithTrueReward { model: m, reward: &true_reward });
+        let model: Option<&dyn Dynamics> = match (&trial.model, &with_true_reward, &trained) {
+            (Some(config), Some(w), _) if config.reward == RewardSource::True => Some(w),
+            (_, _, Some((m, _, _))) => Some(m),
+            _ => None,
+        };
         if phase == Phase::Plan && trial.planner.needs_model() && model.is_none() {
             return Err(format!("episode {episode}: the {} planner needs a trained model", trial.planner.kind()));
         }

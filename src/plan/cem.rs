@@ -173,8 +173,8 @@ fn rollout(
                 actions[c * a + k] = candidates[c * h * a + t * a + k] as f32;
             }
         }
-        let rewards = model.reward(&states, &actions, n)?;
         let (next, var) = model.step(&states, &actions, n)?;
+        let rewards = model.reward(&states, &actions, &next, n)?;
         for c in 0..n {
             returns[c] += (0..e).map(|m| rewards[m * n + c] as f64).sum::<f64>() / e as f64;
         }
@@ -226,7 +226,7 @@ mod tests {
             let next = (0..self.members * n).map(|i| states[i] + (self.spread)(actions[i % n] as f64) as f32 * (i / n) as f32).collect();
             Ok((next, vec![0.01; self.members * n]))
         }
-        fn reward(&self, _states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        fn reward(&self, _states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
             Ok((0..self.members * n).map(|i| (self.reward)(actions[i % n] as f64) as f32).collect())
         }
         fn delta_scale(&self) -> Vec<f64> {

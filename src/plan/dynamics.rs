@@ -3,6 +3,7 @@
 
 use candle_core::{Device, Tensor};
 
+use crate::env::TrueReward;
 use crate::model::LearnedModel;
 
 /// A model of the environment, as the planners see it. E members, each with its own particle.
@@ -13,8 +14,9 @@ pub trait Dynamics {
     /// [N, A] (the same for every member) → next-state means and delta variances, [E, N, S] each,
     /// raw units.
     fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String>;
-    /// Predicted reward of (s_t, a_t) for each member's particle: [E, N].
-    fn reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, String>;
+    /// Reward of (s_t, a_t) for each member's particle, [E, N]; `next` [E, N, S] is the
+    /// member's predicted next state (used only by the true-reward ablation).
+    fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String>;
     /// The scale of each state dimension's delta (the normaliser's std): information gain is
     /// measured in these units, as Tschantz measures it in normalised deltas.
     fn delta_scale(&self) -> Vec<f64>;
@@ -46,8 +48,8 @@ impl Dynamics for LearnedModel {
         Ok((flat(next)?, flat(var)?))
     }
 
-    fn reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, String> {
-        let reward = self.reward.as_ref().ok_or("the true-reward ablation is not available to the planners yet")?;
+    fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        let reward = self.reward.as_ref().ok_or("the model has no reward model (reward = \"true\"): plan with WithTrueReward")?;
         let (e, s) = (self.members(), self.state_dim());
         let a = actions.len() / n;
         let mut x = Vec::with_capacity(e * n * (s + a));
@@ -63,5 +65,41 @@ impl Dynamics for LearnedModel {
 
     fn delta_scale(&self) -> Vec<f64> {
         self.norm.delta.std()
+    }
+}
+
+/// The learned dynamics with the environment's own reward function (`reward = "true"`).
+pub struct WithTrueReward<'a> {
+    pub model: &'a LearnedModel,
+    pub reward: &'a TrueReward,
+}
+
+impl Dynamics for WithTrueReward<'_> {
+    fn members(&self) -> usize {
+        self.model.members()
+    }
+
+    fn state_dim(&self) -> usize {
+        self.model.state_dim()
+    }
+
+    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+        self.model.step(states, actions, n)
+    }
+
+    fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        let (s, a) = (self.state_dim(), actions.len() / n);
+        let f = |x: &[f32]| x.iter().map(|&v| v as f64).collect::<Vec<f64>>();
+        Ok((0..self.members() * n)
+            .map(|i| {
+                let c = i % n;
+                let r = self.reward.reward(&f(&states[i * s..(i + 1) * s]), &f(&actions[c * a..(c + 1) * a]), &f(&next[i * s..(i + 1) * s]));
+                r as f32
+            })
+            .collect())
+    }
+
+    fn delta_scale(&self) -> Vec<f64> {
+        self.model.delta_scale()
     }
 }

@@ -149,8 +149,8 @@ fn mean_step(
     let (e, s) = (model.members(), model.state_dim());
     let states: Vec<f32> = (0..e).flat_map(|_| state.iter().map(|&x| x as f32)).collect();
     let actions: Vec<f32> = action.iter().map(|&x| x as f32).collect();
-    let rewards = model.reward(&states, &actions, 1)?;
     let (next, var) = model.step(&states, &actions, 1)?;
+    let rewards = model.reward(&states, &actions, &next, 1)?;
     let mut reward = rewards.iter().map(|&r| r as f64).sum::<f64>() / e as f64;
     let mean: Vec<f64> = (0..s).map(|k| (0..e).map(|m| next[m * s + k] as f64).sum::<f64>() / e as f64).collect();
     if let Some((lambda, cem)) = info_gain {
@@ -374,7 +374,7 @@ mod tests {
         fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
             Ok(((0..2 * n).map(|i| states[i] + actions[i % n]).collect(), vec![1e-4; 2 * n]))
         }
-        fn reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
             Ok((0..2 * n).map(|i| (self.reward)(states[i] as f64, actions[i % n] as f64) as f32).collect())
         }
         fn delta_scale(&self) -> Vec<f64> {

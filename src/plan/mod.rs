@@ -14,7 +14,7 @@ mod tree;
 
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
 pub use config::PlannerConfig;
-pub use dynamics::Dynamics;
+pub use dynamics::{Dynamics, WithTrueReward};
 pub use mcts::{search, ActionSource, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform};
 pub use random::{RandomConfig, RandomPlanner};
 pub use tree::{NodeId, Tree, ROOT};
