@@ -138,3 +138,17 @@ fn a_corrupt_checkpoint_is_reported_and_its_trial_redone() {
     assert!(stderr(&out).contains("seed-3.ckpt") && stderr(&out).contains("checksum"), "{}", stderr(&out));
     assert_eq!(result_csvs(&results), result_csvs(&reference));
 }
+
+#[test]
+fn only_runs_the_matching_trials_and_an_unmatched_pattern_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    let out = run(&manifest, &results, &["--only", "action_repeat-2/seed-7"], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csvs: Vec<String> = result_csvs(&results).into_keys().collect();
+    assert_eq!(csvs, ["small/pendulum/random__action_repeat-2/seed-7.csv"]);
+    let none = run(&manifest, &results, &["--only", "no-such-trial"], &[]);
+    assert_eq!(none.status.code(), Some(2));
+    assert!(stderr(&none).contains("no-such-trial"));
+}
