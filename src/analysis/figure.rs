@@ -7,8 +7,9 @@ use std::path::Path;
 
 use super::Curve;
 
-/// Colour-blind-safe palette (Okabe–Ito); the paper's three planners keep fixed colours.
-const PALETTE: [RGBColor; 7] = [
+/// Okabe–Ito's colour-blind-safe palette, then black and two darker hues; the paper's three
+/// planners keep fixed colours.
+const PALETTE: [RGBColor; 10] = [
     RGBColor(0, 114, 178),
     RGBColor(230, 159, 0),
     RGBColor(0, 158, 115),
@@ -16,16 +17,38 @@ const PALETTE: [RGBColor; 7] = [
     RGBColor(86, 180, 233),
     RGBColor(213, 94, 0),
     RGBColor(240, 228, 66),
+    RGBColor(0, 0, 0),
+    RGBColor(110, 40, 140),
+    RGBColor(140, 90, 40),
 ];
 
-fn colour(planner: &str, index: usize) -> RGBColor {
-    let base = planner.split("__").next().unwrap_or(planner);
-    match base {
-        "cem" => PALETTE[0],
-        "mcts-random" => PALETTE[1],
-        "mcts-cem" => PALETTE[2],
-        _ => PALETTE[(3 + index) % PALETTE.len()],
-    }
+/// One distinct colour per curve: the paper's planners keep theirs (cem blue, mcts-random
+/// orange, mcts-cem green) when they appear under exactly those labels; every other label takes
+/// the next palette colour not yet used.
+fn colours(curves: &[&Curve]) -> Vec<RGBColor> {
+    let fixed = |label: &str| match label {
+        "cem" => Some(0),
+        "mcts-random" => Some(1),
+        "mcts-cem" => Some(2),
+        _ => None,
+    };
+    let mut used: Vec<usize> = curves.iter().filter_map(|c| fixed(&c.planner)).collect();
+    let mut next = 0;
+    curves
+        .iter()
+        .map(|c| {
+            let i = fixed(&c.planner).unwrap_or_else(|| {
+                while used.contains(&(next % PALETTE.len())) && used.len() < PALETTE.len() {
+                    next += 1;
+                }
+                let i = next % PALETTE.len();
+                used.push(i);
+                next += 1;
+                i
+            });
+            PALETTE[i]
+        })
+        .collect()
 }
 
 pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -> anyhow::Result<()> {
@@ -75,8 +98,8 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
             .label("seed episodes (random actions)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], grey.mix(0.3).filled()));
     }
-    for (index, c) in curves.iter().enumerate() {
-        let col = colour(&c.planner, index);
+    let palette = colours(curves);
+    for (c, &col) in curves.iter().zip(&palette) {
         let band: Vec<(f64, f64)> = c
             .episodes
             .iter()
@@ -90,7 +113,7 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
                     .map(|(&e, (&m, &s))| (e as f64, m - if finite(s) { s } else { 0.0 })),
             )
             .collect();
-        chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.2).filled()))).map_err(|e| plot_err(&e))?;
+        chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
         let seeds = c.seeds.iter().max().copied().unwrap_or(0);
         let points: Vec<(f64, f64)> = c.episodes.iter().zip(&c.mean).map(|(&e, &m)| (e as f64, m)).collect();
         chart
@@ -110,4 +133,27 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
         .map_err(|e| plot_err(&e))?;
     root.present().map_err(|e| plot_err(&e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve(planner: &str) -> Curve {
+        Curve { env: "e".into(), planner: planner.into(), episodes: vec![], mean: vec![], std: vec![], seeds: vec![], seed_phase: vec![] }
+    }
+
+    #[test]
+    fn every_curve_gets_its_own_colour_and_the_papers_planners_keep_theirs() {
+        let labels = ["cem", "cem__x-1", "mcts-cem", "mcts-random__x-1", "mcts-random", "random", "a", "b", "c", "d"];
+        let curves: Vec<Curve> = labels.iter().map(|l| curve(l)).collect();
+        let refs: Vec<&Curve> = curves.iter().collect();
+        let cols = colours(&refs);
+        for i in 0..cols.len() {
+            for j in 0..i {
+                assert_ne!(cols[i], cols[j], "{} and {}", labels[i], labels[j]);
+            }
+        }
+        assert_eq!((cols[0], cols[4], cols[2]), (PALETTE[0], PALETTE[1], PALETTE[2]));
+    }
 }
