@@ -137,3 +137,37 @@ fn per_member_propagation_agrees_with_the_ensemble_mean_prediction() {
     }
     assert!(var.flatten_all().unwrap().to_vec1::<f32>().unwrap().iter().all(|&v| v > 0.0 && v.is_finite()));
 }
+
+#[test]
+fn the_fused_adam_is_adam_after_pytorch_style_clipping() {
+    use candle_core::{Device, Tensor, Var};
+    use mcts_cem::model::Adam;
+    // f(x) = Σ c_i (x_i − t_i)², 20 steps, clipped at a norm the early gradients exceed.
+    let (c, t, x0, max_norm) = ([1.0f64, 3.0, 0.5], [2.0f64, -1.0, 0.25], [0.0f64, 0.5, -2.0], 4.0);
+    let x = Var::from_tensor(&Tensor::new(&[x0[0] as f32, x0[1] as f32, x0[2] as f32], &Device::Cpu).unwrap()).unwrap();
+    let (ct, tt) = (Tensor::new(&[1.0f32, 3.0, 0.5], &Device::Cpu).unwrap(), Tensor::new(&[2.0f32, -1.0, 0.25], &Device::Cpu).unwrap());
+    let mut adam = Adam::new(vec![x.clone()], 0.1, 1e-8);
+    let (mut xs, mut m, mut v) = (x0, [0.0; 3], [0.0; 3]);
+    let mut clipped = 0;
+    for step in 1..=20 {
+        let loss = ((x.as_tensor() - &tt).unwrap().sqr().unwrap() * &ct).unwrap().sum_all().unwrap();
+        adam.step_clipped(&loss.backward().unwrap(), max_norm).unwrap();
+        let g: Vec<f64> = (0..3).map(|i| 2.0 * c[i] * (xs[i] - t[i])).collect();
+        let norm = g.iter().map(|g| g * g).sum::<f64>().sqrt();
+        let coef = (max_norm / (norm + 1e-6)).min(1.0);
+        clipped += (coef < 1.0) as usize;
+        for i in 0..3 {
+            let g = g[i] * coef;
+            m[i] = 0.9 * m[i] + 0.1 * g;
+            v[i] = 0.999 * v[i] + 0.001 * g * g;
+            let (m_hat, v_hat) = (m[i] / (1.0 - 0.9f64.powi(step)), v[i] / (1.0 - 0.999f64.powi(step)));
+            xs[i] -= 0.1 * m_hat / (v_hat.sqrt() + 1e-8);
+        }
+    }
+    assert!(clipped >= 3, "the test exercises the clipping ({clipped} steps)");
+    // f32 parameters against an f64 reference: 20 normalised steps drift by ~1e-5.
+    let got = x.as_tensor().to_vec1::<f32>().unwrap();
+    for i in 0..3 {
+        assert!((got[i] as f64 - xs[i]).abs() < 1e-4, "component {i}: fused {} vs Adam {}", got[i], xs[i]);
+    }
+}

@@ -2,6 +2,7 @@
 //! transitions, the probabilistic dynamics ensemble and the reward model (candle), trained
 //! deterministically from our own random streams.
 
+mod adam;
 mod buffer;
 mod config;
 mod ensemble;
@@ -11,6 +12,7 @@ mod normalizer;
 mod reward;
 mod train;
 
+pub use adam::Adam;
 pub use buffer::{ReplayBuffer, Transition};
 pub use config::{ModelConfig, RewardSource, Retrain};
 pub use ensemble::{Ensemble, EnsembleShape};

@@ -1,13 +1,14 @@
 //! Training the ensemble and the reward model together (Tschantz's protocol, DESIGN.md §2):
 //! fresh weights, `epochs` passes over the whole buffer, `batch_size` transitions per member per
 //! step, each member its own permutation every epoch, one Adam over both models on the summed
-//! loss (ensemble NLL summed over members + reward MSE), global gradient-norm clipping.
+//! loss (ensemble NLL summed over members + reward MSE), global gradient-norm clipping
+//! (fused into the Adam step, `model::adam`).
 
-use candle_core::{backprop::GradStore, Device, Tensor, Var};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+use candle_core::{Device, Tensor};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
+use super::adam::Adam;
 use super::{Ensemble, EnsembleShape, LearnedModel, ModelConfig, Normalization, ReplayBuffer, RewardModel, RewardSource};
 
 /// How training went, for the results row.
@@ -38,28 +39,6 @@ fn permutation(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
         p.swap(i, j);
     }
     p
-}
-
-/// PyTorch's `clip_grad_norm_`: scale every gradient by max / (norm + 1e-6) when the global
-/// norm exceeds `max`.
-fn clip_grad_norm(grads: &mut GradStore, vars: &[Var], max: f64) -> candle_core::Result<f64> {
-    let mut sq = 0.0;
-    for v in vars {
-        if let Some(g) = grads.get(v) {
-            sq += g.sqr()?.sum_all()?.to_scalar::<f32>()? as f64;
-        }
-    }
-    let norm = sq.sqrt();
-    let coef = max / (norm + 1e-6);
-    if coef < 1.0 {
-        for v in vars {
-            if let Some(g) = grads.get(v) {
-                let scaled = (g * coef)?;
-                grads.insert(v, scaled);
-            }
-        }
-    }
-    Ok(norm)
 }
 
 /// Train a fresh model on `buffer`. `init` draws the weights, `batches` the permutations.
@@ -106,8 +85,7 @@ pub fn train(
     if let Some(r) = &reward {
         vars.extend(r.vars());
     }
-    let params = ParamsAdamW { lr: config.learning_rate, eps: config.adam_eps, weight_decay: 0.0, ..Default::default() };
-    let mut adam = AdamW::new(vars.clone(), params)?;
+    let mut adam = Adam::new(vars, config.learning_rate, config.adam_eps);
 
     let width = s + a;
     let mut report = TrainReport { final_nll: f64::NAN, final_reward_mse: None };
@@ -152,9 +130,8 @@ pub fn train(
             }
             nll_sum += member_losses.iter().map(|&l| l as f64).sum::<f64>() / e as f64;
             steps += 1;
-            let mut grads = loss.backward()?;
-            clip_grad_norm(&mut grads, &vars, config.grad_clip)?;
-            adam.step(&grads)?;
+            let grads = loss.backward()?;
+            adam.step_clipped(&grads, config.grad_clip)?;
             start = end;
         }
         report.final_nll = nll_sum / steps as f64;
