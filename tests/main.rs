@@ -6,6 +6,7 @@ mod analysis;
 mod determinism;
 mod docs;
 mod envs;
+mod experiments;
 mod half_cheetah_oracle;
 mod manifest_validation;
 mod model;

@@ -1,0 +1,59 @@
+//! Every manifest shipped in experiments/ is valid, and the paper's compare the three planners
+//! on equal terms (paper §5: the same horizon and simulation budget within an environment).
+
+use mcts_cem::experiment::Manifest;
+use mcts_cem::plan::PlannerConfig;
+
+fn manifests(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            out.extend(manifests(&path));
+        } else if path.extension().is_some_and(|e| e == "toml") {
+            out.push(path);
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_shipped_manifest_parses_and_expands() {
+    let all = manifests(&crate::common::repo().join("experiments"));
+    assert!(all.len() >= 5, "{all:?}");
+    for path in all {
+        let manifest = Manifest::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!manifest.trials().unwrap().is_empty(), "{}", path.display());
+    }
+}
+
+#[test]
+fn the_paper_manifests_compare_three_planners_with_one_horizon_and_budget() {
+    for name in ["pendulum", "sparse_mountain_car", "halfcheetah_run", "halfcheetah_flip"] {
+        let manifest = Manifest::load(&crate::common::repo().join(format!("experiments/paper/{name}.toml"))).unwrap();
+        assert_eq!(manifest.seeds.len(), 5, "{name}: five seeds");
+        let kinds: Vec<&str> = manifest.planners.iter().map(|p| p.config.kind()).collect();
+        assert_eq!(kinds, ["cem", "mcts-random", "mcts-cem"], "{name}");
+        let (mut horizons, mut simulations) = (Vec::new(), Vec::new());
+        for p in &manifest.planners {
+            match &p.config {
+                PlannerConfig::Cem(c) => horizons.push(c.horizon),
+                PlannerConfig::MctsRandom(c) => {
+                    horizons.push(c.horizon);
+                    simulations.push(c.tree.simulations);
+                }
+                PlannerConfig::MctsCem(c) => {
+                    horizons.push(c.cem.horizon);
+                    simulations.push(c.tree.simulations);
+                }
+                PlannerConfig::Random(_) => unreachable!(),
+            }
+        }
+        assert!(horizons.windows(2).all(|w| w[0] == w[1]), "{name}: horizons {horizons:?}");
+        assert!(simulations.windows(2).all(|w| w[0] == w[1]), "{name}: simulations {simulations:?}");
+        let cem = manifest.planners.iter().find_map(|p| if let PlannerConfig::Cem(c) = &p.config { Some(c.clone()) } else { None }).unwrap();
+        let root = manifest.planners.iter().find_map(|p| if let PlannerConfig::MctsCem(c) = &p.config { Some(c.cem.clone()) } else { None }).unwrap();
+        assert_eq!(cem, root, "{name}: MCTS-CEM's root fit is the CEM baseline");
+    }
+}
