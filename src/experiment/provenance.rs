@@ -53,7 +53,11 @@ pub struct Provenance {
     pub git: Git,
     pub crate_version: String,
     pub cpu_features: Vec<String>,
+    /// Trials run in parallel (`--threads`).
     pub threads: usize,
+    /// Threads of the numerical kernels inside each trial (`RAYON_NUM_THREADS`).
+    #[serde(default)]
+    pub kernel_threads: usize,
     /// Episode counts at which the trial was resumed.
     pub resumed_at: Vec<usize>,
     pub code_changes: Vec<CodeChange>,

@@ -117,6 +117,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
         crate_version: env!("CARGO_PKG_VERSION").to_string(),
         cpu_features: cpu_features(),
         threads: ctx.threads,
+        kernel_threads: candle_core::utils::get_num_threads(),
         resumed_at: state.resumed_at.clone(),
         code_changes: state.code_changes.clone(),
         failure,
