@@ -152,3 +152,31 @@ fn only_runs_the_matching_trials_and_an_unmatched_pattern_is_bad_input() {
     assert_eq!(none.status.code(), Some(2));
     assert!(stderr(&none).contains("no-such-trial"));
 }
+
+#[test]
+fn shards_are_disjoint_and_together_give_the_unsharded_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let whole = dir.path().join("whole");
+    assert!(run(&manifest, &whole, &[], &[]).status.success());
+    // Three shards of four trials, each into its own tree (as on separate machines) and all
+    // into one shared tree (as on a shared filesystem).
+    let shared = dir.path().join("shared");
+    let mut union = std::collections::BTreeMap::new();
+    for i in 0..3 {
+        let own = dir.path().join(format!("shard-{i}"));
+        for results in [&own, &shared] {
+            let out = run(&manifest, results, &["--shard", &format!("{i}/3")], &[]);
+            assert!(out.status.success(), "{}", stderr(&out));
+        }
+        let files = result_csvs(&own);
+        assert!(files.keys().all(|k| !union.contains_key(k)), "shards overlap");
+        union.extend(files);
+    }
+    assert_eq!(union, result_csvs(&whole));
+    assert_eq!(result_csvs(&shared), result_csvs(&whole));
+    for bad in ["3/3", "1/0", "x/2", "2"] {
+        let out = run(&manifest, &shared, &["--shard", bad], &[]);
+        assert_eq!(out.status.code(), Some(2), "--shard {bad}");
+    }
+}

@@ -48,6 +48,10 @@ struct RunArgs {
     /// Run only the trials whose id (`env/planner/seed-k`) contains PATTERN (repeatable).
     #[arg(long, value_name = "PATTERN")]
     only: Vec<String>,
+    /// Run only the I-th of N disjoint slices of the trial list (I from 0), e.g. a Slurm
+    /// array's `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    shard: Option<(usize, usize)>,
     /// Move results of a changed configuration to `stale-<hash>/` and run the trial anew.
     #[arg(long)]
     replace_stale: bool,
@@ -63,6 +67,16 @@ struct AnalyzeArgs {
     /// Where figures and tables go (`<report>/<manifest>/`).
     #[arg(long, default_value = "report")]
     report: PathBuf,
+}
+
+/// `I/N` with 0 ≤ I < N.
+fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let (i, n) = text.split_once('/').ok_or_else(|| format!("`{text}`: expected I/N, e.g. 0/4"))?;
+    let (i, n) = (i.trim().parse::<usize>().map_err(|e| format!("`{i}`: {e}"))?, n.trim().parse::<usize>().map_err(|e| format!("`{n}`: {e}"))?);
+    if n == 0 || i >= n {
+        return Err(format!("`{text}`: need 0 ≤ I < N"));
+    }
+    Ok((i, n))
 }
 
 /// Parse the arguments, run the command, return the exit code.
@@ -117,6 +131,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
         results: args.results,
         threads: args.threads as usize,
         only: args.only,
+        shard: args.shard,
         replace_stale: args.replace_stale,
         allow_code_change: args.allow_code_change,
     };

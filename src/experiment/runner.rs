@@ -20,6 +20,9 @@ pub struct RunOptions {
     pub threads: usize,
     /// Run only trials whose id (`env/planner/seed-k`) contains one of these.
     pub only: Vec<String>,
+    /// `Some((i, n))`: run only the i-th of n disjoint slices of the trial list (trial j belongs
+    /// to slice j mod n), as a Slurm array task would.
+    pub shard: Option<(usize, usize)>,
     pub replace_stale: bool,
     pub allow_code_change: bool,
 }
@@ -46,8 +49,14 @@ pub fn plan_trials(manifest: &Manifest, opts: &RunOptions) -> Result<Vec<Planned
     let trials = manifest.trials()?;
     let selected: Vec<TrialConfig> = trials
         .into_iter()
+        .enumerate()
+        .filter(|(j, _)| opts.shard.is_none_or(|(i, n)| j % n == i))
+        .map(|(_, t)| t)
         .filter(|t| opts.only.is_empty() || opts.only.iter().any(|p| t.id().contains(p.as_str())))
         .collect();
+    if selected.is_empty() && opts.shard.is_some() && opts.only.is_empty() {
+        return Ok(Vec::new());
+    }
     if selected.is_empty() {
         return Err(InputError::new(format!(
             "{}: no trial matches --only {}",
