@@ -180,3 +180,42 @@ fn shards_are_disjoint_and_together_give_the_unsharded_results() {
         assert_eq!(out.status.code(), Some(2), "--shard {bad}");
     }
 }
+
+#[test]
+fn merge_combines_shard_trees_and_refuses_gaps_and_conflicts() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let whole = dir.path().join("whole");
+    assert!(run(&manifest, &whole, &[], &[]).status.success());
+    let shards: Vec<std::path::PathBuf> = (0..2).map(|i| dir.path().join(format!("machine-{i}"))).collect();
+    for (i, s) in shards.iter().enumerate() {
+        assert!(run(&manifest, s, &["--shard", &format!("{i}/2")], &[]).status.success());
+    }
+    let merge = |out: &std::path::Path, dirs: &[&std::path::PathBuf]| {
+        bin().arg("merge").arg(out).args(dirs.iter().map(|d| d.as_os_str())).arg("--manifest").arg(&manifest).output().unwrap()
+    };
+    // A shard missing: refused, naming the missing trials; nothing written.
+    let out = dir.path().join("merged");
+    let gap = merge(&out, &[&shards[0]]);
+    assert_eq!(gap.status.code(), Some(2));
+    assert!(stderr(&gap).contains("missing"), "{}", stderr(&gap));
+    assert!(!out.exists());
+    // Both shards: the unsharded results, byte for byte; merging twice changes nothing.
+    let ok = merge(&out, &[&shards[0], &shards[1]]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    assert_eq!(result_csvs(&out), result_csvs(&whole));
+    assert!(merge(&out, &[&shards[0], &shards[1]]).status.success());
+    // The same trial with different results in two trees: refused.
+    let csv = shards[1].join("small/pendulum/random__action_repeat-1/seed-7.csv");
+    let copy = dir.path().join("copy");
+    std::fs::create_dir_all(copy.join("small/pendulum/random__action_repeat-1")).unwrap();
+    for name in ["seed-7.csv", "seed-7.json", "timing-7.csv"] {
+        let from = csv.parent().unwrap().join(name);
+        let text = std::fs::read_to_string(&from).unwrap();
+        let text = if name == "seed-7.csv" { text.replacen("plan", "plan ", 1) } else { text };
+        std::fs::write(copy.join("small/pendulum/random__action_repeat-1").join(name), text).unwrap();
+    }
+    let conflict = merge(&dir.path().join("merged-2"), &[&shards[0], &shards[1], &copy]);
+    assert_eq!(conflict.status.code(), Some(2));
+    assert!(stderr(&conflict).contains("seed-7") && stderr(&conflict).contains("different"), "{}", stderr(&conflict));
+}

@@ -24,6 +24,8 @@ enum Command {
     Resume(RunArgs),
     /// Read a results directory and write its figures and summary table.
     Analyze(AnalyzeArgs),
+    /// Combine results trees copied back from separate machines (shards) into one.
+    Merge(MergeArgs),
     /// List the environments: observation and action sizes, bounds, episode length, repeat.
     Envs,
     /// Run gymnasium-style sanity checks on an environment.
@@ -61,6 +63,18 @@ struct RunArgs {
 }
 
 #[derive(Args)]
+struct MergeArgs {
+    /// The results root to merge into (created if needed; existing files are never overwritten).
+    out: PathBuf,
+    /// Results roots to merge (each holding `<manifest>/<env>/<planner>/...`).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Check that every trial of this manifest is there, complete, under its configuration hash.
+    #[arg(long)]
+    manifest: Option<PathBuf>,
+}
+
+#[derive(Args)]
 struct AnalyzeArgs {
     /// A manifest's results directory, e.g. results/smoke.
     results: PathBuf,
@@ -92,6 +106,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Run(args) | Command::Resume(args) => run_command(args),
         Command::Analyze(args) => analyze_command(args),
+        Command::Merge(args) => merge_command(args),
         Command::Envs => envs::list(),
         Command::CheckEnv(args) => envs::check(args),
         Command::Replay(args) => replay::replay(args),
@@ -168,6 +183,13 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
         eprintln!("  {id}: {why}");
     }
     Ok(EXIT_TRIAL_FAILED)
+}
+
+fn merge_command(args: MergeArgs) -> anyhow::Result<i32> {
+    let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
+    let trials = crate::experiment::merge(&args.out, &args.dirs, manifest.as_ref())?;
+    println!("merged {trials} trial(s) into {}", args.out.display());
+    Ok(0)
 }
 
 fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
