@@ -2,7 +2,8 @@
 # set-up a fresh machine needs (README.md).
 
 CARGO ?= cargo
-BIN := target/release/mcts-cem
+# The binary, wherever cargo puts it (CARGO_TARGET_DIR is honoured).
+BIN := $(or $(CARGO_TARGET_DIR),target)/release/mcts-cem
 PYTHON ?= python3
 # A project-local venv with the pinned oracles (tests/fixtures/requirements.txt): gymnasium,
 # numpy and the MuJoCo 3.17.0 wheel, whose libmujoco.so and headers the Rust build links.
