@@ -25,6 +25,8 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     for label in ["random__action_repeat-1 (n = 2)", "random__action_repeat-2 (n = 2)", "episode"] {
         assert!(svg.contains(label), "legend/axis `{label}` in the figure");
     }
+    let best = std::fs::read_to_string(report.join("small/pendulum-running-max.svg")).unwrap();
+    assert!(best.contains("best return so far") && best.contains("random__action_repeat-2 (n = 2)"));
 
     // The final-return cell, recomputed from the two seeds' CSVs.
     let last_return = |seed: u64| -> f64 {

@@ -48,11 +48,12 @@ fn sorted(df: DataFrame, by: &[&str]) -> PolarsResult<DataFrame> {
     df.sort(by.iter().map(|s| s.to_string()).collect::<Vec<_>>(), SortMultipleOptions::default())
 }
 
-/// One curve per (env, planner), sorted by env, then planner, then episode.
-pub fn episode_curves(results: &DataFrame) -> PolarsResult<Vec<Curve>> {
+/// One curve of `column` (`"return"`, `"running_max"`, …) per (env, planner), sorted by env,
+/// then planner, then episode.
+pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Curve>> {
     let keys = ["env", "planner", "episode"];
     let grouped = |f: &dyn Fn(GroupBy) -> PolarsResult<DataFrame>| -> PolarsResult<DataFrame> {
-        sorted(f(results.group_by_stable(keys)?.select(["return"]))?, &keys)
+        sorted(f(results.group_by_stable(keys)?.select([column]))?, &keys)
     };
     let mean = grouped(&|g| g.mean())?;
     let std = grouped(&|g| g.std(1))?;
@@ -62,9 +63,9 @@ pub fn episode_curves(results: &DataFrame) -> PolarsResult<Vec<Curve>> {
     let envs = strings(&mean, "env")?;
     let planners = strings(&mean, "planner")?;
     let episodes = ints(&mean, "episode")?;
-    let means = floats(&mean, "return_mean")?;
-    let stds = floats(&std, "return_agg_std")?;
-    let counts = ints(&count, "return_count")?;
+    let means = floats(&mean, &format!("{column}_mean"))?;
+    let stds = floats(&std, &format!("{column}_agg_std"))?;
+    let counts = ints(&count, &format!("{column}_count"))?;
     let phases = strings(&phase, "phase_first")?;
 
     let mut curves: Vec<Curve> = Vec::new();

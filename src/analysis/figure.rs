@@ -51,7 +51,17 @@ fn colours(curves: &[&Curve]) -> Vec<RGBColor> {
         .collect()
 }
 
-pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -> anyhow::Result<()> {
+/// What a figure plots: its title's quantity and its y-axis label.
+pub struct Quantity {
+    pub title: &'static str,
+    pub axis: &'static str,
+}
+
+pub const RETURN: Quantity = Quantity { title: "return per episode", axis: "return (mean ± std across seeds)" };
+pub const RUNNING_MAX: Quantity =
+    Quantity { title: "best return so far", axis: "running max of the return (mean ± std across seeds)" };
+
+pub fn write_figure(path: &Path, manifest: &str, env: &str, quantity: &Quantity, curves: &[&Curve]) -> anyhow::Result<()> {
     let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
     let finite = |v: f64| v.is_finite();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -71,7 +81,7 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{env} — return per episode ({manifest})"), ("sans-serif", 24))
+        .caption(format!("{env} — {} ({manifest})", quantity.title), ("sans-serif", 24))
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(72)
@@ -83,7 +93,7 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, curves: &[&Curve]) -
         .x_labels(((x_hi - x_lo + 1) as usize).min(12))
         .x_label_formatter(&|x| if x.fract() == 0.0 { format!("{x:.0}") } else { String::new() })
         .y_label_formatter(&|y| format!("{y:.0}"))
-        .y_desc("return (mean ± std across seeds)")
+        .y_desc(quantity.axis)
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
         .draw()

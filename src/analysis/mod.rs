@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::InputError;
 
-/// Analyze `results/<manifest>`: one figure per environment and `summary.md`, written to
+/// Analyze `results/<manifest>`: two figures per environment (`<env>.svg`, the return per
+/// episode, and `<env>-running-max.svg`) and `summary.md`, written to
 /// `<report>/<manifest>/`. Returns the files written.
 pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>> {
     if !results_dir.is_dir() {
@@ -30,16 +31,21 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     }
     let out = report.join(manifest);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let curves = episode_curves(&results.frame)?;
+    let curves = episode_curves(&results.frame, "return")?;
+    let best_so_far = episode_curves(&results.frame, "running_max")?;
     let finals = final_returns(&results.frame)?;
     let mut written = Vec::new();
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
+    // Per environment the paper's figure (return per episode) and the running-max view
+    // PETS-style papers plot.
     for env in envs {
-        let path = out.join(format!("{env}.svg"));
-        let env_curves: Vec<&Curve> = curves.iter().filter(|c| c.env == env).collect();
-        figure::write_figure(&path, manifest, env, &env_curves)?;
-        written.push(path);
+        for (suffix, quantity, set) in [("", &figure::RETURN, &curves), ("-running-max", &figure::RUNNING_MAX, &best_so_far)] {
+            let path = out.join(format!("{env}{suffix}.svg"));
+            let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
+            figure::write_figure(&path, manifest, env, quantity, &env_curves)?;
+            written.push(path);
+        }
     }
     let path = out.join("summary.md");
     std::fs::write(&path, summary::summary_markdown(manifest, &finals, &results.incomplete))
