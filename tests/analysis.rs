@@ -25,6 +25,8 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     for label in ["random__action_repeat-1 (n = 2)", "random__action_repeat-2 (n = 2)", "episode"] {
         assert!(svg.contains(label), "legend/axis `{label}` in the figure");
     }
+    let index = std::fs::read_to_string(report.join("README.md")).unwrap();
+    assert!(index.contains("## small") && index.contains("(small/pendulum.svg)"), "{index}");
     let best = std::fs::read_to_string(report.join("small/pendulum-running-max.svg")).unwrap();
     assert!(best.contains("best return so far") && best.contains("random__action_repeat-2 (n = 2)"));
 
@@ -35,6 +37,7 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     };
     let (mean, std) = mean_std(&[last_return(3), last_return(7)]);
     let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
+    assert!(summary.contains("Produced by 4 trial(s) of") && summary.contains("4 episodes per trial (1 seed episodes), seeds 3, 7"), "{summary}");
     let row = summary.lines().find(|l| l.contains("| random__action_repeat-2 |")).expect("a row per planner");
     assert!(row.contains(&format!("{mean:.2} ± {std:.2}")), "{row} vs {mean:.2} ± {std:.2}");
 }

@@ -12,22 +12,25 @@ pub struct Results {
     pub frame: DataFrame,
     /// Trials left out because they are not complete (running, interrupted or failed).
     pub incomplete: Vec<PathBuf>,
+    /// Provenance of every trial in the frame, in the same order.
+    pub provenance: Vec<Provenance>,
 }
 
 /// Load `results/<manifest>/<env>/<planner>/seed-<k>.csv` for every complete trial.
 pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
     let mut frames = Vec::new();
     let mut incomplete = Vec::new();
+    let mut provenances = Vec::new();
     for env_dir in sorted_dirs(dir)? {
         let env = file_name(&env_dir);
         for planner_dir in sorted_dirs(&env_dir)? {
             let planner = file_name(&planner_dir);
             for (seed, csv) in seed_files(&planner_dir)? {
-                let provenance = planner_dir.join(format!("seed-{seed}.json"));
-                if !is_complete(&provenance) {
+                let Some(provenance) = complete_provenance(&planner_dir.join(format!("seed-{seed}.json"))) else {
                     incomplete.push(csv);
                     continue;
-                }
+                };
+                provenances.push(provenance);
                 let mut frame = read_csv(&csv)?;
                 let n = frame.height();
                 frame.with_column(Column::new("env".into(), vec![env.clone(); n]))?;
@@ -48,7 +51,7 @@ pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
         }
     };
     frame.rechunk_mut();
-    Ok(Results { frame, incomplete })
+    Ok(Results { frame, incomplete, provenance: provenances })
 }
 
 /// One results file, every column but `phase` as Float64: inference would make a column Int64
@@ -67,11 +70,11 @@ fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
     Ok(frame)
 }
 
-fn is_complete(provenance: &Path) -> bool {
-    std::fs::read_to_string(provenance)
+fn complete_provenance(path: &Path) -> Option<Provenance> {
+    std::fs::read_to_string(path)
         .ok()
         .and_then(|t| serde_json::from_str::<Provenance>(&t).ok())
-        .is_some_and(|p| p.status == TrialStatusTag::Complete)
+        .filter(|p| p.status == TrialStatusTag::Complete)
 }
 
 fn sorted_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {

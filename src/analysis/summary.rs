@@ -4,6 +4,7 @@ use std::fmt::Write;
 use std::path::PathBuf;
 
 use super::FinalReturn;
+use crate::experiment::Provenance;
 
 fn pm(mean: f64, std: f64) -> String {
     if std.is_nan() {
@@ -25,9 +26,28 @@ fn ci95(mean: f64, std: f64, n: u32) -> String {
     format!("[{:.2}, {:.2}]", mean - half, mean + half)
 }
 
-pub fn summary_markdown(manifest: &str, finals: &[FinalReturn], incomplete: &[PathBuf]) -> String {
+/// Distinct values, in first-seen order, joined.
+fn distinct(values: impl Iterator<Item = String>) -> String {
+    let mut seen: Vec<String> = Vec::new();
+    for v in values {
+        if !seen.contains(&v) {
+            seen.push(v);
+        }
+    }
+    seen.join(", ")
+}
+
+pub fn summary_markdown(manifest: &str, finals: &[FinalReturn], incomplete: &[PathBuf], provenance: &[Provenance]) -> String {
     let mut out = String::new();
     writeln!(out, "# {manifest}: returns per environment and planner\n").unwrap();
+    writeln!(out, "Produced by {} trial(s) of `{}`: {} episodes per trial ({} seed episodes), seeds {}; code {}.\n",
+        provenance.len(),
+        distinct(provenance.iter().map(|p| p.manifest_file.clone())),
+        distinct(provenance.iter().map(|p| p.config.episodes.to_string())),
+        distinct(provenance.iter().map(|p| p.config.seed_episodes.to_string())),
+        distinct(provenance.iter().map(|p| p.config.seed.to_string())),
+        distinct(provenance.iter().map(|p| format!("{}{}", &p.git.commit[..p.git.commit.len().min(12)], if p.git.dirty { " (dirty)" } else { "" }))),
+    ).unwrap();
     writeln!(out, "Mean ± sample standard deviation across seeds (no ± with a single seed), and the 95% \
                    confidence interval of the mean (Student's t). *Final* is the last episode's return, \
                    *best* each seed's best episode.\n").unwrap();
