@@ -3,6 +3,7 @@
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
+use super::records::PlannerSummary;
 use crate::env::AgentEnv;
 use crate::model::{ReplayBuffer, Transition};
 use crate::plan::{Dynamics, Planner};
@@ -16,12 +17,7 @@ pub struct EpisodeOutcome {
     pub decisions: usize,
     pub plan_seconds: f64,
     /// Means over the episode's decisions of what the planner reported (when it did).
-    pub predicted_return: Option<f64>,
-    pub info_gain: Option<f64>,
-    pub model_evals: f64,
-    pub nan_returns: u64,
-    pub tree_nodes: Option<f64>,
-    pub tree_depth: Option<f64>,
+    pub planner: PlannerSummary,
 }
 
 fn mean(values: &[f64]) -> Option<f64> {
@@ -72,11 +68,13 @@ pub fn run_episode(
         raw_steps: env.elapsed(),
         decisions,
         plan_seconds,
-        predicted_return: mean(&predicted),
-        info_gain: mean(&gains),
-        model_evals: evals as f64 / decisions as f64,
-        nan_returns: nans,
-        tree_nodes: mean(&nodes),
-        tree_depth: mean(&depths),
+        planner: PlannerSummary {
+            predicted_return: mean(&predicted),
+            info_gain: mean(&gains),
+            model_evals: evals as f64 / decisions as f64,
+            nan_returns: nans,
+            tree_nodes: mean(&nodes),
+            tree_depth: mean(&depths),
+        },
     })
 }

@@ -39,7 +39,15 @@ pub struct EpisodeRecord {
     /// That model's one-step error on this episode's transitions, which it was not trained on,
     /// in units of the delta variance (`LearnedModel::one_step_error`).
     pub model_error: Option<f64>,
-    /// Mean over the episode's decisions of the planner's predicted return of its plan.
+    /// What the planner reported, averaged over the episode's decisions.
+    #[serde(flatten)]
+    pub planner: PlannerSummary,
+}
+
+/// A planner's per-decision statistics (`plan::DecisionStats`), over one episode.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PlannerSummary {
+    /// Mean over decisions of the planner's predicted return of its plan.
     pub predicted_return: Option<f64>,
     /// Mean over decisions of the chosen plan's information gain per step (λ > 0 only).
     pub info_gain: Option<f64>,
@@ -80,8 +88,9 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
     let mut out = format!("{EPISODE_HEADER}\n");
     for r in records {
         let (nll, mse, err) = (opt(r.train_nll), opt(r.reward_mse), opt(r.model_error));
-        let (pred, ig) = (opt(r.predicted_return), opt(r.info_gain));
-        let (nodes, depth) = (opt(r.tree_nodes), opt(r.tree_depth));
+        let p = &r.planner;
+        let (pred, ig) = (opt(p.predicted_return), opt(p.info_gain));
+        let (nodes, depth) = (opt(p.tree_nodes), opt(p.tree_depth));
         writeln!(
             out,
             "{},{},{},{},{},{nll},{mse},{err},{pred},{ig},{},{},{nodes},{depth}",
@@ -90,8 +99,8 @@ pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
             r.ret,
             r.steps,
             r.running_max,
-            r.model_evals,
-            r.nan_returns
+            p.model_evals,
+            p.nan_returns
         )
         .unwrap();
     }

@@ -204,12 +204,7 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             train_nll: trained.as_ref().map(|(_, r, _)| r.final_nll),
             reward_mse: trained.as_ref().and_then(|(_, r, _)| r.final_reward_mse),
             model_error,
-            predicted_return: outcome.predicted_return,
-            info_gain: outcome.info_gain,
-            model_evals: outcome.model_evals,
-            nan_returns: outcome.nan_returns,
-            tree_nodes: outcome.tree_nodes,
-            tree_depth: outcome.tree_depth,
+            planner: outcome.planner.clone(),
         });
         state.timings.push(TimingRecord {
             episode,
