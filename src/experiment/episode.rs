@@ -14,7 +14,6 @@ pub struct EpisodeOutcome {
     /// Sum of raw rewards.
     pub ret: f64,
     pub raw_steps: usize,
-    pub decisions: usize,
     pub plan_seconds: f64,
     /// Means over the episode's decisions of what the planner reported (when it did).
     pub planner: PlannerSummary,
@@ -66,7 +65,6 @@ pub fn run_episode(
     Ok(EpisodeOutcome {
         ret,
         raw_steps: env.elapsed(),
-        decisions,
         plan_seconds,
         planner: PlannerSummary {
             predicted_return: mean(&predicted),
