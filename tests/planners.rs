@@ -36,12 +36,11 @@ fn cem_runs_end_to_end_and_records_its_decisions() {
     let results = dir.path().join("results");
     let out = run(&manifest, &results, &[], &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let csv = std::fs::read_to_string(results.join("cem-e2e/pendulum/cem/seed-1.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
-    assert_eq!(rows.len(), 4);
-    assert_eq!(rows[1][col("predicted_return")], "", "the seed episode does not plan");
-    for row in &rows[2..] {
+    let csv = Csv::read(&results.join("cem-e2e/pendulum/cem/seed-1.csv"));
+    let (rows, col) = (&csv.rows, |name: &str| csv.col(name));
+    assert_eq!(rows.len(), 3);
+    assert_eq!(rows[0][col("predicted_return")], "", "the seed episode does not plan");
+    for row in &rows[1..] {
         assert_eq!(row[col("phase")], "plan");
         assert!(row[col("predicted_return")].parse::<f64>().unwrap().is_finite());
         assert!(row[col("info_gain")].parse::<f64>().unwrap().is_finite());
@@ -70,10 +69,9 @@ fn mcts_planners_run_end_to_end_and_record_their_trees() {
         let results = dir.path().join("results");
         let out = run(&manifest, &results, &[], &[]);
         assert!(out.status.success(), "{kind}: {}", stderr(&out));
-        let csv = std::fs::read_to_string(results.join(format!("cem-e2e/pendulum/{kind}/seed-1.csv"))).unwrap();
-        let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-        let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
-        for row in &rows[2..] {
+        let csv = Csv::read(&results.join(format!("cem-e2e/pendulum/{kind}/seed-1.csv")));
+        let (rows, col) = (&csv.rows, |name: &str| csv.col(name));
+        for row in &rows[1..] {
             let nodes: f64 = row[col("tree_nodes")].parse().unwrap();
             let depth: f64 = row[col("tree_depth")].parse().unwrap();
             // 12 simulations add at most 12 nodes to the root; a depth-2 tree has at most 1 + 3 + 9.
@@ -111,10 +109,9 @@ fn with_the_true_reward_no_reward_model_is_trained_and_cem_plans_with_the_enviro
     let results = dir.path().join("results");
     let out = run(&manifest, &results, &[], &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let csv = std::fs::read_to_string(results.join("cem-e2e/pendulum/cem/seed-1.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
-    for row in &rows[2..] {
+    let csv = Csv::read(&results.join("cem-e2e/pendulum/cem/seed-1.csv"));
+    let (rows, col) = (&csv.rows, |name: &str| csv.col(name));
+    for row in &rows[1..] {
         assert_eq!(row[col("reward_mse")], "", "no reward model");
         // Pendulum's rewards are costs: a predicted return from the true reward is negative.
         assert!(row[col("predicted_return")].parse::<f64>().unwrap() < 0.0, "{row:?}");

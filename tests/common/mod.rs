@@ -56,6 +56,24 @@ pub fn result_csvs(root: &Path) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
+/// A results CSV: its header and rows, cells looked up by column name.
+pub struct Csv {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    pub fn read(path: &Path) -> Self {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines().map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
+        Self { header: lines.next().unwrap(), rows: lines.collect() }
+    }
+
+    pub fn col(&self, name: &str) -> usize {
+        self.header.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"))
+    }
+}
+
 /// A small manifest written into `dir`.
 pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
