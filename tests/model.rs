@@ -171,3 +171,46 @@ fn the_fused_adam_is_adam_after_pytorch_style_clipping() {
         assert!((got[i] as f64 - xs[i]).abs() < 1e-4, "component {i}: fused {} vs Adam {}", got[i], xs[i]);
     }
 }
+
+#[test]
+fn the_planners_forward_pass_is_bit_identical_to_candle() {
+    use candle_core::{Device, Tensor};
+    use mcts_cem::plan::Dynamics;
+    let data = pendulum_data(300, "inference");
+    let (s, a) = (3, 1);
+    // Hidden 200 at Mountain Car's width; row counts that are and are not multiples of the
+    // microkernel's 16, and 1 (a tree node's step).
+    let model = trained(&data, &config("ensemble_size = 5\nhidden = 200\nepochs = 1\nbatch_size = 50"), "inference");
+    let e = 5;
+    for n in [1usize, 7, 37, 64] {
+        let mut rng = stream(&["inference-inputs", &n.to_string()]);
+        let states: Vec<f32> = (0..e * n * s).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
+        let actions: Vec<f32> = (0..n * a).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
+        let broadcast: Vec<f32> = (0..e).flat_map(|_| actions.iter().copied()).collect();
+        let (next, var) = model
+            .propagate(&Tensor::from_vec(states.clone(), (e, n, s), &Device::Cpu).unwrap(), &Tensor::from_vec(broadcast, (e, n, a), &Device::Cpu).unwrap())
+            .unwrap();
+        let bits = |t: Tensor| t.flatten_all().unwrap().to_vec1::<f32>().unwrap().iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+        let (next, var) = (bits(next), bits(var));
+        let mut x = Vec::new();
+        for m in 0..e {
+            for c in 0..n {
+                x.extend_from_slice(&states[(m * n + c) * s..(m * n + c + 1) * s]);
+                x.extend_from_slice(&actions[c * a..(c + 1) * a]);
+            }
+        }
+        let reward = bits(model.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let (fast_next, fast_var, fast_reward) = pool.install(|| {
+                let (nx, v) = model.step(&states, &actions, n).unwrap();
+                let r = model.reward(&states, &actions, &nx, n).unwrap();
+                (nx, v, r)
+            });
+            let to_bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+            assert_eq!(to_bits(&fast_next), next, "next states, n = {n}, {threads} threads");
+            assert_eq!(to_bits(&fast_var), var, "variances, n = {n}, {threads} threads");
+            assert_eq!(to_bits(&fast_reward), reward, "rewards, n = {n}, {threads} threads");
+        }
+    }
+}

@@ -3,7 +3,7 @@
 
 use candle_core::{Device, Result, Tensor};
 
-use super::{Ensemble, Normalizer, ReplayBuffer, RewardModel};
+use super::{Ensemble, Inference, Normalizer, ReplayBuffer, RewardModel};
 
 /// Normalisers of the training data, fixed for one trained model.
 pub struct Normalization {
@@ -44,6 +44,8 @@ pub struct LearnedModel {
     pub ensemble: Ensemble,
     /// `None` when the manifest asks for the environment's true reward.
     pub reward: Option<RewardModel>,
+    /// The same weights as plain buffers: what the planners evaluate (`model::inference`).
+    pub inference: Inference,
 }
 
 /// A per-dimension vector as a [1, 1, d] f32 tensor, for broadcasting over [E, N, d].
@@ -52,8 +54,13 @@ fn row(values: &[f64]) -> Result<Tensor> {
 }
 
 impl LearnedModel {
+    pub fn new(norm: Normalization, ensemble: Ensemble, reward: Option<RewardModel>) -> Result<Self> {
+        let inference = Inference::new(&norm, &ensemble, reward.as_ref())?;
+        Ok(Self { norm, ensemble, reward, inference })
+    }
+
     /// One step of per-member propagation, in raw units (the CEM rollout's mode): member m
-    /// predicts from its own particle. `states` [E, N, S], `actions` [E, N, A] →
+    /// predicts from its own particle. The candle reference of `Inference::step`. `states` [E, N, S], `actions` [E, N, A] →
     /// (next-state means, delta variances), each [E, N, S].
     pub fn propagate(&self, states: &Tensor, actions: &Tensor) -> Result<(Tensor, Tensor)> {
         let n = &self.norm;

@@ -137,5 +137,5 @@ pub fn train(
         report.final_nll = nll_sum / steps as f64;
         report.final_reward_mse = reward.as_ref().map(|_| mse_sum / steps as f64);
     }
-    Ok((LearnedModel { norm, ensemble, reward }, report))
+    Ok((LearnedModel::new(norm, ensemble, reward)?, report))
 }

@@ -1,8 +1,6 @@
 //! What a planner asks of a model: per-member one-step predictions and rewards, on flat f32
 //! buffers so that a hand-made model (in tests) is as easy to plug in as the learned one.
 
-use candle_core::{Device, Tensor};
-
 use crate::env::TrueReward;
 use crate::model::LearnedModel;
 
@@ -22,10 +20,6 @@ pub trait Dynamics {
     fn delta_scale(&self) -> Vec<f64>;
 }
 
-fn candle(e: candle_core::Error) -> String {
-    format!("model evaluation: {e}")
-}
-
 impl Dynamics for LearnedModel {
     fn members(&self) -> usize {
         self.ensemble.shape.members
@@ -36,31 +30,11 @@ impl Dynamics for LearnedModel {
     }
 
     fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
-        let (e, s) = (self.members(), self.state_dim());
-        let a = actions.len() / n;
-        let states = Tensor::from_vec(states.to_vec(), (e, n, s), &Device::Cpu).map_err(candle)?;
-        let actions = Tensor::from_vec(actions.to_vec(), (1, n, a), &Device::Cpu)
-            .and_then(|t| t.broadcast_as((e, n, a)))
-            .and_then(|t| t.contiguous())
-            .map_err(candle)?;
-        let (next, var) = self.propagate(&states, &actions).map_err(candle)?;
-        let flat = |t: Tensor| t.flatten_all().and_then(|t| t.to_vec1::<f32>()).map_err(candle);
-        Ok((flat(next)?, flat(var)?))
+        Ok(self.inference.step(states, actions, n))
     }
 
     fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
-        let reward = self.reward.as_ref().ok_or("the model has no reward model (reward = \"true\"): plan with WithTrueReward")?;
-        let (e, s) = (self.members(), self.state_dim());
-        let a = actions.len() / n;
-        let mut x = Vec::with_capacity(e * n * (s + a));
-        for m in 0..e {
-            for c in 0..n {
-                x.extend_from_slice(&states[(m * n + c) * s..(m * n + c + 1) * s]);
-                x.extend_from_slice(&actions[c * a..(c + 1) * a]);
-            }
-        }
-        let x = Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).map_err(candle)?;
-        reward.forward(&x).and_then(|r| r.flatten_all()).and_then(|r| r.to_vec1::<f32>()).map_err(candle)
+        self.inference.reward(states, actions, n).ok_or_else(|| "the model has no reward model (reward = \"true\"): plan with WithTrueReward".into())
     }
 
     fn delta_scale(&self) -> Vec<f64> {
