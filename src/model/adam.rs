@@ -1,11 +1,15 @@
 //! Adam (Kingma & Ba 2015, Algorithm 1) fused with global gradient-norm clipping, in one pass
-//! over plain f32 buffers per parameter.
+//! per parameter, in place.
 //!
 //! candle-nn's AdamW (weight decay 0) is the same algorithm, but builds about ten temporary
 //! tensors per parameter per step: at HalfCheetah sizes that was 134 ms of a 240 ms training
-//! step, this takes a few. The update is deterministic (a fixed sequential order).
+//! step. Here the gradients are read where autograd left them and the parameters updated in
+//! their own storage (a candle in-place op): no copies. The update is deterministic (a fixed
+//! sequential order).
 
-use candle_core::{backprop::GradStore, Result, Tensor, Var};
+use std::cell::RefCell;
+
+use candle_core::{backprop::GradStore, CpuStorage, InplaceOp2, Layout, Result, Storage, Tensor, Var};
 
 pub struct Adam {
     lr: f64,
@@ -14,41 +18,99 @@ pub struct Adam {
     eps: f64,
     t: i32,
     /// Each parameter with its first and second moment estimates.
-    params: Vec<(Var, Vec<f32>, Vec<f32>)>,
+    params: Vec<(Var, RefCell<Moments>)>,
+}
+
+struct Moments {
+    m: Vec<f32>,
+    v: Vec<f32>,
+}
+
+/// A contiguous f32 CPU tensor's values, borrowed.
+fn with_values<T>(tensor: &Tensor, f: impl FnOnce(&[f32]) -> T) -> Result<T> {
+    let (storage, layout) = tensor.storage_and_layout();
+    match (&*storage, layout.contiguous_offsets()) {
+        (Storage::Cpu(CpuStorage::F32(values)), Some((start, end))) => Ok(f(&values[start..end])),
+        _ => Err(candle_core::Error::Msg("Adam expects contiguous f32 CPU tensors".into())),
+    }
+}
+
+/// One parameter's update, applied to its storage by candle (`Tensor::inplace_op2`).
+struct Update<'a> {
+    moments: &'a RefCell<Moments>,
+    coef: f32,
+    b1: f32,
+    b2: f32,
+    bc1: f32,
+    bc2: f32,
+    lr: f32,
+    eps: f32,
+}
+
+impl InplaceOp2 for Update<'_> {
+    fn name(&self) -> &'static str {
+        "adam-update"
+    }
+
+    fn cpu_fwd(&self, theta: &mut CpuStorage, theta_l: &Layout, grad: &CpuStorage, grad_l: &Layout) -> Result<()> {
+        let (CpuStorage::F32(theta), CpuStorage::F32(grad)) = (theta, grad) else {
+            return Err(candle_core::Error::Msg("Adam expects f32 parameters".into()));
+        };
+        let (Some((t0, t1)), Some((g0, g1))) = (theta_l.contiguous_offsets(), grad_l.contiguous_offsets()) else {
+            return Err(candle_core::Error::Msg("Adam expects contiguous parameters".into()));
+        };
+        let Moments { m, v } = &mut *self.moments.borrow_mut();
+        let (theta, grad) = (&mut theta[t0..t1], &grad[g0..g1]);
+        for i in 0..theta.len() {
+            let gi = grad[i] * self.coef;
+            m[i] = self.b1 * m[i] + (1.0 - self.b1) * gi;
+            v[i] = self.b2 * v[i] + (1.0 - self.b2) * gi * gi;
+            theta[i] -= self.lr * (m[i] / self.bc1) / ((v[i] / self.bc2).sqrt() + self.eps);
+        }
+        Ok(())
+    }
 }
 
 impl Adam {
     /// β₁ = 0.9, β₂ = 0.999 (PyTorch's and candle's defaults, which Tschantz keeps).
     pub fn new(vars: Vec<Var>, lr: f64, eps: f64) -> Self {
-        let params = vars.into_iter().map(|v| (v.clone(), vec![0.0; v.elem_count()], vec![0.0; v.elem_count()])).collect();
+        let params = vars
+            .into_iter()
+            .map(|v| {
+                let n = v.elem_count();
+                (v, RefCell::new(Moments { m: vec![0.0; n], v: vec![0.0; n] }))
+            })
+            .collect();
         Self { lr, beta1: 0.9, beta2: 0.999, eps, t: 0, params }
     }
 
     /// One step on `grads`, first scaled as PyTorch's `clip_grad_norm_(max_norm)` scales them:
     /// by max / (‖g‖ + 1e-6) when the global norm ‖g‖ exceeds `max_norm`. Returns ‖g‖.
     pub fn step_clipped(&mut self, grads: &GradStore, max_norm: f64) -> Result<f64> {
-        let flat: Vec<Option<Vec<f32>>> = self
-            .params
-            .iter()
-            .map(|(var, _, _)| grads.get(var).map(|g| g.flatten_all().and_then(|g| g.to_vec1::<f32>())).transpose())
-            .collect::<Result<_>>()?;
-        let norm = flat.iter().flatten().flat_map(|g| g.iter()).map(|&x| x as f64 * x as f64).sum::<f64>().sqrt();
-        let coef = (max_norm / (norm + 1e-6)).min(1.0) as f32;
-        self.t += 1;
-        let (b1, b2) = (self.beta1 as f32, self.beta2 as f32);
-        let bc1 = (1.0 - self.beta1.powi(self.t)) as f32;
-        let bc2 = (1.0 - self.beta2.powi(self.t)) as f32;
-        let (lr, eps) = (self.lr as f32, self.eps as f32);
-        for ((var, m, v), g) in self.params.iter_mut().zip(flat) {
-            let Some(g) = g else { continue };
-            let mut theta = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-            for i in 0..theta.len() {
-                let gi = g[i] * coef;
-                m[i] = b1 * m[i] + (1.0 - b1) * gi;
-                v[i] = b2 * v[i] + (1.0 - b2) * gi * gi;
-                theta[i] -= lr * (m[i] / bc1) / ((v[i] / bc2).sqrt() + eps);
+        // One running sum over every component in parameter order (not per-parameter partial
+        // sums): the order decides the last bits of the norm.
+        let mut squares = 0.0f64;
+        for (var, _) in &self.params {
+            if let Some(g) = grads.get(var) {
+                with_values(g, |g| g.iter().for_each(|&x| squares += x as f64 * x as f64))?;
             }
-            var.set(&Tensor::from_vec(theta, var.shape(), var.device())?)?;
+        }
+        let norm = squares.sqrt();
+        self.t += 1;
+        let update = |moments| Update {
+            moments,
+            coef: (max_norm / (norm + 1e-6)).min(1.0) as f32,
+            b1: self.beta1 as f32,
+            b2: self.beta2 as f32,
+            bc1: (1.0 - self.beta1.powi(self.t)) as f32,
+            bc2: (1.0 - self.beta2.powi(self.t)) as f32,
+            lr: self.lr as f32,
+            eps: self.eps as f32,
+        };
+        for (var, moments) in &self.params {
+            if let Some(g) = grads.get(var) {
+                var.as_tensor().inplace_op2(g, &update(moments))?;
+            }
         }
         Ok(norm)
     }
