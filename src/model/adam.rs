@@ -9,6 +9,8 @@
 
 use std::cell::RefCell;
 
+use rayon::prelude::*;
+
 use candle_core::{backprop::GradStore, CpuStorage, InplaceOp2, Layout, Result, Storage, Tensor, Var};
 
 pub struct Adam {
@@ -61,12 +63,19 @@ impl InplaceOp2 for Update<'_> {
         };
         let Moments { m, v } = &mut *self.moments.borrow_mut();
         let (theta, grad) = (&mut theta[t0..t1], &grad[g0..g1]);
-        for i in 0..theta.len() {
-            let gi = grad[i] * self.coef;
-            m[i] = self.b1 * m[i] + (1.0 - self.b1) * gi;
-            v[i] = self.b2 * v[i] + (1.0 - self.b2) * gi * gi;
-            theta[i] -= self.lr * (m[i] / self.bc1) / ((v[i] / self.bc2).sqrt() + self.eps);
-        }
+        // Element-wise, so the blocks may run on any thread in any order: same bits.
+        const BLOCK: usize = 1 << 14;
+        let Self { coef, b1, b2, bc1, bc2, lr, eps, .. } = *self;
+        theta.par_chunks_mut(BLOCK).zip(grad.par_chunks(BLOCK)).zip(m.par_chunks_mut(BLOCK)).zip(v.par_chunks_mut(BLOCK)).for_each(
+            |(((theta, grad), m), v)| {
+                for (((theta, &g), m), v) in theta.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut()) {
+                    let gi = g * coef;
+                    *m = b1 * *m + (1.0 - b1) * gi;
+                    *v = b2 * *v + (1.0 - b2) * gi * gi;
+                    *theta -= lr * (*m / bc1) / ((*v / bc2).sqrt() + eps);
+                }
+            },
+        );
         Ok(())
     }
 }
