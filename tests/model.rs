@@ -140,18 +140,16 @@ fn per_member_propagation_agrees_with_the_ensemble_mean_prediction() {
 
 #[test]
 fn the_fused_adam_is_adam_after_pytorch_style_clipping() {
-    use candle_core::{Device, Tensor, Var};
     use mcts_cem::model::Adam;
     // f(x) = Σ c_i (x_i − t_i)², 20 steps, clipped at a norm the early gradients exceed.
     let (c, t, x0, max_norm) = ([1.0f64, 3.0, 0.5], [2.0f64, -1.0, 0.25], [0.0f64, 0.5, -2.0], 4.0);
-    let x = Var::from_tensor(&Tensor::new(&[x0[0] as f32, x0[1] as f32, x0[2] as f32], &Device::Cpu).unwrap()).unwrap();
-    let (ct, tt) = (Tensor::new(&[1.0f32, 3.0, 0.5], &Device::Cpu).unwrap(), Tensor::new(&[2.0f32, -1.0, 0.25], &Device::Cpu).unwrap());
-    let mut adam = Adam::new(vec![x.clone()], 0.1, 1e-8);
+    let mut x: Vec<f32> = x0.iter().map(|&v| v as f32).collect();
+    let mut adam = Adam::new(3, 0.1, 1e-8);
     let (mut xs, mut m, mut v) = (x0, [0.0; 3], [0.0; 3]);
     let mut clipped = 0;
     for step in 1..=20 {
-        let loss = ((x.as_tensor() - &tt).unwrap().sqr().unwrap() * &ct).unwrap().sum_all().unwrap();
-        adam.step_clipped(&loss.backward().unwrap(), max_norm).unwrap();
+        let grads: Vec<f32> = (0..3).map(|i| 2.0 * c[i] as f32 * (x[i] - t[i] as f32)).collect();
+        adam.step_clipped(&mut x, &grads, max_norm);
         let g: Vec<f64> = (0..3).map(|i| 2.0 * c[i] * (xs[i] - t[i])).collect();
         let norm = g.iter().map(|g| g * g).sum::<f64>().sqrt();
         let coef = (max_norm / (norm + 1e-6)).min(1.0);
@@ -166,7 +164,7 @@ fn the_fused_adam_is_adam_after_pytorch_style_clipping() {
     }
     assert!(clipped >= 3, "the test exercises the clipping ({clipped} steps)");
     // f32 parameters against an f64 reference: 20 normalised steps drift by ~1e-5.
-    let got = x.as_tensor().to_vec1::<f32>().unwrap();
+    let got = x;
     for i in 0..3 {
         assert!((got[i] as f64 - xs[i]).abs() < 1e-4, "component {i}: fused {} vs Adam {}", got[i], xs[i]);
     }
@@ -212,5 +210,56 @@ fn the_planners_forward_pass_is_bit_identical_to_candle() {
             assert_eq!(to_bits(&fast_var), var, "variances, n = {n}, {threads} threads");
             assert_eq!(to_bits(&fast_reward), reward, "rewards, n = {n}, {threads} threads");
         }
+    }
+}
+
+#[test]
+fn hand_written_gradients_match_candle_autograd() {
+    use candle_core::{Device, Tensor};
+    use mcts_cem::model::{reward_loss_and_grad, Ensemble, EnsembleLoss, EnsembleShape, RewardModel, Workspace};
+    let (e, b, s, a, hidden) = (3, 7, 3, 2, 8);
+    let shape = EnsembleShape { members: e, input: s + a, output: s, hidden, min_logvar: -5.0, max_logvar: -1.0 };
+    let ensemble = Ensemble::new(shape, &mut stream(&["grad-init"])).unwrap();
+    let reward = RewardModel::new(s + a, hidden, &mut stream(&["grad-init-reward"])).unwrap();
+    let mut rng = stream(&["grad-data"]);
+    let mut randn = |n: usize| -> Vec<f32> { (0..n).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect() };
+    let (x, y, ry) = (randn(e * b * (s + a)), randn(e * b * s), randn(e * b));
+
+    // candle: the summed loss of training, through autograd.
+    let xt = Tensor::from_vec(x.clone(), (e, b, s + a), &Device::Cpu).unwrap();
+    let per_member = ensemble.nll_per_member(&xt, &Tensor::from_vec(y.clone(), (e, b, s), &Device::Cpu).unwrap()).unwrap();
+    let rx = Tensor::from_vec(x.clone(), (e * b, s + a), &Device::Cpu).unwrap();
+    let mse = reward.mse(&rx, &Tensor::from_vec(ry.clone(), (e * b, 1), &Device::Cpu).unwrap()).unwrap();
+    let loss = (per_member.sum_all().unwrap() + &mse).unwrap();
+    let grads = loss.backward().unwrap();
+    // The autograd gradients in the flat layout, through a model of the same shapes.
+    let holder = Ensemble::new(shape, &mut stream(&["holder"])).unwrap();
+    for (var, slot) in ensemble.vars().iter().zip(holder.vars()) {
+        slot.set(grads.get(var).unwrap()).unwrap();
+    }
+    let reward_holder = RewardModel::new(s + a, hidden, &mut stream(&["holder-reward"])).unwrap();
+    for (var, slot) in reward.vars().iter().zip(reward_holder.vars()) {
+        slot.set(grads.get(var).unwrap()).unwrap();
+    }
+    let expected_ensemble = holder.member_major().unwrap();
+    let expected_reward = reward_holder.flat().unwrap();
+
+    let ours = EnsembleLoss { arch: ensemble.architecture(), members: e, state: s, min_logvar: -5.0, max_logvar: -1.0 };
+    let params = ensemble.member_major().unwrap();
+    let mut got_ensemble = vec![0f32; params.len()];
+    let mut ws: Vec<Workspace> = (0..e).map(|_| Workspace::default()).collect();
+    let losses = ours.loss_and_grad(&params, &x, &y, b, &mut got_ensemble, &mut ws);
+    let mut got_reward = vec![0f32; expected_reward.len()];
+    let got_mse = reward_loss_and_grad(&reward.architecture(), &reward.flat().unwrap(), &x, &ry, &mut got_reward, &mut Workspace::default(), 2);
+
+    for (m, (ours, theirs)) in losses.iter().zip(per_member.to_vec1::<f32>().unwrap()).enumerate() {
+        assert!((ours - theirs as f64).abs() < 1e-5 * (theirs as f64).abs().max(1.0), "member {m} loss: {ours} vs candle {theirs}");
+    }
+    let theirs = mse.to_scalar::<f32>().unwrap() as f64;
+    assert!((got_mse - theirs).abs() < 1e-5 * theirs.max(1.0), "reward MSE {got_mse} vs candle {theirs}");
+    for (what, got, expected) in [("ensemble", &got_ensemble, &expected_ensemble), ("reward model", &got_reward, &expected_reward)] {
+        let scale = expected.iter().fold(0f32, |m, g| m.max(g.abs()));
+        let worst = got.iter().zip(expected.iter()).map(|(g, x)| (g - x).abs()).fold(0f32, f32::max);
+        assert!(scale > 0.0 && worst <= 1e-5 * scale, "{what}: worst gradient difference {worst} (largest gradient {scale})");
     }
 }

@@ -16,6 +16,69 @@ pub enum Activation {
     Identity,
 }
 
+/// A matrix operand of [`matmul`]: row-major as stored, or the transpose of what is stored.
+#[derive(Clone, Copy)]
+pub struct Operand<'a> {
+    pub data: &'a [f32],
+    pub transposed: bool,
+}
+
+impl<'a> Operand<'a> {
+    pub fn plain(data: &'a [f32]) -> Self {
+        Self { data, transposed: false }
+    }
+    pub fn transposed(data: &'a [f32]) -> Self {
+        Self { data, transposed: true }
+    }
+    /// (row stride, column stride) of the `rows × cols` matrix this operand stands for.
+    fn strides(&self, rows: usize, cols: usize) -> (isize, isize) {
+        if self.transposed {
+            (1, rows as isize)
+        } else {
+            (cols as isize, 1)
+        }
+    }
+}
+
+/// `dst` [m, n] = lhs [m, k] · rhs [k, n] (or `+=` with `accumulate`), row-major, through
+/// gemm (the kernel candle calls; `accumulate = false` is candle's call exactly). `threads` > 1
+/// lets gemm split the work over the current rayon pool: same bits either way.
+#[allow(clippy::too_many_arguments)]
+pub fn matmul(dst: &mut [f32], m: usize, n: usize, k: usize, lhs: Operand, rhs: Operand, accumulate: bool, threads: usize) {
+    assert!(dst.len() == m * n && lhs.data.len() == m * k && rhs.data.len() == k * n, "matmul shapes");
+    if m == 0 || n == 0 {
+        return;
+    }
+    let parallelism = if threads > 1 { Parallelism::Rayon(threads) } else { Parallelism::None };
+    let ((lhs_rs, lhs_cs), (rhs_rs, rhs_cs)) = (lhs.strides(m, k), rhs.strides(k, n));
+    let alpha = if accumulate { 1.0 } else { 0.0 };
+    // SAFETY: the lengths are checked above against the strides' extents; `dst` is a unique
+    // borrow, so it aliases neither operand.
+    unsafe {
+        gemm(
+            m,
+            n,
+            k,
+            dst.as_mut_ptr(),
+            1,
+            n as isize,
+            accumulate,
+            lhs.data.as_ptr(),
+            lhs_cs,
+            lhs_rs,
+            rhs.data.as_ptr(),
+            rhs_cs,
+            rhs_rs,
+            alpha,
+            1.0,
+            false,
+            false,
+            false,
+            parallelism,
+        );
+    }
+}
+
 pub struct Dense {
     pub input: usize,
     pub output: usize,
@@ -35,38 +98,8 @@ impl Dense {
     /// activation. `threads` > 1 lets gemm split the
     /// rows and columns over the current rayon pool (same bits either way).
     pub fn forward(&self, x: &[f32], rows: usize, out: &mut Vec<f32>, exp_buffer: &mut Vec<f32>, threads: usize) {
-        assert_eq!(x.len(), rows * self.input);
         out.resize(rows * self.output, 0.0);
-        if rows == 0 {
-            return;
-        }
-        let parallelism = if threads > 1 { Parallelism::Rayon(threads) } else { Parallelism::None };
-        let (k, n) = (self.input as isize, self.output as isize);
-        // SAFETY: the three buffers hold rows×output, rows×input and input×output f32s, row-major,
-        // as the strides say; `out` does not alias `x` or the weights.
-        unsafe {
-            gemm(
-                rows,
-                self.output,
-                self.input,
-                out.as_mut_ptr(),
-                1,
-                n,
-                false,
-                x.as_ptr(),
-                1,
-                k,
-                self.weight.as_ptr(),
-                1,
-                n,
-                0.0,
-                1.0,
-                false,
-                false,
-                false,
-                parallelism,
-            );
-        }
+        matmul(out, rows, self.output, self.input, Operand::plain(x), Operand::plain(&self.weight), false, threads);
         for row in out.chunks_exact_mut(self.output) {
             for (v, &b) in row.iter_mut().zip(&self.bias) {
                 *v += b;
@@ -87,9 +120,63 @@ impl Dense {
     }
 }
 
+/// The layer sizes (fan-in, fan-out) of one MLP and its hidden activation (the last layer is
+/// linear). Its parameters, as a flat buffer: layer after layer, the weights [in, out]
+/// (row-major), then the bias [out].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Architecture {
+    pub layers: Vec<(usize, usize)>,
+    pub hidden: Activation,
+}
+
+impl Architecture {
+    /// Parameters of one MLP.
+    pub fn len(&self) -> usize {
+        self.layers.iter().map(|&(i, o)| i * o + o).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.layers.is_empty()
+    }
+
+    pub fn input(&self) -> usize {
+        self.layers[0].0
+    }
+
+    pub fn output(&self) -> usize {
+        self.layers[self.layers.len() - 1].1
+    }
+
+    /// Where layer `l`'s weights and bias start in the MLP's buffer.
+    pub fn offsets(&self, l: usize) -> (usize, usize) {
+        let start: usize = self.layers[..l].iter().map(|&(i, o)| i * o + o).sum();
+        let (i, o) = self.layers[l];
+        (start, start + i * o)
+    }
+}
+
 /// Dense layers applied in turn.
 pub struct Mlp {
     pub layers: Vec<Dense>,
+}
+
+impl Mlp {
+    /// The network `arch` with the parameters of a flat buffer.
+    pub fn from_flat(arch: &Architecture, params: &[f32]) -> Self {
+        assert_eq!(params.len(), arch.len(), "parameters of the architecture");
+        let n = arch.layers.len();
+        let layers = arch
+            .layers
+            .iter()
+            .enumerate()
+            .map(|(l, &(fan_in, fan_out))| {
+                let (w, b) = arch.offsets(l);
+                let activation = if l + 1 < n { arch.hidden } else { Activation::Identity };
+                Dense::new(fan_in, fan_out, params[w..b].to_vec(), params[b..b + fan_out].to_vec(), activation)
+            })
+            .collect();
+        Self { layers }
+    }
 }
 
 /// The buffers one forward pass works in, one per layer so that their sizes stay put; kept by

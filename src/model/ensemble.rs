@@ -7,6 +7,7 @@
 use candle_core::{DType, Device, Result, Tensor, Var, D};
 use rand_chacha::ChaCha8Rng;
 
+use super::dense::{Activation, Architecture};
 use super::init::{xavier_normal, xavier_uniform};
 
 /// Sizes of an ensemble.
@@ -89,6 +90,48 @@ impl Ensemble {
 }
 
 impl Ensemble {
+    /// One member's network.
+    pub fn architecture(&self) -> Architecture {
+        let (i, h, o) = (self.shape.input, self.shape.hidden, self.shape.output);
+        Architecture { layers: vec![(i, h), (h, h), (h, h), (h, 2 * o)], hidden: Activation::Silu }
+    }
+
+    /// Every member's parameters as a flat `Architecture` buffer, member after member (the
+    /// layout of `model::backprop` and `model::inference`).
+    pub fn member_major(&self) -> Result<Vec<f32>> {
+        let e = self.shape.members;
+        let per_layer: Vec<(Vec<f32>, Vec<f32>)> = self
+            .layers
+            .iter()
+            .map(|l| Ok((l.weight.as_tensor().flatten_all()?.to_vec1::<f32>()?, l.bias.as_tensor().flatten_all()?.to_vec1::<f32>()?)))
+            .collect::<Result<_>>()?;
+        let mut out = Vec::with_capacity(e * self.architecture().len());
+        for m in 0..e {
+            for (w, b) in &per_layer {
+                let (wn, bn) = (w.len() / e, b.len() / e);
+                out.extend_from_slice(&w[m * wn..(m + 1) * wn]);
+                out.extend_from_slice(&b[m * bn..(m + 1) * bn]);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The inverse of [`Ensemble::member_major`]: these parameters into this ensemble.
+    pub fn set_member_major(&self, params: &[f32]) -> Result<()> {
+        let (e, arch) = (self.shape.members, self.architecture());
+        let p = arch.len();
+        assert_eq!(params.len(), e * p, "ensemble parameters");
+        for (l, layer) in self.layers.iter().enumerate() {
+            let (w, b) = arch.offsets(l);
+            let fan_out = arch.layers[l].1;
+            let weights: Vec<f32> = (0..e).flat_map(|m| params[m * p + w..m * p + b].iter().copied()).collect();
+            let biases: Vec<f32> = (0..e).flat_map(|m| params[m * p + b..m * p + b + fan_out].iter().copied()).collect();
+            layer.weight.set(&Tensor::from_vec(weights, layer.weight.shape(), &Device::Cpu)?)?;
+            layer.bias.set(&Tensor::from_vec(biases, layer.bias.shape(), &Device::Cpu)?)?;
+        }
+        Ok(())
+    }
+
     /// Every weight and bias, flattened in layer order (for determinism checks).
     pub fn parameters_flat(&self) -> Result<Vec<f32>> {
         let mut out = Vec::new();

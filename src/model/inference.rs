@@ -10,28 +10,15 @@
 
 use std::cell::RefCell;
 
-use candle_core::{Result, Var};
+use candle_core::Result;
 use rayon::prelude::*;
 
-use super::dense::{Activation, Dense, Mlp, Scratch};
+use super::dense::{Mlp, Scratch};
 use super::{Ensemble, Normalization, RewardModel};
 
 /// f64 normaliser statistics as the candle path uses them: f32.
 fn f32s(values: &[f64]) -> Vec<f32> {
     values.iter().map(|&v| v as f32).collect()
-}
-
-/// Per-member layers of `ensemble`: weights [E, in, out] → E weight matrices.
-fn member_layers(weight: &Var, bias: &Var, members: usize, activation: Activation) -> Result<Vec<Dense>> {
-    let (_, fan_in, fan_out) = weight.as_tensor().dims3()?;
-    let w = weight.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-    let b = bias.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-    Ok((0..members)
-        .map(|m| {
-            let weight = w[m * fan_in * fan_out..(m + 1) * fan_in * fan_out].to_vec();
-            Dense::new(fan_in, fan_out, weight, b[m * fan_out..(m + 1) * fan_out].to_vec(), activation)
-        })
-        .collect())
 }
 
 thread_local! {
@@ -65,34 +52,11 @@ pub struct Inference {
 
 impl Inference {
     pub fn new(norm: &Normalization, ensemble: &Ensemble, reward: Option<&RewardModel>) -> Result<Self> {
-        let e = ensemble.shape.members;
-        let vars = ensemble.vars();
-        let mut per_layer = Vec::new();
-        for (i, pair) in vars.chunks_exact(2).enumerate() {
-            let activation = if i + 1 < vars.len() / 2 { Activation::Silu } else { Activation::Identity };
-            per_layer.push(member_layers(&pair[0], &pair[1], e, activation)?);
-        }
-        let mut members: Vec<Mlp> = (0..e).map(|_| Mlp { layers: Vec::new() }).collect();
-        for layer in per_layer {
-            for (mlp, dense) in members.iter_mut().zip(layer) {
-                mlp.layers.push(dense);
-            }
-        }
+        let (arch, params) = (ensemble.architecture(), ensemble.member_major()?);
+        let members = params.chunks_exact(arch.len()).map(|p| Mlp::from_flat(&arch, p)).collect();
         let reward = match reward {
             None => None,
-            Some(r) => {
-                let vars = r.vars();
-                let n = vars.len() / 2;
-                let mut layers = Vec::with_capacity(n);
-                for (i, pair) in vars.chunks_exact(2).enumerate() {
-                    let (fan_in, fan_out) = pair[0].as_tensor().dims2()?;
-                    let activation = if i + 1 < n { Activation::Relu } else { Activation::Identity };
-                    let w = pair[0].as_tensor().flatten_all()?.to_vec1::<f32>()?;
-                    let b = pair[1].as_tensor().flatten_all()?.to_vec1::<f32>()?;
-                    layers.push(Dense::new(fan_in, fan_out, w, b, activation));
-                }
-                Some(Mlp { layers })
-            }
+            Some(r) => Some(Mlp::from_flat(&r.architecture(), &r.flat()?)),
         };
         let (lo, hi) = (ensemble.shape.min_logvar, ensemble.shape.max_logvar);
         Ok(Self {

@@ -3,6 +3,7 @@
 //! deterministically from our own random streams.
 
 mod adam;
+mod backprop;
 mod buffer;
 mod config;
 mod dense;
@@ -17,7 +18,8 @@ mod train;
 pub use adam::Adam;
 pub use buffer::{ReplayBuffer, Transition};
 pub use config::{ModelConfig, RewardSource, Retrain};
-pub use dense::{Activation, Dense, Mlp, Scratch};
+pub use backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
+pub use dense::{matmul, Activation, Architecture, Dense, Mlp, Operand, Scratch};
 pub use ensemble::{Ensemble, EnsembleShape};
 pub use inference::Inference;
 pub use learned::{LearnedModel, Normalization};

@@ -4,6 +4,7 @@
 use candle_core::{Device, Result, Tensor, Var};
 use rand_chacha::ChaCha8Rng;
 
+use super::dense::{Activation, Architecture};
 use super::init::torch_linear;
 
 pub struct RewardModel {
@@ -24,6 +25,33 @@ impl RewardModel {
 
     pub fn vars(&self) -> Vec<Var> {
         self.layers.iter().flat_map(|(w, b)| [w.clone(), b.clone()]).collect()
+    }
+
+    pub fn architecture(&self) -> Architecture {
+        let layers = self.layers.iter().map(|(w, _)| w.as_tensor().dims2()).collect::<Result<_>>().expect("2-D weights");
+        Architecture { layers, hidden: Activation::Relu }
+    }
+
+    /// The parameters as a flat `Architecture` buffer.
+    pub fn flat(&self) -> Result<Vec<f32>> {
+        let mut out = Vec::new();
+        for (w, b) in &self.layers {
+            out.extend(w.as_tensor().flatten_all()?.to_vec1::<f32>()?);
+            out.extend(b.as_tensor().flatten_all()?.to_vec1::<f32>()?);
+        }
+        Ok(out)
+    }
+
+    /// The inverse of [`RewardModel::flat`].
+    pub fn set_flat(&self, params: &[f32]) -> Result<()> {
+        let arch = self.architecture();
+        assert_eq!(params.len(), arch.len(), "reward-model parameters");
+        for (l, (w, b)) in self.layers.iter().enumerate() {
+            let (wo, bo) = arch.offsets(l);
+            w.set(&Tensor::from_slice(&params[wo..bo], w.shape(), &Device::Cpu)?)?;
+            b.set(&Tensor::from_slice(&params[bo..bo + arch.layers[l].1], b.shape(), &Device::Cpu)?)?;
+        }
+        Ok(())
     }
 
     /// `x` [M, in] → rewards [M, 1].

@@ -2,13 +2,14 @@
 //! fresh weights, `epochs` passes over the whole buffer, `batch_size` transitions per member per
 //! step, each member its own permutation every epoch, one Adam over both models on the summed
 //! loss (ensemble NLL summed over members + reward MSE), global gradient-norm clipping
-//! (fused into the Adam step, `model::adam`).
+//! (fused into the Adam step, `model::adam`). The gradients are hand-written for this
+//! architecture (`model::backprop`, checked against candle's autograd).
 
-use candle_core::{Device, Tensor};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use super::adam::Adam;
+use super::backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
 use super::{Ensemble, EnsembleShape, LearnedModel, ModelConfig, Normalization, ReplayBuffer, RewardModel, RewardSource};
 
 /// How training went, for the results row.
@@ -81,14 +82,30 @@ pub fn train(
     let raw_inputs: Vec<f32> = transitions.iter().flat_map(|t| t.state.iter().chain(&t.action).map(|&x| x as f32)).collect();
     let rewards: Vec<f32> = transitions.iter().map(|t| t.reward as f32).collect();
 
-    let mut vars = ensemble.vars();
+    // One flat buffer for both models (the ensemble member-major, then the reward model),
+    // trained with the hand-written gradients of `model::backprop`.
+    let ensemble_loss = EnsembleLoss {
+        arch: ensemble.architecture(),
+        members: e,
+        state: s,
+        min_logvar: config.min_logvar as f32,
+        max_logvar: config.max_logvar as f32,
+    };
+    let mut params = ensemble.member_major()?;
+    let split = params.len();
+    let reward_arch = reward.as_ref().map(|r| r.architecture());
     if let Some(r) = &reward {
-        vars.extend(r.vars());
+        params.extend(r.flat()?);
     }
-    let mut adam = Adam::new(vars, config.learning_rate, config.adam_eps);
+    let mut grads = vec![0f32; params.len()];
+    let mut adam = Adam::new(params.len(), config.learning_rate, config.adam_eps);
+    let mut member_ws: Vec<Workspace> = (0..e).map(|_| Workspace::default()).collect();
+    let mut reward_ws = Workspace::default();
+    let threads = rayon::current_num_threads();
 
     let width = s + a;
     let mut report = TrainReport { final_nll: f64::NAN, final_reward_mse: None };
+    let (mut x, mut y, mut rx, mut ry) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for epoch in 0..config.epochs {
         let perms: Vec<Vec<usize>> = (0..e).map(|_| permutation(n, batches)).collect();
         let (mut nll_sum, mut mse_sum, mut steps) = (0.0, 0.0, 0);
@@ -100,7 +117,7 @@ pub fn train(
                 break;
             }
             let b = end - start;
-            let (mut x, mut y, mut rx, mut ry) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            (x.clear(), y.clear(), rx.clear(), ry.clear());
             for perm in &perms {
                 for &i in &perm[start..end] {
                     x.extend_from_slice(&inputs[i * width..(i + 1) * width]);
@@ -109,33 +126,31 @@ pub fn train(
                     ry.push(rewards[i]);
                 }
             }
-            let x = Tensor::from_vec(x, (e, b, width), &Device::Cpu)?;
-            let y = Tensor::from_vec(y, (e, b, s), &Device::Cpu)?;
-            let per_member = ensemble.nll_per_member(&x, &y)?;
-            let member_losses = per_member.to_vec1::<f32>()?;
+            grads.fill(0.0);
+            let (ensemble_params, reward_params) = params.split_at(split);
+            let (ensemble_grads, reward_grads) = grads.split_at_mut(split);
+            let member_losses = ensemble_loss.loss_and_grad(ensemble_params, &x, &y, b, ensemble_grads, &mut member_ws);
             if let Some((m, &loss)) = member_losses.iter().enumerate().find(|(_, l)| !l.is_finite()) {
-                return Err(TrainError::Diverged { epoch, which: format!("ensemble member {m}"), loss: loss as f64 });
+                return Err(TrainError::Diverged { epoch, which: format!("ensemble member {m}"), loss });
             }
-            let mut loss = per_member.sum_all()?;
-            if let Some(r) = &reward {
-                let rx = Tensor::from_vec(rx, (e * b, width), &Device::Cpu)?;
-                let ry = Tensor::from_vec(ry, (e * b, 1), &Device::Cpu)?;
-                let mse = r.mse(&rx, &ry)?;
-                let value = mse.to_scalar::<f32>()? as f64;
-                if !value.is_finite() {
-                    return Err(TrainError::Diverged { epoch, which: "the reward model".into(), loss: value });
+            if let Some(arch) = &reward_arch {
+                let mse = reward_loss_and_grad(arch, reward_params, &rx, &ry, reward_grads, &mut reward_ws, threads);
+                if !mse.is_finite() {
+                    return Err(TrainError::Diverged { epoch, which: "the reward model".into(), loss: mse });
                 }
-                mse_sum += value;
-                loss = (loss + mse)?;
+                mse_sum += mse;
             }
-            nll_sum += member_losses.iter().map(|&l| l as f64).sum::<f64>() / e as f64;
+            nll_sum += member_losses.iter().sum::<f64>() / e as f64;
             steps += 1;
-            let grads = loss.backward()?;
-            adam.step_clipped(&grads, config.grad_clip)?;
+            adam.step_clipped(&mut params, &grads, config.grad_clip);
             start = end;
         }
         report.final_nll = nll_sum / steps as f64;
         report.final_reward_mse = reward.as_ref().map(|_| mse_sum / steps as f64);
+    }
+    ensemble.set_member_major(&params[..split])?;
+    if let Some(r) = &reward {
+        r.set_flat(&params[split..])?;
     }
     Ok((LearnedModel::new(norm, ensemble, reward)?, report))
 }

@@ -1,0 +1,171 @@
+//! Hand-written gradients of the two training losses for this fixed architecture: the
+//! ensemble's Gaussian NLL (DESIGN.md §2) and the reward model's MSE, forward and backward on
+//! plain f32 buffers with gemm (`model::dense::matmul`), the ensemble's members in parallel.
+//! candle's autograd computes the same gradients and is the reference: tests/model.rs compares
+//! them, and candle's `Ensemble::nll_per_member` the losses.
+//!
+//! Parameters live in one flat buffer per model, layer after layer: the weights [in, out]
+//! (row-major), then the bias [out]. The ensemble's buffer is its members' buffers one after the
+//! other, so that each member's parameters and gradients are one contiguous slice.
+
+use rayon::prelude::*;
+
+use super::dense::{matmul, Activation, Architecture, Operand};
+
+/// Activations kept by the forward pass for the backward one, reused across steps.
+#[derive(Default)]
+pub struct Workspace {
+    /// Pre-activations z_l and activations a_l of every layer ([rows, out_l] each).
+    pre: Vec<Vec<f32>>,
+    post: Vec<Vec<f32>>,
+    /// The gradient flowing down, and the one below it.
+    grad: Vec<f32>,
+    below: Vec<f32>,
+}
+
+fn activate(activation: Activation, z: f32) -> f32 {
+    match activation {
+        Activation::Silu => z / (1.0 + (-z).exp()),
+        Activation::Relu => z.max(0.0),
+        Activation::Identity => z,
+    }
+}
+
+/// d activation / dz at z (σ(z)(1 + z(1 − σ(z))) for swish).
+fn derivative(activation: Activation, z: f32) -> f32 {
+    match activation {
+        Activation::Silu => {
+            let s = 1.0 / (1.0 + (-z).exp());
+            s * (1.0 + z * (1.0 - s))
+        }
+        Activation::Relu => {
+            if z > 0.0 {
+                1.0
+            } else {
+                0.0
+            }
+        }
+        Activation::Identity => 1.0,
+    }
+}
+
+/// The forward pass on `x` [rows, in]; returns the output [rows, out] (kept in `ws`).
+fn forward<'w>(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, ws: &'w mut Workspace, threads: usize) -> &'w [f32] {
+    let n = arch.layers.len();
+    ws.pre.resize_with(n, Vec::new);
+    ws.post.resize_with(n, Vec::new);
+    for (l, &(fan_in, fan_out)) in arch.layers.iter().enumerate() {
+        let (w, b) = arch.offsets(l);
+        let (done, rest) = ws.post.split_at_mut(l);
+        let input: &[f32] = if l == 0 { x } else { &done[l - 1] };
+        let z = &mut ws.pre[l];
+        z.resize(rows * fan_out, 0.0);
+        matmul(z, rows, fan_out, fan_in, Operand::plain(input), Operand::plain(&params[w..b]), false, threads);
+        let bias = &params[b..b + fan_out];
+        for row in z.chunks_exact_mut(fan_out) {
+            row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c);
+        }
+        let activation = if l + 1 < n { arch.hidden } else { Activation::Identity };
+        let a = &mut rest[0];
+        a.clear();
+        a.extend(z.iter().map(|&v| activate(activation, v)));
+    }
+    &ws.post[n - 1]
+}
+
+/// The backward pass after [`forward`] on the same `x`: `d_out` [rows, out] is ∂loss/∂output;
+/// the parameter gradients are added to `grads`.
+fn backward(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, d_out: &[f32], ws: &mut Workspace, grads: &mut [f32], threads: usize) {
+    let n = arch.layers.len();
+    let Workspace { pre, post, grad, below } = ws;
+    grad.clear();
+    grad.extend_from_slice(d_out);
+    for l in (0..n).rev() {
+        let (fan_in, fan_out) = arch.layers[l];
+        let activation = if l + 1 < n { arch.hidden } else { Activation::Identity };
+        // ∂/∂z = ∂/∂a · a'(z)
+        if activation != Activation::Identity {
+            grad.iter_mut().zip(&pre[l]).for_each(|(g, &z)| *g *= derivative(activation, z));
+        }
+        let (w, b) = arch.offsets(l);
+        let input: &[f32] = if l == 0 { x } else { &post[l - 1] };
+        // ∂W = inputᵀ · ∂z, ∂b = Σ_rows ∂z.
+        matmul(&mut grads[w..b], fan_in, fan_out, rows, Operand::transposed(input), Operand::plain(grad), true, threads);
+        let db = &mut grads[b..b + fan_out];
+        for row in grad.chunks_exact(fan_out) {
+            db.iter_mut().zip(row).for_each(|(d, &g)| *d += g);
+        }
+        if l > 0 {
+            // ∂input = ∂z · Wᵀ
+            below.resize(rows * fan_in, 0.0);
+            matmul(below, rows, fan_in, fan_out, Operand::plain(grad), Operand::transposed(&params[w..b]), false, threads);
+            std::mem::swap(grad, below);
+        }
+    }
+}
+
+/// The ensemble's training loss and its gradient.
+pub struct EnsembleLoss {
+    pub arch: Architecture,
+    pub members: usize,
+    /// The state dimension: the network outputs S means then S raw log-variances.
+    pub state: usize,
+    pub min_logvar: f32,
+    pub max_logvar: f32,
+}
+
+impl EnsembleLoss {
+    /// Per-member NLL (mean over the batch and dimensions of (μ − y)²·e^(−lv) + lv, with
+    /// lv = min + (max − min)·σ(raw)) on `x` [E, B, in], `y` [E, B, S]; the gradient of their
+    /// sum is added to `grads` (laid out as `params`). One workspace per member.
+    pub fn loss_and_grad(&self, params: &[f32], x: &[f32], y: &[f32], batch: usize, grads: &mut [f32], ws: &mut [Workspace]) -> Vec<f64> {
+        let (p, s, width) = (self.arch.len(), self.state, self.arch.input());
+        let span = self.max_logvar - self.min_logvar;
+        let scale = 1.0 / (batch * s) as f32;
+        let mut losses = vec![0.0; self.members];
+        (params.par_chunks(p), grads.par_chunks_mut(p), ws.par_iter_mut(), losses.par_iter_mut())
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(m, (params, grads, ws, loss))| {
+                let x = &x[m * batch * width..(m + 1) * batch * width];
+                let y = &y[m * batch * s..(m + 1) * batch * s];
+                let out = forward(&self.arch, params, x, batch, ws, 1);
+                let mut d_out = vec![0f32; batch * 2 * s];
+                let mut total = 0.0f64;
+                for (b, (row, d)) in out.chunks_exact(2 * s).zip(d_out.chunks_exact_mut(2 * s)).enumerate() {
+                    for k in 0..s {
+                        let sigmoid = 1.0 / (1.0 + (-row[s + k]).exp());
+                        let logvar = self.min_logvar + span * sigmoid;
+                        let inv_var = (-logvar).exp();
+                        let err = row[k] - y[b * s + k];
+                        let sq = err * err * inv_var;
+                        total += (sq + logvar) as f64;
+                        d[k] = 2.0 * err * inv_var * scale;
+                        // ∂/∂lv of sq + lv is 1 − sq; lv'(raw) = span·σ(1 − σ).
+                        d[s + k] = (1.0 - sq) * scale * span * sigmoid * (1.0 - sigmoid);
+                    }
+                }
+                *loss = total / (batch * s) as f64;
+                backward(&self.arch, params, x, batch, &d_out, ws, grads, 1);
+            });
+        losses
+    }
+}
+
+/// The reward model's MSE on `x` [M, in], `y` [M]; its gradient is added to `grads`.
+pub fn reward_loss_and_grad(arch: &Architecture, params: &[f32], x: &[f32], y: &[f32], grads: &mut [f32], ws: &mut Workspace, threads: usize) -> f64 {
+    let rows = y.len();
+    let out = forward(arch, params, x, rows, ws, threads);
+    let mut total = 0.0f64;
+    let d_out: Vec<f32> = out
+        .iter()
+        .zip(y)
+        .map(|(&o, &t)| {
+            let err = o - t;
+            total += (err * err) as f64;
+            2.0 * err / rows as f32
+        })
+        .collect();
+    backward(arch, params, x, rows, &d_out, ws, grads, threads);
+    total / rows as f64
+}
