@@ -1,12 +1,17 @@
 //! Planning speed (`make bench`): seconds per decision of each planner at the Pendulum, Sparse
-//! Mountain Car and HalfCheetah configurations of DESIGN.md §2 (MCTS at its defaults), with the
-//! FLOPs of the ensemble and reward-model matmuls on every particle and the fraction of a 1024³
-//! matmul's rate measured in the same run. Writes results/bench/plan.json.
+//! Mountain Car and HalfCheetah configurations of DESIGN.md §2 (the tree at its defaults), with
+//! the FLOPs of the ensemble and reward-model matmuls on every member evaluation, as a fraction
+//! of the best f32 matmul of the same run, and the peak resident memory of each decision.
+//! MCTS-CEM is timed in its two parts: the root CEM fit and the tree search on top.
+//! Writes results/bench/plan.json: one row per planner × config.
 
-use candle_core::{Device, Tensor};
+mod common;
+
+use common::{peak_gflops, peak_rss_bytes, randn, reset_peak_rss, write_rows};
+use mcts_cem::experiment::flops_per_eval;
 use mcts_cem::model::{train, ModelConfig, ReplayBuffer, Transition};
-use mcts_cem::plan::{Dynamics, PlannerConfig};
-use mcts_cem::rng::{standard_normal, stream};
+use mcts_cem::plan::{cem_fit, search, Dynamics, Marginals, MctsCemConfig, PlannerConfig, Uniform};
+use mcts_cem::rng::stream;
 use std::time::Instant;
 
 struct Setting {
@@ -24,65 +29,83 @@ const SETTINGS: &[Setting] = &[
     Setting { name: "halfcheetah", state: 19, action: 6, members: 15, hidden: 400, cem: "horizon = 15\niterations = 7\ncandidates = 700\ntop_k = 70\nlambda = 0.01\nuse_mean = true" },
 ];
 
-fn main() {
-    let device = Device::Cpu;
-    let mut rng = stream(&["bench-plan"]);
-    let mut randn = |n: usize| -> Vec<f32> { (0..n).map(|_| standard_normal(&mut rng) as f32).collect() };
-    let a = Tensor::from_vec(randn(1 << 20), (1024, 1024), &device).unwrap();
-    let b = Tensor::from_vec(randn(1 << 20), (1024, 1024), &device).unwrap();
-    a.matmul(&b).unwrap();
+/// Seconds and result of `f`.
+fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
     let t = Instant::now();
-    for _ in 0..5 {
-        a.matmul(&b).unwrap();
-    }
-    let peak = 5.0 * 2.0 * 1024f64.powi(3) / t.elapsed().as_secs_f64() / 1e9;
-    println!("matmul 1024³: {peak:.1} GFLOP/s");
+    let out = f();
+    (t.elapsed().as_secs_f64(), out)
+}
 
+fn main() {
+    let peak = peak_gflops();
+    println!("best f32 matmul 1024³: {peak:.1} GFLOP/s");
     let mut rows = Vec::new();
     for s in SETTINGS {
         // A model of the configuration's sizes, trained for one epoch on random transitions.
         let mut buffer = ReplayBuffer::default();
-        let mut data_rng = stream(&["bench-plan-data", s.name]);
-        let mut draw = |n: usize| -> Vec<f64> { (0..n).map(|_| standard_normal(&mut data_rng)).collect() };
-        for _ in 0..200 {
-            buffer.push(Transition { state: draw(s.state), action: draw(s.action), reward: draw(1)[0], next_state: draw(s.state) });
+        let data = randn(200 * (2 * s.state + s.action + 1), s.name);
+        let f = |x: &[f32]| x.iter().map(|&v| v as f64).collect::<Vec<f64>>();
+        for r in data.chunks(2 * s.state + s.action + 1) {
+            let (st, ac) = (f(&r[..s.state]), f(&r[s.state..s.state + s.action]));
+            buffer.push(Transition { state: st, action: ac, reward: r[2 * s.state + s.action] as f64, next_state: f(&r[s.state + s.action..2 * s.state + s.action]) });
         }
         let model_config = ModelConfig::from_table(toml::from_str(&format!("ensemble_size = {}\nhidden = {}\nepochs = 1", s.members, s.hidden)).unwrap()).unwrap();
         let (model, _) = train(&buffer, &model_config, &mut stream(&["i"]), &mut stream(&["b"])).unwrap();
-        let (i, h, o) = ((s.state + s.action) as f64, s.hidden as f64, s.state as f64);
-        let flops_per_eval = 2.0 * (i * h + 2.0 * h * h + h * 2.0 * o) + 2.0 * (i * h + h * h + h);
-        let planners = [
-            ("cem", format!("kind = \"cem\"\n{}", s.cem)),
-            ("mcts-random", format!("kind = \"mcts-random\"\nhorizon = {}", s.cem.lines().next().unwrap().trim_start_matches("horizon = "))),
-            ("mcts-cem", format!("kind = \"mcts-cem\"\n[cem]\n{}", s.cem)),
-        ];
-        for (kind, text) in planners {
-            let mut table: toml::Table = toml::from_str(&text).unwrap();
-            let kind_name = table.remove("kind").unwrap();
-            let config = PlannerConfig::from_table(kind_name.as_str().unwrap(), table).unwrap();
-            let bounds = mcts_cem::env::ActionBounds { low: vec![-1.0; s.action], high: vec![1.0; s.action] };
-            let mut planner = config.build(&bounds);
-            let obs = vec![0.1; s.state];
-            let mut plan_rng = stream(&["bench-plan-decide", s.name, kind]);
-            let t = Instant::now();
-            let decision = planner.plan(&obs, Some(&model as &dyn Dynamics), &mut plan_rng).unwrap();
-            let seconds = t.elapsed().as_secs_f64();
-            let gflop = decision.stats.model_evals as f64 * flops_per_eval / 1e9;
-            let rate = gflop / seconds;
+        let model: &dyn Dynamics = &model;
+        let per_eval = flops_per_eval(s.state, s.action, s.hidden, true);
+        let obs = vec![0.1; s.state];
+        let bounds = mcts_cem::env::ActionBounds { low: vec![-1.0; s.action], high: vec![1.0; s.action] };
+        let cem_table: toml::Table = toml::from_str(s.cem).unwrap();
+        let horizon = cem_table["horizon"].as_integer().unwrap() as usize;
+        let mcts_cem: MctsCemConfig = match PlannerConfig::from_table("mcts-cem", toml::from_str(&format!("[cem]\n{}", s.cem)).unwrap()).unwrap() {
+            PlannerConfig::MctsCem(c) => c,
+            _ => unreachable!(),
+        };
+        let simulations = mcts_cem.tree.simulations as f64;
+
+        let mut row = |planner: &str, parts: &[(&str, f64, u64)], rss: Option<u64>| {
+            let seconds: f64 = parts.iter().map(|p| p.1).sum();
+            let evals: u64 = parts.iter().map(|p| p.2).sum();
+            let flops = evals as f64 * per_eval;
+            let gflops = flops / seconds / 1e9;
+            let tree = parts.iter().find(|p| p.0 == "tree");
+            let sims = tree.map(|t| simulations / t.1);
             println!(
-                "{:<20} {:<12} {:>9.3} s/decision  {:>9.2} GFLOP  {:>6.1} GFLOP/s  {:>5.1}% of the matmul rate  ({} member evaluations)",
-                s.name, kind, seconds, gflop, rate, 100.0 * rate / peak, decision.stats.model_evals
+                "{:<20} {planner:<12} {seconds:>8.3} s/decision {:>9.2} GFLOP {gflops:>6.1} GFLOP/s {:>5.1}% of peak{}  peak RSS {:.0} MiB",
+                s.name,
+                flops / 1e9,
+                100.0 * gflops / peak,
+                sims.map(|v| format!(", tree {:.3} s = {v:.0} simulations/s", tree.unwrap().1)).unwrap_or_default(),
+                rss.unwrap_or(0) as f64 / (1 << 20) as f64
             );
-            rows.push(serde_json::json!({"config": s.name, "planner": kind, "seconds_per_decision": seconds, "gflop": gflop,
-                "gflops_per_s": rate, "fraction_of_matmul_rate": rate / peak, "model_evals": decision.stats.model_evals,
-                "tree_nodes": decision.stats.tree_nodes}));
-        }
+            let mut json = serde_json::json!({"planner": planner, "config": s.name, "seconds_per_decision": seconds,
+                "flops_per_decision": flops, "gflops_sustained": gflops, "peak_gflops": peak, "fraction_of_peak": gflops / peak,
+                "simulations_per_second": sims, "peak_rss_bytes": rss, "model_evals": evals});
+            for (part, secs, evals) in parts {
+                json[format!("{part}_seconds")] = serde_json::json!(secs);
+                json[format!("{part}_model_evals")] = serde_json::json!(evals);
+            }
+            rows.push(json);
+        };
+
+        let cem = mcts_cem.cem.clone();
+        reset_peak_rss();
+        let (secs, fit) = timed(|| cem_fit(&cem, model, &obs, s.action, &mut stream(&["bench-plan", s.name, "cem"])).unwrap());
+        row("cem", &[("cem", secs, fit.model_evals)], peak_rss_bytes());
+
+        reset_peak_rss();
+        let uniform = Uniform(bounds.clone());
+        let (secs, result) =
+            timed(|| search(&mcts_cem.tree, horizon, model, &uniform, &obs, s.action, None, &mut stream(&["bench-plan", s.name, "mcts-random"])).unwrap());
+        row("mcts-random", &[("tree", secs, result.model_evals)], peak_rss_bytes());
+
+        // MCTS-CEM exactly as its planner runs it, the two parts timed apart.
+        reset_peak_rss();
+        let rng = &mut stream(&["bench-plan", s.name, "mcts-cem"]);
+        let (cem_secs, root) = timed(|| cem_fit(&cem, model, &obs, s.action, rng).unwrap());
+        let source = Marginals(root.gaussian.clone());
+        let (tree_secs, result) = timed(|| search(&mcts_cem.tree, horizon, model, &source, &obs, s.action, None, rng).unwrap());
+        row("mcts-cem", &[("cem", cem_secs, root.model_evals), ("tree", tree_secs, result.model_evals)], peak_rss_bytes());
     }
-    let report = serde_json::json!({"matmul_1024_gflops_per_s": peak, "cpu_features": mcts_cem::experiment::cpu_features(),
-        "note": "one decision each (after a model is built); FLOPs count the ensemble and reward-model matmuls of every member evaluation",
-        "decisions": rows});
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/bench");
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("plan.json"), serde_json::to_string_pretty(&report).unwrap() + "\n").unwrap();
-    println!("wrote {}", dir.join("plan.json").display());
+    write_rows("plan", rows);
 }

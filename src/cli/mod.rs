@@ -1,6 +1,8 @@
-//! The `mcts-cem` command line: `run`, `resume`, `analyze`, `envs`, `check-env`, `replay`.
+//! The `mcts-cem` command line: `run`, `resume`, `estimate`, `analyze`, `merge`, `envs`,
+//! `check-env`, `replay`.
 
 mod envs;
+mod estimate;
 mod replay;
 
 use clap::{Args, Parser, Subcommand};
@@ -22,6 +24,8 @@ enum Command {
     Run(RunArgs),
     /// The same as `run`: finished trials are skipped, interrupted ones continue.
     Resume(RunArgs),
+    /// Trials and projected wall time of manifests on this machine, from `make bench`'s figures.
+    Estimate(estimate::EstimateArgs),
     /// Read a results directory and write its figures and summary table.
     Analyze(AnalyzeArgs),
     /// Combine results trees copied back from separate machines (shards) into one.
@@ -105,6 +109,7 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Run(args) | Command::Resume(args) => run_command(args),
+        Command::Estimate(args) => estimate::estimate(args),
         Command::Analyze(args) => analyze_command(args),
         Command::Merge(args) => merge_command(args),
         Command::Envs => envs::list(),

@@ -58,7 +58,6 @@ impl TrueReward {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::env::Env;
 
     fn config(name: &str, table: &str) -> EnvConfig {
         EnvConfig::from_table(name, toml::from_str(table).unwrap()).unwrap()

@@ -4,6 +4,7 @@
 mod atomic;
 mod checkpoint;
 mod episode;
+pub mod estimate;
 pub mod manifest;
 mod merge;
 mod provenance;
@@ -15,6 +16,7 @@ mod trial_run;
 
 pub use checkpoint::{CodeChange, TrialState};
 pub use episode::{run_episode, EpisodeOutcome};
+pub use estimate::{epoch_flops, flops_per_eval, Rates};
 pub use manifest::Manifest;
 pub use merge::merge;
 pub use provenance::{cpu_features, Provenance, TrialStatusTag};

@@ -1,0 +1,187 @@
+//! Projected wall time of a manifest, from the benchmark figures in `results/bench/` (what
+//! `mcts-cem estimate` and `make replicate` print before a run starts).
+//!
+//! Each planned decision costs its FLOPs (the ensemble and reward-model matmuls of every member
+//! evaluation) at the rate `make bench` sustained for that environment's configuration and that
+//! kind of work (a CEM fit, or tree search); each training costs `epochs` passes over the
+//! buffer at the rate of the benchmarked training epoch at that configuration. Tree search is
+//! counted as if every rollout ran the whole horizon, and every episode its full length, so the
+//! estimate leans high. Trials are packed onto the threads longest first.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use super::TrialConfig;
+use crate::model::ModelConfig;
+use crate::plan::{CemConfig, PlannerConfig, TreeConfig};
+
+/// FLOPs of one member evaluation: the ensemble member's matmuls (in → H → H → H → 2·out) and,
+/// with a learned reward, the reward model's (in → H → H → 1).
+pub fn flops_per_eval(state: usize, action: usize, hidden: usize, learned_reward: bool) -> f64 {
+    let (i, h, o) = ((state + action) as f64, hidden as f64, state as f64);
+    let ensemble = 2.0 * (i * h + 2.0 * h * h + h * 2.0 * o);
+    let reward = if learned_reward { 2.0 * (i * h + h * h + h) } else { 0.0 };
+    ensemble + reward
+}
+
+/// FLOPs of one training epoch on `n` transitions: every member sees every transition once,
+/// and the reward model every (member, transition) pair; backward ≈ 2 × forward.
+pub fn epoch_flops(n: usize, state: usize, action: usize, model: &ModelConfig) -> f64 {
+    let learned = model.reward == crate::model::RewardSource::Learned;
+    3.0 * (n * model.ensemble_size) as f64 * flops_per_eval(state, action, model.hidden, learned)
+}
+
+/// The benchmark configuration whose rates stand for environment `env`.
+pub fn bench_config(env: &str) -> &'static str {
+    match env {
+        "pendulum" => "pendulum",
+        "sparse-mountain-car" => "sparse-mountain-car",
+        _ => "halfcheetah",
+    }
+}
+
+/// Sustained GFLOP/s by (benchmark configuration, work): `"cem"` fits, `"tree"` search,
+/// `"training"` epochs.
+#[derive(Debug, Clone, Default)]
+pub struct Rates(BTreeMap<(String, String), f64>);
+
+impl Rates {
+    /// From `dir`/plan.json (the `cem` rows for fits, the `mcts-random` rows for tree search)
+    /// and `dir`/model.json (the `training epoch` kernels).
+    pub fn load(dir: &Path) -> Result<Self, String> {
+        let read = |name: &str| -> Result<Vec<serde_json::Value>, String> {
+            let path = dir.join(name);
+            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e} (run `make bench` first)", path.display()))?;
+            let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            value.as_array().cloned().ok_or_else(|| format!("{}: expected a JSON array of rows (rerun `make bench`)", path.display()))
+        };
+        let mut rates = BTreeMap::new();
+        let field = |row: &serde_json::Value, key: &str| row.get(key).and_then(|v| v.as_str()).unwrap_or_default().to_string();
+        for row in read("plan.json")? {
+            let work = match field(&row, "planner").as_str() {
+                "cem" => "cem",
+                "mcts-random" => "tree",
+                _ => continue,
+            };
+            if let Some(rate) = row.get("gflops_sustained").and_then(|v| v.as_f64()) {
+                rates.insert((field(&row, "config"), work.to_string()), rate);
+            }
+        }
+        for row in read("model.json")? {
+            if field(&row, "kernel") == "training epoch" {
+                if let Some(rate) = row.get("gflops_sustained").and_then(|v| v.as_f64()) {
+                    rates.insert((field(&row, "config"), "training".to_string()), rate);
+                }
+            }
+        }
+        Ok(Self(rates))
+    }
+
+    fn seconds(&self, config: &str, work: &str, flops: f64) -> Result<f64, String> {
+        if flops == 0.0 {
+            return Ok(0.0);
+        }
+        let rate = self.0.get(&(config.to_string(), work.to_string())).ok_or_else(|| format!("no benchmark figure for {work} at the {config} configuration (rerun `make bench`)"))?;
+        Ok(flops / (rate * 1e9))
+    }
+}
+
+fn cem_flops(c: &CemConfig, members: usize, per_eval: f64) -> f64 {
+    (c.iterations * c.candidates * c.horizon * members) as f64 * per_eval
+}
+
+fn tree_flops(t: &TreeConfig, horizon: usize, members: usize, per_eval: f64) -> f64 {
+    (t.simulations * horizon * members) as f64 * per_eval
+}
+
+/// Projected seconds of one trial from episode `from_episode` (0: from scratch) to its end.
+/// `state`, `action`: the environment's sizes.
+pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, action: usize, rates: &Rates) -> Result<f64, String> {
+    let Some(model) = &trial.model else { return Ok(0.0) };
+    if !trial.planner.needs_model() {
+        return Ok(0.0);
+    }
+    let config = bench_config(trial.env.name());
+    let e = model.ensemble_size;
+    let per_eval = flops_per_eval(state, action, model.hidden, model.reward == crate::model::RewardSource::Learned);
+    let decision = match &trial.planner {
+        PlannerConfig::Cem(c) => rates.seconds(config, "cem", cem_flops(c, e, per_eval))?,
+        PlannerConfig::MctsRandom(m) => rates.seconds(config, "tree", tree_flops(&m.tree, m.horizon, e, per_eval))?,
+        PlannerConfig::MctsCem(m) => {
+            rates.seconds(config, "cem", cem_flops(&m.cem, e, per_eval))? + rates.seconds(config, "tree", tree_flops(&m.tree, m.cem.horizon, e, per_eval))?
+        }
+        PlannerConfig::Random(_) => 0.0,
+    };
+    let decisions = trial.env.episode_steps().div_ceil(trial.env.action_repeat());
+    let mut seconds = 0.0;
+    for episode in trial.seed_episodes.max(from_episode).min(trial.episodes)..trial.episodes {
+        let buffer = episode * decisions;
+        seconds += rates.seconds(config, "training", model.epochs as f64 * epoch_flops(buffer, state, action, model))?;
+        seconds += decisions as f64 * decision;
+    }
+    Ok(seconds)
+}
+
+/// Wall time of running trials of these durations on `threads` workers, longest first, each
+/// to the least-loaded worker.
+pub fn makespan(seconds: &[f64], threads: usize) -> f64 {
+    let mut sorted = seconds.to_vec();
+    sorted.sort_by(|a, b| b.total_cmp(a));
+    let mut load = vec![0.0f64; threads.max(1)];
+    for s in sorted {
+        let least = load.iter_mut().min_by(|a, b| a.total_cmp(b)).expect("one worker");
+        *least += s;
+    }
+    load.into_iter().fold(0.0, f64::max)
+}
+
+/// "3.2 h", "14 min", "2.1 days".
+pub fn human(seconds: f64) -> String {
+    match seconds {
+        s if s < 120.0 => format!("{s:.0} s"),
+        s if s < 2.0 * 3600.0 => format!("{:.0} min", s / 60.0),
+        s if s < 3.0 * 86400.0 => format!("{:.1} h", s / 3600.0),
+        s => format!("{:.1} days", s / 86400.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trials_are_packed_longest_first_onto_the_least_loaded_thread() {
+        assert_eq!(makespan(&[3.0, 3.0, 2.0, 2.0, 2.0], 2), 7.0);
+        assert_eq!(makespan(&[5.0, 1.0, 1.0], 2), 5.0);
+        assert_eq!(makespan(&[], 2), 0.0);
+        assert_eq!(makespan(&[1.0, 2.0], 1), 3.0);
+    }
+
+    #[test]
+    fn a_trial_costs_its_trainings_and_decisions_at_the_benchmarked_rates() {
+        let manifest = crate::experiment::Manifest::parse(
+            std::path::Path::new("t.toml"),
+            "name = \"t\"\nseeds = 1\nepisodes = 3\nseed_episodes = 1\n[[envs]]\nname = \"pendulum\"\nepisode_steps = 10\naction_repeat = 2\n\
+             [model]\nensemble_size = 2\nhidden = 4\nepochs = 3\n[[planners]]\nkind = \"cem\"\nhorizon = 2\niterations = 1\ncandidates = 5\ntop_k = 1\nlambda = 0.0\n",
+        )
+        .unwrap();
+        let trial = &manifest.trials().unwrap()[0];
+        let mut rates = BTreeMap::new();
+        rates.insert(("pendulum".to_string(), "cem".to_string()), 1.0);
+        rates.insert(("pendulum".to_string(), "training".to_string()), 2.0);
+        let rates = Rates(rates);
+        let per_eval = flops_per_eval(3, 1, 4, true);
+        // 5 decisions an episode; episodes 1 and 2 are planned, after training on 5 and 10
+        // transitions; a decision is 1 × 5 × 2 × 2 member evaluations.
+        let decision = 20.0 * per_eval / 1e9;
+        let model = trial.model.as_ref().unwrap();
+        let training = 3.0 * (epoch_flops(5, 3, 1, model) + epoch_flops(10, 3, 1, model)) / 2e9;
+        let expected = 10.0 * decision + training;
+        let got = trial_seconds(trial, 0, 3, 1, &rates).unwrap();
+        assert!((got - expected).abs() < 1e-15, "{got} vs {expected}");
+        // Resuming after episode 2: only the last episode is left.
+        let rest = trial_seconds(trial, 2, 3, 1, &rates).unwrap();
+        assert!((rest - (5.0 * decision + 3.0 * epoch_flops(10, 3, 1, model) / 2e9)).abs() < 1e-15);
+        assert!(trial_seconds(trial, 0, 3, 1, &Rates::default()).unwrap_err().contains("make bench"));
+    }
+}
