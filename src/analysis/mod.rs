@@ -1,11 +1,13 @@
 //! From results files to the report: reads files only (never the runner's memory), so a
 //! report can be regenerated from a results tree copied from anywhere.
 
+mod bench;
 mod curves;
 mod figure;
 mod load;
 mod summary;
 
+pub use bench::bench_report;
 pub use curves::{episode_curves, final_returns, Curve, FinalReturn};
 pub use load::{load_results, Results};
 

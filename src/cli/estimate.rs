@@ -6,8 +6,8 @@ use clap::Args;
 use std::path::PathBuf;
 
 use crate::error::{InputError, EXIT_NEEDS_CONFIRMATION};
-use crate::experiment::estimate::{human, makespan, trial_seconds};
-use crate::experiment::{plan_trials, Manifest, Rates, RunOptions, TrialStatus};
+use crate::experiment::estimate::{human, project, wall_seconds};
+use crate::experiment::{Manifest, Rates};
 
 #[derive(Args)]
 pub struct EstimateArgs {
@@ -35,38 +35,20 @@ pub fn estimate(args: EstimateArgs) -> anyhow::Result<i32> {
     let rates = Rates::load(&args.bench).map_err(InputError::new)?;
     let threads = args.threads as usize;
     let mut all = Vec::new();
-    println!("{:<28} {:<24} {:>6} {:>12}  (per trial, remaining episodes)", "manifest", "env / planner", "trials", "each");
+    println!("{:<22} {:<44} {:>6} {:>12}", "manifest", "env / planner", "trials", "each (longest)");
     for path in &args.manifests {
         let manifest = Manifest::load(path)?;
-        let opts = RunOptions { results: args.results.clone(), threads, only: Vec::new(), shard: None, replace_stale: false, allow_code_change: true };
-        let planned = plan_trials(&manifest, &opts)?;
-        let mut groups: Vec<(String, usize, f64)> = Vec::new();
-        for p in &planned {
-            let from = match p.status {
-                TrialStatus::Done => continue,
-                TrialStatus::Partial { episodes_done } => episodes_done,
-                _ => 0,
-            };
-            let env = p.config.env.build();
-            let seconds = trial_seconds(&p.config, from, env.observation_size(), env.action_bounds().dim(), &rates).map_err(InputError::new)?;
-            all.push(seconds);
-            let key = format!("{} / {}", p.config.env.name(), p.config.planner_label);
-            match groups.iter_mut().find(|g| g.0 == key) {
-                Some(g) => {
-                    g.1 += 1;
-                    g.2 = g.2.max(seconds);
-                }
-                None => groups.push((key, 1, seconds)),
-            }
+        let projection = project(&manifest, Some(&args.results), &rates)?;
+        for (key, n, seconds) in &projection.groups {
+            println!("{:<22} {key:<44} {n:>6} {:>12}", manifest.name, human(*seconds));
         }
-        for (key, n, seconds) in &groups {
-            println!("{:<28} {key:<24} {n:>6} {:>12}", manifest.name, human(*seconds));
+        if projection.groups.is_empty() {
+            println!("{:<22} every trial is finished", manifest.name);
         }
-        if groups.is_empty() {
-            println!("{:<28} every trial is finished", manifest.name);
-        }
+        all.extend(projection.trials);
     }
-    let wall = makespan(&all, threads);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let wall = wall_seconds(&all, threads, cores);
     println!("{} trial(s) to run; projected wall time on {threads} thread(s): {} (from {}; an upper bound)", all.len(), human(wall), args.bench.display());
     if let Some(limit) = args.limit_hours {
         if wall > limit * 3600.0 && !args.confirmed {

@@ -26,6 +26,8 @@ enum Command {
     Resume(RunArgs),
     /// Trials and projected wall time of manifests on this machine, from `make bench`'s figures.
     Estimate(estimate::EstimateArgs),
+    /// Write report/bench.md from results/bench/ (`make bench` runs it after the benchmarks).
+    BenchReport(BenchReportArgs),
     /// Read a results directory and write its figures and summary table.
     Analyze(AnalyzeArgs),
     /// Combine results trees copied back from separate machines (shards) into one.
@@ -79,6 +81,24 @@ struct MergeArgs {
 }
 
 #[derive(Args)]
+struct BenchReportArgs {
+    /// The benchmark figures.
+    #[arg(long, default_value = "results/bench")]
+    bench: PathBuf,
+    /// The results tree whose complete trials check the projections.
+    #[arg(long, default_value = "results")]
+    results: PathBuf,
+    /// The manifests to project.
+    #[arg(long, default_values = ["experiments/paper/pendulum.toml", "experiments/paper/sparse_mountain_car.toml", "experiments/paper/halfcheetah_run.toml", "experiments/paper/halfcheetah_flip.toml"])]
+    manifests: Vec<PathBuf>,
+    /// Trials at once in the projections.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    #[arg(long, default_value = "report/bench.md")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
 struct AnalyzeArgs {
     /// A manifest's results directory, e.g. results/smoke.
     results: PathBuf,
@@ -110,6 +130,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Run(args) | Command::Resume(args) => run_command(args),
         Command::Estimate(args) => estimate::estimate(args),
+        Command::BenchReport(args) => bench_report_command(args),
         Command::Analyze(args) => analyze_command(args),
         Command::Merge(args) => merge_command(args),
         Command::Envs => envs::list(),
@@ -194,6 +215,12 @@ fn merge_command(args: MergeArgs) -> anyhow::Result<i32> {
     let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
     let trials = crate::experiment::merge(&args.out, &args.dirs, manifest.as_ref())?;
     println!("merged {trials} trial(s) into {}", args.out.display());
+    Ok(0)
+}
+
+fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
+    let written = crate::analysis::bench_report(&args.bench, &args.results, &args.manifests, args.threads, &args.out)?;
+    println!("wrote {}", written.display());
     Ok(0)
 }
 

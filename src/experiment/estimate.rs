@@ -6,7 +6,8 @@
 //! kind of work (a CEM fit, or tree search); each training costs `epochs` passes over the
 //! buffer at the rate of the benchmarked training epoch at that configuration. Tree search is
 //! counted as if every rollout ran the whole horizon, and every episode its full length, so the
-//! estimate leans high. Trials are packed onto the threads longest first.
+//! estimate leans high. Trials are packed onto the threads longest first, each trial slowed by
+//! sharing the cores with the others.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -122,6 +123,60 @@ pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, act
     Ok(seconds)
 }
 
+/// The projection of one manifest: the trials left to run, by (env, planner label).
+#[derive(Debug, Clone, Default)]
+pub struct Projection {
+    /// `env / planner`, trials left, projected seconds of the longest of them.
+    pub groups: Vec<(String, usize, f64)>,
+    /// Projected seconds of every trial left, in manifest order.
+    pub trials: Vec<f64>,
+}
+
+/// Project `manifest` from scratch (`results` = `None`), or against what `results` already
+/// holds (finished episodes are not counted).
+pub fn project(manifest: &super::Manifest, results: Option<&Path>, rates: &Rates) -> Result<Projection, crate::error::InputError> {
+    use super::{plan_trials, RunOptions, TrialStatus};
+    let trials: Vec<(TrialConfig, usize)> = match results {
+        None => manifest.trials()?.into_iter().map(|t| (t, 0)).collect(),
+        Some(results) => {
+            let opts = RunOptions { results: results.to_path_buf(), threads: 1, only: Vec::new(), shard: None, replace_stale: false, allow_code_change: true };
+            plan_trials(manifest, &opts)?
+                .into_iter()
+                .filter_map(|p| match p.status {
+                    TrialStatus::Done => None,
+                    TrialStatus::Partial { episodes_done } => Some((p.config, episodes_done)),
+                    _ => Some((p.config, 0)),
+                })
+                .collect()
+        }
+    };
+    let mut projection = Projection::default();
+    for (trial, from) in trials {
+        let env = trial.env.build();
+        let seconds = trial_seconds(&trial, from, env.observation_size(), env.action_bounds().dim(), rates).map_err(crate::error::InputError::new)?;
+        projection.trials.push(seconds);
+        let key = format!("{} / {}", trial.env.name(), trial.planner_label);
+        match projection.groups.iter_mut().find(|g| g.0 == key) {
+            Some(g) => {
+                g.1 += 1;
+                g.2 = g.2.max(seconds);
+            }
+            None => projection.groups.push((key, 1, seconds)),
+        }
+    }
+    Ok(projection)
+}
+
+/// Wall time of trials that take `trial_seconds` each with the whole machine (`cores` cores,
+/// as `make bench` measures them) when `threads` of them run at once: each then has
+/// cores / threads of the cores, so takes `threads` times as long (when `threads` ≤ `cores`),
+/// and they are packed longest first.
+pub fn wall_seconds(trial_seconds: &[f64], threads: usize, cores: usize) -> f64 {
+    let slowdown = threads.clamp(1, cores.max(1)) as f64;
+    let stretched: Vec<f64> = trial_seconds.iter().map(|s| s * slowdown).collect();
+    makespan(&stretched, threads)
+}
+
 /// Wall time of running trials of these durations on `threads` workers, longest first, each
 /// to the least-loaded worker.
 pub fn makespan(seconds: &[f64], threads: usize) -> f64 {
@@ -155,6 +210,10 @@ mod tests {
         assert_eq!(makespan(&[5.0, 1.0, 1.0], 2), 5.0);
         assert_eq!(makespan(&[], 2), 0.0);
         assert_eq!(makespan(&[1.0, 2.0], 1), 3.0);
+        // Two trials at once on two cores: each has one core, so takes twice its bench time.
+        assert_eq!(wall_seconds(&[1.0, 1.0], 2, 2), 2.0);
+        assert_eq!(wall_seconds(&[1.0, 1.0], 1, 2), 2.0);
+        assert_eq!(wall_seconds(&[3.0, 1.0], 2, 2), 6.0);
     }
 
     #[test]

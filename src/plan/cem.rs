@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::dynamics::Dynamics;
-use super::info_gain::{epistemic_value, Estimator};
+use super::info_gain::{Estimator, InfoGain};
 use crate::rng::standard_normal;
 use crate::settings::{at_least, SettingError};
 
@@ -167,6 +167,7 @@ fn rollout(
     let mut states: Vec<f32> = (0..e * n).flat_map(|_| obs.iter().map(|&x| x as f32)).collect();
     let (mut returns, mut gains) = (vec![0.0; n], vec![0.0; n]);
     let mut actions = vec![0f32; n * a];
+    let mut gain = InfoGain::new(config.estimator, config.samples_per_member);
     for t in 0..h {
         for c in 0..n {
             for k in 0..a {
@@ -180,14 +181,12 @@ fn rollout(
         }
         if config.lambda > 0.0 {
             for c in 0..n {
-                let at = |m: usize, buf: &[f32], power: i32| -> Vec<f64> {
-                    (0..s).map(|k| buf[(m * n + c) * s + k] as f64 / scale[k].powi(power)).collect()
-                };
-                let means: Vec<Vec<f64>> = (0..e).map(|m| at(m, &next, 1)).collect();
-                let vars: Vec<Vec<f64>> = (0..e).map(|m| at(m, &var, 2)).collect();
-                let m_refs: Vec<&[f64]> = means.iter().map(|v| v.as_slice()).collect();
-                let v_refs: Vec<&[f64]> = vars.iter().map(|v| v.as_slice()).collect();
-                let ev = epistemic_value(&m_refs, &v_refs, config.samples_per_member, config.estimator, rng);
+                for m in 0..e {
+                    let at = (m * n + c) * s;
+                    gain.members.extend((0..s).map(|k| next[at + k] as f64 / scale[k]));
+                    gain.members.extend((0..s).map(|k| var[at + k] as f64 / scale[k].powi(2)));
+                }
+                let ev = gain.value(s, rng);
                 returns[c] += config.lambda * ev;
                 gains[c] += ev;
             }

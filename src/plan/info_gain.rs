@@ -38,33 +38,35 @@ fn ln_unit_ball(d: usize) -> f64 {
     h * std::f64::consts::PI.ln() - ln_gamma(h + 1.0)
 }
 
-/// Distance from each sample to its `rank`-th nearest other sample (rank 1 = nearest).
-fn neighbour_distances(samples: &[f64], d: usize, rank: usize) -> Vec<f64> {
+/// Σ_i ln max(scale · r_i, MIN_POSITIVE), r_i the distance from sample i to its `rank`-th
+/// nearest other sample (rank 1 = nearest); `row` is working space.
+fn sum_ln_neighbour_distances(samples: &[f64], d: usize, rank: usize, scale: f64, row: &mut Vec<f64>) -> f64 {
     let n = samples.len() / d;
-    let mut row = Vec::with_capacity(n - 1);
-    (0..n)
-        .map(|i| {
-            row.clear();
-            let xi = &samples[i * d..(i + 1) * d];
-            for j in (0..n).filter(|&j| j != i) {
-                let xj = &samples[j * d..(j + 1) * d];
-                row.push(xi.iter().zip(xj).map(|(a, b)| (a - b) * (a - b)).sum::<f64>());
-            }
-            let (_, kth, _) = row.select_nth_unstable_by(rank - 1, f64::total_cmp);
-            kth.sqrt()
-        })
-        .collect()
+    let mut sum = 0.0;
+    for i in 0..n {
+        row.clear();
+        let xi = &samples[i * d..(i + 1) * d];
+        for j in (0..n).filter(|&j| j != i) {
+            let xj = &samples[j * d..(j + 1) * d];
+            row.push(xi.iter().zip(xj).map(|(a, b)| (a - b) * (a - b)).sum::<f64>());
+        }
+        let (_, kth, _) = row.select_nth_unstable_by(rank - 1, f64::total_cmp);
+        sum += (scale * kth.sqrt()).max(f64::MIN_POSITIVE).ln();
+    }
+    sum
 }
 
 /// Kozachenko–Leonenko entropy (nats) of `samples`: N points of dimension `d`, row-major.
 /// Coincident points (distance 0) are floored at the smallest positive float.
 pub fn knn_entropy(samples: &[f64], d: usize, estimator: Estimator) -> f64 {
+    knn_entropy_with(samples, d, estimator, &mut Vec::new())
+}
+
+fn knn_entropy_with(samples: &[f64], d: usize, estimator: Estimator, row: &mut Vec<f64>) -> f64 {
     let n = samples.len() / d;
     assert!(n > K, "the k-NN estimator needs more than {K} samples, got {n}");
     let nf = n as f64;
-    let sum_ln = |rank: usize, scale: f64| -> f64 {
-        neighbour_distances(samples, d, rank).iter().map(|&r| (scale * r).max(f64::MIN_POSITIVE).ln()).sum::<f64>()
-    };
+    let mut sum_ln = |rank: usize, scale: f64| -> f64 { sum_ln_neighbour_distances(samples, d, rank, scale, row) };
     let df = d as f64;
     match estimator {
         Estimator::Kl => digamma(nf) - digamma(K as f64) + ln_unit_ball(d) + df / nf * sum_ln(K, 1.0),
@@ -89,15 +91,42 @@ pub fn epistemic_value(
     estimator: Estimator,
     rng: &mut ChaCha8Rng,
 ) -> f64 {
-    let d = means[0].len();
-    let mut samples = Vec::with_capacity(means.len() * samples_per_member * d);
-    for (mu, var) in means.iter().zip(vars) {
-        for _ in 0..samples_per_member {
-            samples.extend(mu.iter().zip(var.iter()).map(|(m, v)| m + v.max(0.0).sqrt() * standard_normal(rng)));
-        }
+    let mut gain = InfoGain::new(estimator, samples_per_member);
+    gain.members.extend(means.iter().zip(vars).flat_map(|(m, v)| m.iter().chain(v.iter()).copied()));
+    gain.value(means[0].len(), rng)
+}
+
+/// The estimator with its working buffers, reused from call to call: a planner fills
+/// [`InfoGain::members`] for one predicted step and calls [`InfoGain::value`], with no
+/// allocation per candidate per step once the buffers have grown.
+pub struct InfoGain {
+    pub estimator: Estimator,
+    pub samples_per_member: usize,
+    /// Member after member: its d means, then its d variances.
+    pub members: Vec<f64>,
+    samples: Vec<f64>,
+    row: Vec<f64>,
+}
+
+impl InfoGain {
+    pub fn new(estimator: Estimator, samples_per_member: usize) -> Self {
+        Self { estimator, samples_per_member, members: Vec::new(), samples: Vec::new(), row: Vec::new() }
     }
-    let members = vars.iter().map(|v| gaussian_entropy(v)).sum::<f64>() / vars.len() as f64;
-    knn_entropy(&samples, d, estimator) - members
+
+    /// EV (Eq. 18) of the members in [`InfoGain::members`] (dimension `d`), which it clears.
+    pub fn value(&mut self, d: usize, rng: &mut ChaCha8Rng) -> f64 {
+        self.samples.clear();
+        let members = self.members.len() / (2 * d);
+        for member in self.members.chunks_exact(2 * d) {
+            let (mu, var) = member.split_at(d);
+            for _ in 0..self.samples_per_member {
+                self.samples.extend(mu.iter().zip(var.iter()).map(|(m, v)| m + v.max(0.0).sqrt() * standard_normal(rng)));
+            }
+        }
+        let entropies = self.members.chunks_exact(2 * d).map(|member| gaussian_entropy(&member[d..])).sum::<f64>() / members as f64;
+        self.members.clear();
+        knn_entropy_with(&self.samples, d, self.estimator, &mut self.row) - entropies
+    }
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cem::{fit, CemConfig, SequenceGaussian};
 use super::dynamics::Dynamics;
-use super::info_gain::epistemic_value;
+use super::info_gain::InfoGain;
 use super::tree::{NodeId, Tree, ROOT};
 use super::{Decision, DecisionStats, Planner};
 use crate::env::ActionBounds;
@@ -155,11 +155,12 @@ fn mean_step(
     let mean: Vec<f64> = (0..s).map(|k| (0..e).map(|m| next[m * s + k] as f64).sum::<f64>() / e as f64).collect();
     if let Some((lambda, cem)) = info_gain {
         let scale = model.delta_scale();
-        let means: Vec<Vec<f64>> = (0..e).map(|m| (0..s).map(|k| next[m * s + k] as f64 / scale[k]).collect()).collect();
-        let vars: Vec<Vec<f64>> = (0..e).map(|m| (0..s).map(|k| var[m * s + k] as f64 / (scale[k] * scale[k])).collect()).collect();
-        let m: Vec<&[f64]> = means.iter().map(|v| v.as_slice()).collect();
-        let v: Vec<&[f64]> = vars.iter().map(|v| v.as_slice()).collect();
-        reward += lambda * epistemic_value(&m, &v, cem.samples_per_member, cem.estimator, rng);
+        let mut gain = InfoGain::new(cem.estimator, cem.samples_per_member);
+        for m in 0..e {
+            gain.members.extend((0..s).map(|k| next[m * s + k] as f64 / scale[k]));
+            gain.members.extend((0..s).map(|k| var[m * s + k] as f64 / (scale[k] * scale[k])));
+        }
+        reward += lambda * gain.value(s, rng);
     }
     Ok((mean, reward))
 }
