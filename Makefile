@@ -13,8 +13,11 @@ REQUIREMENTS := tests/fixtures/requirements.txt
 # .cargo/config.toml points MUJOCO_DYNAMIC_LINK_DIR here; build.rs sets the rpath.
 MUJOCO := .cache/mujoco
 THREADS ?= 2
+# The paper's manifests of a directory, cheapest first (then any others there).
+PAPER_ORDER := pendulum sparse_mountain_car halfcheetah_run halfcheetah_flip
+paper = $(wildcard $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml)) $(filter-out $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml),$(sort $(wildcard $(1)/*.toml)))
 
-.PHONY: build smoke test bench replicate report fixtures mujoco
+.PHONY: build smoke test bench replicate replicate-2core run-manifests report fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
@@ -32,17 +35,29 @@ smoke: build
 test: $(MUJOCO)/.installed
 	$(CARGO) test --release --locked
 
-## bench: speed benchmarks, results in results/bench/ (never timed in unit tests)
-bench: $(MUJOCO)/.installed
+## bench: speed benchmarks, results in results/bench/*.json and the table report/bench.md
+## (never timed in unit tests)
+bench: build
 	$(CARGO) bench --locked --bench envs --bench model --bench plan
+	$(BIN) bench-report
 
-## replicate: every manifest in experiments/paper/, then the report (resumes where it stopped)
+## replicate: every manifest in experiments/paper/, then the report (resumes where it stopped).
+## It first prints the trials and the projected wall time (`mcts-cem estimate`, from
+## results/bench/), and stops when that is over 12 hours unless CONFIRM=1.
 replicate: build
-	@set -e; for m in $(sort $(wildcard experiments/paper/*.toml)); do \
+	@$(MAKE) --no-print-directory run-manifests MANIFESTS="$(call paper,experiments/paper)"
+
+## replicate-2core: the reduced budgets of experiments/paper-2core/ (about a night each here)
+replicate-2core: build
+	@$(MAKE) --no-print-directory run-manifests MANIFESTS="$(call paper,experiments/paper-2core)"
+
+run-manifests:
+	@set -e; [ -n "$(MANIFESTS)" ] || { echo "no manifests to run" >&2; exit 2; }; \
+	$(BIN) estimate $(MANIFESTS) --threads $(THREADS) --limit-hours 12 $(if $(CONFIRM),--confirmed); \
+	for m in $(MANIFESTS); do \
 	  echo "== $$m"; $(BIN) run $$m --threads $(THREADS); \
 	  $(BIN) analyze results/$$(basename $$m .toml); \
-	done; \
-	[ -n "$(wildcard experiments/paper/*.toml)" ] || echo "replicate: experiments/paper/ has no manifests yet"
+	done
 
 ## report: analyze every results directory into report/
 report: build

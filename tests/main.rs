@@ -6,6 +6,7 @@ mod analysis;
 mod determinism;
 mod docs;
 mod envs;
+mod estimate;
 mod experiments;
 mod half_cheetah_oracle;
 mod manifest_validation;

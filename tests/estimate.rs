@@ -1,0 +1,94 @@
+//! `mcts-cem estimate`: projections from the bench figures, the 12-hour guard of `make
+//! replicate`, and clear errors without figures.
+
+use crate::common::{bin, stderr, write_manifest};
+
+const MANIFEST: &str = r#"
+name = "est"
+seeds = 2
+episodes = 3
+seed_episodes = 1
+
+[[envs]]
+name = "pendulum"
+episode_steps = 30
+action_repeat = 3
+
+[model]
+ensemble_size = 2
+hidden = 8
+epochs = 2
+
+[[planners]]
+kind = "cem"
+label = "cem"
+horizon = 3
+iterations = 2
+candidates = 20
+top_k = 4
+lambda = 0.0
+"#;
+
+/// Bench figures: CEM at 1e-6 GFLOP/s (so a few seconds a decision), training at 1 GFLOP/s.
+fn figures(dir: &std::path::Path) {
+    let plan = r#"[{"planner": "cem", "config": "pendulum", "gflops_sustained": 1e-6},
+                   {"planner": "mcts-random", "config": "pendulum", "gflops_sustained": 1e-6}]"#;
+    std::fs::write(dir.join("plan.json"), plan).unwrap();
+    std::fs::write(dir.join("model.json"), r#"[{"kernel": "training epoch", "config": "pendulum", "gflops_sustained": 1.0}]"#).unwrap();
+}
+
+fn estimate(args: &[&str]) -> std::process::Output {
+    bin().arg("estimate").args(args).output().unwrap()
+}
+
+#[test]
+fn estimate_prints_trials_and_projection_and_guards_long_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
+    let bench = dir.path().join("bench");
+    std::fs::create_dir(&bench).unwrap();
+    figures(&bench);
+    let (m, b, r) = (manifest.to_str().unwrap(), bench.to_str().unwrap(), dir.path().join("results"));
+    let r = r.to_str().unwrap();
+    let out = estimate(&[m, "--bench", b, "--results", r]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
+    assert!(text.contains("pendulum / cem") && text.contains("2 trial(s) to run"), "{text}");
+    // Each decision: 2 × 20 × 3 × 2 member evaluations ≈ 0.2 MFLOP at 1e-6 GFLOP/s ≈ 200 s, 20
+    // decisions a trial: hours, over a limit of 0.5 h.
+    let over = estimate(&[m, "--bench", b, "--results", r, "--limit-hours", "0.5"]);
+    assert_eq!(over.status.code(), Some(3), "{}", stderr(&over));
+    assert!(stderr(&over).contains("CONFIRM=1"), "{}", stderr(&over));
+    let confirmed = estimate(&[m, "--bench", b, "--results", r, "--limit-hours", "0.5", "--confirmed"]);
+    assert_eq!(confirmed.status.code(), Some(0));
+}
+
+#[test]
+fn estimate_without_bench_figures_is_bad_input_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
+    let missing = dir.path().join("no-bench");
+    let out = estimate(&[manifest.to_str().unwrap(), "--bench", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("plan.json") && err.contains("make bench"), "{err}");
+}
+
+#[test]
+fn bench_report_tabulates_the_figures_and_projects_the_manifests() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
+    let bench = dir.path().join("bench");
+    std::fs::create_dir(&bench).unwrap();
+    figures(&bench);
+    let out_md = dir.path().join("report/bench.md");
+    let out = bin()
+        .args(["bench-report", "--bench", bench.to_str().unwrap(), "--results", dir.path().join("results").to_str().unwrap()])
+        .args(["--manifests", manifest.to_str().unwrap(), "--out", out_md.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let md = std::fs::read_to_string(&out_md).unwrap();
+    assert!(md.contains("| pendulum | cem |") && md.contains("| pendulum | mcts-random |"), "{md}");
+    assert!(md.contains(&format!("| `{}` | 2 |", manifest.display())), "{md}");
+}
