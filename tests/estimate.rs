@@ -29,12 +29,18 @@ top_k = 4
 lambda = 0.0
 "#;
 
-/// Bench figures: CEM at 1e-6 GFLOP/s (so a few seconds a decision), training at 1 GFLOP/s.
-fn figures(dir: &std::path::Path) {
+/// A scratch directory with the manifest and, in `bench/`, figures: CEM at 1e-6 GFLOP/s (so
+/// minutes a decision), training at 1 GFLOP/s.
+fn setup() -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
+    let bench = dir.path().join("bench");
+    std::fs::create_dir(&bench).unwrap();
     let plan = r#"[{"planner": "cem", "config": "pendulum", "gflops_sustained": 1e-6},
                    {"planner": "mcts-random", "config": "pendulum", "gflops_sustained": 1e-6}]"#;
-    std::fs::write(dir.join("plan.json"), plan).unwrap();
-    std::fs::write(dir.join("model.json"), r#"[{"kernel": "training epoch", "config": "pendulum", "gflops_sustained": 1.0}]"#).unwrap();
+    std::fs::write(bench.join("plan.json"), plan).unwrap();
+    std::fs::write(bench.join("model.json"), r#"[{"kernel": "training epoch", "config": "pendulum", "gflops_sustained": 1.0}]"#).unwrap();
+    (dir, manifest, bench)
 }
 
 fn estimate(args: &[&str]) -> std::process::Output {
@@ -43,11 +49,7 @@ fn estimate(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn estimate_prints_trials_and_projection_and_guards_long_runs() {
-    let dir = tempfile::tempdir().unwrap();
-    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
-    let bench = dir.path().join("bench");
-    std::fs::create_dir(&bench).unwrap();
-    figures(&bench);
+    let (dir, manifest, bench) = setup();
     let (m, b, r) = (manifest.to_str().unwrap(), bench.to_str().unwrap(), dir.path().join("results"));
     let r = r.to_str().unwrap();
     let out = estimate(&[m, "--bench", b, "--results", r]);
@@ -76,11 +78,7 @@ fn estimate_without_bench_figures_is_bad_input_naming_the_file() {
 
 #[test]
 fn bench_report_tabulates_the_figures_and_projects_the_manifests() {
-    let dir = tempfile::tempdir().unwrap();
-    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
-    let bench = dir.path().join("bench");
-    std::fs::create_dir(&bench).unwrap();
-    figures(&bench);
+    let (dir, manifest, bench) = setup();
     let out_md = dir.path().join("report/bench.md");
     let out = bin()
         .args(["bench-report", "--bench", bench.to_str().unwrap(), "--results", dir.path().join("results").to_str().unwrap()])
