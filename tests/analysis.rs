@@ -78,3 +78,39 @@ fn analyze_reads_planners_whose_columns_differ_in_type() {
     let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
     assert!(summary.contains("| cem__action_repeat-1 |") && summary.contains("| random__action_repeat-1 |"), "{summary}");
 }
+
+#[test]
+fn metrics_intervals_and_paired_differences_of_a_hand_made_results_set() {
+    use mcts_cem::analysis::{comparisons, planner_rows, seed_metrics};
+    use polars::prelude::*;
+    // Two planners × three seeds × five episodes; return = base(planner, seed) + episode.
+    // cem: base 0, 10, 20; mcts-cem: base 1, 13, 20 → paired differences 1, 3, 0 (every metric).
+    let (mut env, mut planner, mut seed, mut episode, mut ret) = (vec![], vec![], vec![], vec![], vec![]);
+    for (p, bases) in [("cem", [0.0, 10.0, 20.0]), ("mcts-cem", [1.0, 13.0, 20.0])] {
+        for (s, base) in bases.iter().enumerate() {
+            for e in 0..5 {
+                env.push("pendulum");
+                planner.push(p);
+                seed.push(s as f64);
+                episode.push(e as f64);
+                ret.push(base + e as f64);
+            }
+        }
+    }
+    let frame = df!("env" => env, "planner" => planner, "seed" => seed, "episode" => episode, "return" => ret).unwrap();
+    let metrics = seed_metrics(&frame).unwrap();
+    assert_eq!(metrics.len(), 6);
+    // Final = base + 4; last 20% of 5 episodes = the last one; best = base + 4.
+    assert_eq!(metrics[1].values, [14.0, 14.0, 14.0]);
+    let rows = planner_rows(&metrics);
+    let cem_final = &rows.iter().find(|r| r.planner == "cem" && r.metric == "final return").unwrap().interval;
+    // Mean 14, s = 10, t(0.975, 2) = 4.302653 → half-width 24.8414.
+    assert!((cem_final.mean - 14.0).abs() < 1e-12 && (cem_final.std - 10.0).abs() < 1e-12);
+    assert!((cem_final.high - 14.0 - 4.302653 * 10.0 / 3f64.sqrt()).abs() < 1e-4, "{cem_final:?}");
+    let diff = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == "best return").unwrap();
+    // Differences 1, 3, 0: mean 4/3, s = √(7/3).
+    let (m, s) = mean_std(&[1.0, 3.0, 0.0]);
+    assert_eq!(diff.interval.n, 3);
+    assert!((diff.interval.mean - m).abs() < 1e-12 && (diff.interval.std - s).abs() < 1e-12, "{diff:?}");
+    assert!(diff.interval.low < 0.0 && diff.interval.high > 0.0, "three seeds cannot resolve this difference: {diff:?}");
+}

@@ -2,13 +2,18 @@
 //! report can be regenerated from a results tree copied from anywhere.
 
 mod bench;
+mod claims;
 mod curves;
 mod figure;
 mod load;
+mod metrics;
+pub mod stats;
+mod success;
 mod summary;
 
 pub use bench::bench_report;
-pub use curves::{episode_curves, final_returns, Curve, FinalReturn};
+pub use curves::{episode_curves, Curve};
+pub use metrics::{comparisons, planner_rows, seed_metrics, Comparison, PlannerRow, SeedMetrics};
 pub use load::{load_results, Results};
 
 use anyhow::Context;
@@ -35,7 +40,9 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let curves = episode_curves(&results.frame, "return")?;
     let best_so_far = episode_curves(&results.frame, "running_max")?;
-    let finals = final_returns(&results.frame)?;
+    let metrics = seed_metrics(&results.frame)?;
+    let (rows, comparisons) = (planner_rows(&metrics), comparisons(&metrics));
+    let success = success::success_rows(&results.frame, &results.provenance)?;
     let mut written = Vec::new();
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
@@ -49,9 +56,14 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
             written.push(path);
         }
     }
-    let path = out.join("summary.md");
-    std::fs::write(&path, summary::summary_markdown(manifest, &finals, &results.incomplete, &results.provenance))
-        .with_context(|| format!("writing {}", path.display()))?;
+    let summary = summary::Summary { manifest, rows: &rows, comparisons: &comparisons, success: &success, incomplete: &results.incomplete, provenance: &results.provenance };
+    for (name, text) in [("summary.md", summary.markdown()), ("summary.csv", summary.csv())] {
+        let path = out.join(name);
+        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+        written.push(path);
+    }
+    let path = out.join("summary.svg");
+    summary.write_svg(&path)?;
     written.push(path);
     let index = report.join("README.md");
     std::fs::write(&index, report_index(report)?).with_context(|| format!("writing {}", index.display()))?;

@@ -1,30 +1,16 @@
-//! `summary.md`: the table of final and best returns, per environment and planner.
+//! The summary of a results set in three forms: `summary.md` (tables, the method, the paper's
+//! claims tested), `summary.csv` (the same figures, one row each) and `summary.svg` (the main
+//! table rendered, for a paper to include).
 
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use super::FinalReturn;
+use plotters::prelude::*;
+
+use super::claims::claims_markdown;
+use super::metrics::{Comparison, PlannerRow};
+use super::success::SuccessRow;
 use crate::experiment::Provenance;
-
-fn pm(mean: f64, std: f64) -> String {
-    if std.is_nan() {
-        format!("{mean:.2}")
-    } else {
-        format!("{mean:.2} ± {std:.2}")
-    }
-}
-
-/// The 95% confidence interval of a mean of `n` seeds: mean ± t(0.975, n − 1)·std/√n
-/// (Student's t; none for a single seed).
-fn ci95(mean: f64, std: f64, n: u32) -> String {
-    use statrs::distribution::{ContinuousCDF, StudentsT};
-    if n < 2 || !std.is_finite() {
-        return "–".into();
-    }
-    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64).expect("n − 1 ≥ 1 degrees of freedom").inverse_cdf(0.975);
-    let half = t * std / (n as f64).sqrt();
-    format!("[{:.2}, {:.2}]", mean - half, mean + half)
-}
 
 /// Distinct values, in first-seen order, joined.
 fn distinct(values: impl Iterator<Item = String>) -> String {
@@ -37,53 +23,184 @@ fn distinct(values: impl Iterator<Item = String>) -> String {
     seen.join(", ")
 }
 
-pub fn summary_markdown(manifest: &str, finals: &[FinalReturn], incomplete: &[PathBuf], provenance: &[Provenance]) -> String {
-    let mut out = String::new();
-    writeln!(out, "# {manifest}: returns per environment and planner\n").unwrap();
-    writeln!(out, "Produced by {} trial(s) of `{}`: {} episodes per trial ({} seed episodes), seeds {}; code {}.\n",
+fn ci(low: f64, high: f64) -> String {
+    if low.is_nan() {
+        "–".into()
+    } else {
+        format!("[{low:.2}, {high:.2}]")
+    }
+}
+
+fn pm(mean: f64, std: f64) -> String {
+    if std.is_nan() {
+        format!("{mean:.2}")
+    } else {
+        format!("{mean:.2} ± {std:.2}")
+    }
+}
+
+/// The "Produced by" line: manifest, budget, seeds and code of the trials.
+pub fn produced_by(provenance: &[Provenance]) -> String {
+    format!(
+        "Produced by {} trial(s) of `{}`: {} episodes per trial ({} seed episodes), seeds {}; code {}.",
         provenance.len(),
         distinct(provenance.iter().map(|p| p.manifest_file.clone())),
         distinct(provenance.iter().map(|p| p.config.episodes.to_string())),
         distinct(provenance.iter().map(|p| p.config.seed_episodes.to_string())),
         distinct(provenance.iter().map(|p| p.config.seed.to_string())),
         distinct(provenance.iter().map(|p| format!("{}{}", &p.git.commit[..p.git.commit.len().min(12)], if p.git.dirty { " (dirty)" } else { "" }))),
-    ).unwrap();
-    writeln!(out, "Mean ± sample standard deviation across seeds (no ± with a single seed), and the 95% \
-                   confidence interval of the mean (Student's t). *Final* is the last episode's return, \
-                   *best* each seed's best episode.\n").unwrap();
-    writeln!(out, "| env | planner | seeds | final return | final 95% CI | best return | best 95% CI |").unwrap();
-    writeln!(out, "|---|---|---:|---:|---:|---:|---:|").unwrap();
-    for f in finals {
-        writeln!(
-            out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            f.env,
-            f.planner,
-            f.seeds,
-            pm(f.final_mean, f.final_std),
-            ci95(f.final_mean, f.final_std, f.seeds),
-            pm(f.best_mean, f.best_std),
-            ci95(f.best_mean, f.best_std, f.seeds)
-        )
-        .unwrap();
-    }
-    if !incomplete.is_empty() {
-        writeln!(out, "\nLeft out, not complete ({}):\n", incomplete.len()).unwrap();
-        for path in incomplete {
-            writeln!(out, "- `{}`", path.display()).unwrap();
-        }
-    }
-    out
+    )
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// The main table: one row per (env, planner), each metric as mean ± std and its interval.
+fn main_table(rows: &[PlannerRow]) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut header = vec!["env".to_string(), "planner".into(), "seeds".into()];
+    let metrics: Vec<&str> = {
+        let mut m: Vec<&str> = rows.iter().map(|r| r.metric).collect();
+        m.dedup();
+        m.truncate(super::metrics::METRICS.len());
+        m
+    };
+    for m in &metrics {
+        header.push((*m).to_string());
+        header.push("95% CI".into());
+    }
+    let mut table = Vec::new();
+    for chunk in rows.chunks(metrics.len().max(1)) {
+        let mut line = vec![chunk[0].env.clone(), chunk[0].planner.clone(), chunk[0].interval.n.to_string()];
+        for r in chunk {
+            line.push(pm(r.interval.mean, r.interval.std));
+            line.push(ci(r.interval.low, r.interval.high));
+        }
+        table.push(line);
+    }
+    (header, table)
+}
 
-    #[test]
-    fn the_confidence_interval_uses_students_t() {
-        // t(0.975, 4) = 2.776445; std 1 over 5 seeds: half-width 2.776445 / √5 = 1.2417.
-        assert_eq!(ci95(10.0, 1.0, 5), "[8.76, 11.24]");
-        assert_eq!(ci95(10.0, f64::NAN, 1), "–");
+fn markdown_table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
+    writeln!(out, "| {} |", header.join(" | ")).unwrap();
+    writeln!(out, "|{}|", header.iter().enumerate().map(|(i, _)| if i < 2 { "---" } else { "---:" }).collect::<Vec<_>>().join("|")).unwrap();
+    for r in rows {
+        writeln!(out, "| {} |", r.join(" | ")).unwrap();
+    }
+}
+
+pub struct Summary<'a> {
+    pub manifest: &'a str,
+    pub rows: &'a [PlannerRow],
+    pub comparisons: &'a [Comparison],
+    pub success: &'a [SuccessRow],
+    pub incomplete: &'a [PathBuf],
+    pub provenance: &'a [Provenance],
+}
+
+impl Summary<'_> {
+    pub fn markdown(&self) -> String {
+        let mut out = String::new();
+        writeln!(out, "# {}: returns per environment and planner\n", self.manifest).unwrap();
+        writeln!(out, "{}\n", produced_by(self.provenance)).unwrap();
+        writeln!(
+            out,
+            "Per trial: the *final* episode's return, the mean return over its *last 20%* of episodes, and its *best* \
+             episode's return. Per planner: the mean over seeds ± the sample standard deviation (ddof = 1), and the 95% \
+             confidence interval of the mean (Student's t, n − 1 degrees of freedom; with 5 seeds it is wide, and honest).\n"
+        )
+        .unwrap();
+        let (header, table) = main_table(self.rows);
+        markdown_table(&mut out, &header, &table);
+        if !self.comparisons.is_empty() {
+            writeln!(
+                out,
+                "\n## Comparisons\n\nMCTS-CEM minus each baseline. Per environment: the paired difference per seed (planners meet the \
+                 same initial states and seed-episode data, DESIGN.md §5), its mean and 95% t interval. *Pooled*: each \
+                 environment's differences divided by that environment's range of the metric (all planners and seeds), \
+                 averaged over environments; 95% percentile bootstrap, 10,000 resamples of the seeds within each environment, \
+                 fixed seed (as rliable).\n"
+            )
+            .unwrap();
+            writeln!(out, "| env | difference | metric | paired seeds | mean | 95% CI |").unwrap();
+            writeln!(out, "|---|---|---|---:|---:|---:|").unwrap();
+            for c in self.comparisons {
+                let i = c.interval;
+                writeln!(out, "| {} | {} − {} | {} | {} | {:.3} | {} |", c.env, c.a, c.b, c.metric, i.n, i.mean, ci(i.low, i.high)).unwrap();
+            }
+        }
+        let mut envs: Vec<&str> = self.rows.iter().map(|r| r.env.as_str()).collect();
+        envs.dedup();
+        let claims = claims_markdown(&envs, self.comparisons);
+        if !claims.is_empty() {
+            writeln!(out, "\n## The paper's claims\n\n{claims}").unwrap();
+        }
+        if !self.success.is_empty() {
+            writeln!(out, "\n## Sparse Mountain Car: success per episode\n\nSuccess: the car reached the goal (the episode's return includes the +1). \
+                           Per planner and episode: the fraction of seeds that succeeded, and the mean raw steps to the goal over those that did.\n").unwrap();
+            writeln!(out, "| planner | episode | seeds | success rate | steps to goal |").unwrap();
+            writeln!(out, "|---|---:|---:|---:|---:|").unwrap();
+            for s in self.success {
+                let steps = if s.steps_to_goal.is_nan() { "–".to_string() } else { format!("{:.0}", s.steps_to_goal) };
+                writeln!(out, "| {} | {} | {} | {:.2} | {steps} |", s.planner, s.episode, s.seeds, s.success_rate).unwrap();
+            }
+        }
+        if !self.incomplete.is_empty() {
+            writeln!(out, "\nLeft out, not complete ({}):\n", self.incomplete.len()).unwrap();
+            for path in self.incomplete {
+                writeln!(out, "- `{}`", path.display()).unwrap();
+            }
+        }
+        out
+    }
+
+    /// One row per figure: kind, env, planner (or `a − b`), metric, n, mean, std, CI, method.
+    pub fn csv(&self) -> String {
+        let mut out = String::from("kind,env,planner,metric,n,mean,std,ci_low,ci_high,method\n");
+        for r in self.rows {
+            let i = r.interval;
+            writeln!(out, "planner,{},{},{},{},{},{},{},{},mean over seeds; 95% t interval", r.env, r.planner, r.metric, i.n, i.mean, i.std, i.low, i.high).unwrap();
+        }
+        for c in self.comparisons {
+            let i = c.interval;
+            writeln!(out, "difference,{},{} − {},{},{},{},{},{},{},{}", c.env, c.a, c.b, c.metric, i.n, i.mean, i.std, i.low, i.high, c.method.replace(',', ";")).unwrap();
+        }
+        out
+    }
+
+    /// The main table drawn as an SVG (plotters), with the "Produced by" line under it.
+    pub fn write_svg(&self, path: &Path) -> anyhow::Result<()> {
+        let (header, table) = main_table(self.rows);
+        let widths: Vec<usize> = (0..header.len()).map(|c| table.iter().map(|r| r[c].chars().count()).chain([header[c].chars().count()]).max().unwrap_or(1)).collect();
+        let char_w = 8;
+        let row_h = 24;
+        let note = produced_by(self.provenance);
+        let width = (widths.iter().map(|w| w * char_w + 16).sum::<usize>()).max(note.chars().count() * 7) + 32;
+        let height = (table.len() + 1) * row_h + 88;
+        let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", path.display());
+        let root = SVGBackend::new(path, (width as u32, height as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let font = |bold: bool| {
+            let f = ("monospace", 14).into_font();
+            if bold {
+                f.style(FontStyle::Bold).color(&BLACK)
+            } else {
+                f.color(&BLACK)
+            }
+        };
+        root.draw(&Text::new(format!("{}: returns per environment and planner (mean ± std over seeds, 95% t CI)", self.manifest), (16, 12), ("sans-serif", 16).into_font().color(&BLACK)))
+            .map_err(|e| err(&e))?;
+        let top = 40;
+        for (r, line) in std::iter::once(&header).chain(&table).enumerate() {
+            let y = (top + r * row_h) as i32;
+            if r % 2 == 1 {
+                root.draw(&Rectangle::new([(16, y - 4), (width as i32 - 16, y + row_h as i32 - 4)], RGBColor(240, 240, 240).filled())).map_err(|e| err(&e))?;
+            }
+            let mut x = 24;
+            for (c, cell) in line.iter().enumerate() {
+                root.draw(&Text::new(cell.clone(), (x as i32, y), font(r == 0))).map_err(|e| err(&e))?;
+                x += widths[c] * char_w + 16;
+            }
+        }
+        let y = (top + (table.len() + 1) * row_h + 8) as i32;
+        root.draw(&Text::new(note, (16, y), ("sans-serif", 12).into_font().color(&RGBColor(80, 80, 80)))).map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+        Ok(())
     }
 }

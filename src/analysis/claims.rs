@@ -1,0 +1,84 @@
+//! The seed paper's claims (§5), per environment, and what a results set says of each: a claim
+//! that A beats B is *supported* when the 95% interval of the paired difference A − B lies above
+//! zero, *contradicted* when it lies below, and *not resolved* otherwise; a claim that A and B
+//! are comparable is *consistent* when the interval contains zero (absence of a detected
+//! difference, not proof of equality) and *contradicted* when it does not.
+
+use super::metrics::{Comparison, METRICS};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relation {
+    Better,
+    Comparable,
+}
+
+pub struct Claim {
+    pub env: &'static str,
+    /// The paper's words (abridged), with the section.
+    pub text: &'static str,
+    /// The figure of merit the claim is about (an index into [`METRICS`]).
+    pub metric: usize,
+    pub tests: &'static [(&'static str, &'static str, Relation)],
+}
+
+pub const CLAIMS: &[Claim] = &[
+    Claim {
+        env: "pendulum",
+        text: "“MCTS-CEM consistently outperforms MCTS-Random, [but] does not provide a significant improvement over CEM” (§5.1).",
+        metric: 1,
+        tests: &[("mcts-cem", "mcts-random", Relation::Better), ("mcts-cem", "cem", Relation::Comparable)],
+    },
+    Claim {
+        env: "sparse-mountain-car",
+        text: "“Initially, CEM outperforms MCTS-CEM, but as more episodes are played, MCTS-CEM improves significantly, ultimately achieving higher maximum rewards than both CEM and MCTS-Random” (§5.2).",
+        metric: 2,
+        tests: &[("mcts-cem", "cem", Relation::Better), ("mcts-cem", "mcts-random", Relation::Better)],
+    },
+    Claim {
+        env: "halfcheetah-run",
+        text: "“MCTS-CEM consistently outperforms both the CEM Planner and MCTS-Random” (§5.3).",
+        metric: 1,
+        tests: &[("mcts-cem", "cem", Relation::Better), ("mcts-cem", "mcts-random", Relation::Better)],
+    },
+    Claim {
+        env: "halfcheetah-flip",
+        text: "“MCTS-CEM and CEM exhibit nearly identical performance, with no significant advantage observed for the additional planning” (§5.4).",
+        metric: 1,
+        tests: &[("mcts-cem", "cem", Relation::Comparable)],
+    },
+];
+
+/// One test of a claim against the comparisons, as a sentence; `None` without the comparison.
+fn verdict(comparisons: &[Comparison], env: &str, metric: &str, (a, b, relation): (&str, &str, Relation)) -> Option<String> {
+    let c = comparisons.iter().find(|c| c.env == env && c.a == a && c.b == b && c.metric == metric)?;
+    let i = c.interval;
+    let figure = format!("{a} − {b} = {:.2}, 95% CI [{:.2}, {:.2}] over {} paired seeds", i.mean, i.low, i.high, i.n);
+    let word = match (relation, i.sign()) {
+        (_, None) if i.low.is_nan() => "not testable (one seed)",
+        (Relation::Better, Some(true)) => "supported",
+        (Relation::Better, Some(false)) => "contradicted (the difference goes the other way)",
+        (Relation::Better, None) => "not resolved (the interval contains 0)",
+        (Relation::Comparable, None) => "consistent (no difference detected; not proof of equality)",
+        (Relation::Comparable, Some(_)) => "contradicted (the interval excludes 0)",
+    };
+    let claim = match relation {
+        Relation::Better => format!("{a} > {b}"),
+        Relation::Comparable => format!("{a} ≈ {b}"),
+    };
+    Some(format!("{claim}: **{word}**: {figure}."))
+}
+
+/// Markdown paragraphs, one per environment of `envs` that the paper makes a claim about.
+pub fn claims_markdown(envs: &[&str], comparisons: &[Comparison]) -> String {
+    let mut out = String::new();
+    for claim in CLAIMS.iter().filter(|c| envs.contains(&c.env)) {
+        let metric = METRICS[claim.metric];
+        out.push_str(&format!("**{}.** The paper: {} Tested on the {metric}:\n\n", claim.env, claim.text));
+        for &test in claim.tests {
+            let line = verdict(comparisons, claim.env, metric, test).unwrap_or_else(|| format!("{} vs {}: not run here.", test.0, test.1));
+            out.push_str(&format!("- {line}\n"));
+        }
+        out.push('\n');
+    }
+    out
+}

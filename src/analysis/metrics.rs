@@ -1,0 +1,121 @@
+//! Per-seed figures of merit and the comparisons between planners the report states: each
+//! trial's final-episode return, mean return over its last 20% of episodes and best return;
+//! per (env, planner) their mean with a 95% t interval over seeds; MCTS-CEM against CEM and
+//! against MCTS-Random as paired differences per seed (planners share initial states,
+//! DESIGN.md §5), and pooled across environments by a stratified bootstrap.
+
+use polars::prelude::{DataFrame, PolarsResult, SortMultipleOptions};
+
+use super::curves::{floats, ints, strings};
+use super::stats::{pooled_bootstrap, t_interval, Interval};
+
+/// One trial's figures of merit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedMetrics {
+    pub env: String,
+    pub planner: String,
+    pub seed: i64,
+    pub values: [f64; 3],
+}
+
+/// The figures of merit, in the order of [`SeedMetrics::values`].
+pub const METRICS: [&str; 3] = ["final return", "last-20% mean return", "best return"];
+
+/// The pairs the paper compares: (MCTS-CEM, each baseline), by planner label.
+pub const PAIRS: [(&str, &str); 2] = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")];
+
+/// Every trial's metrics, sorted by env, planner, seed. The last 20% of a trial's episodes are
+/// its last ⌈episodes / 5⌉ (at least one).
+pub fn seed_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
+    let by = ["env", "planner", "seed", "episode"].map(String::from).to_vec();
+    let sorted = results.sort(by, SortMultipleOptions::default())?;
+    let (envs, planners) = (strings(&sorted, "env")?, strings(&sorted, "planner")?);
+    let (seeds, returns) = (ints(&sorted, "seed")?, floats(&sorted, "return")?);
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < envs.len() {
+        let same = |i: usize| envs[i] == envs[start] && planners[i] == planners[start] && seeds[i] == seeds[start];
+        let end = (start..envs.len()).find(|&i| !same(i)).unwrap_or(envs.len());
+        let r = &returns[start..end];
+        let tail = &r[r.len() - r.len().div_ceil(5).max(1)..];
+        let values = [r[r.len() - 1], tail.iter().sum::<f64>() / tail.len() as f64, r.iter().copied().fold(f64::NEG_INFINITY, f64::max)];
+        out.push(SeedMetrics { env: envs[start].clone(), planner: planners[start].clone(), seed: seeds[start], values });
+        start = end;
+    }
+    Ok(out)
+}
+
+/// Per (env, planner) and metric: the mean over seeds with its t interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerRow {
+    pub env: String,
+    pub planner: String,
+    pub metric: &'static str,
+    pub interval: Interval,
+}
+
+pub fn planner_rows(metrics: &[SeedMetrics]) -> Vec<PlannerRow> {
+    let mut keys: Vec<(&str, &str)> = metrics.iter().map(|m| (m.env.as_str(), m.planner.as_str())).collect();
+    keys.dedup();
+    let mut rows = Vec::new();
+    for (env, planner) in keys {
+        for (k, metric) in METRICS.iter().enumerate() {
+            let values: Vec<f64> = metrics.iter().filter(|m| m.env == env && m.planner == planner).map(|m| m.values[k]).collect();
+            rows.push(PlannerRow { env: env.into(), planner: planner.into(), metric, interval: t_interval(&values) });
+        }
+    }
+    rows
+}
+
+/// A − B for one metric: per environment the paired difference over the seeds both ran, or
+/// pooled over environments (`env` = "pooled") in units of each environment's range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    pub env: String,
+    pub a: String,
+    pub b: String,
+    pub metric: &'static str,
+    pub interval: Interval,
+    pub method: &'static str,
+}
+
+pub const PAIRED_T: &str = "paired difference per seed, 95% t interval";
+pub const POOLED: &str = "range-normalised paired differences, environments pooled: 95% percentile bootstrap, 10,000 resamples stratified by environment, fixed seed";
+
+/// Paired differences of `a` − `b` in `env`, metric `k`, over their common seeds.
+fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<f64> {
+    let in_env = |p: &str, m: &SeedMetrics| m.env == env && m.planner == p;
+    metrics
+        .iter()
+        .filter(|ma| in_env(a, ma))
+        .filter_map(|ma| metrics.iter().find(|mb| in_env(b, mb) && mb.seed == ma.seed).map(|mb| ma.values[k] - mb.values[k]))
+        .collect()
+}
+
+pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
+    let mut envs: Vec<&str> = metrics.iter().map(|m| m.env.as_str()).collect();
+    envs.dedup();
+    let mut out = Vec::new();
+    for (a, b) in PAIRS {
+        for (k, metric) in METRICS.iter().enumerate() {
+            let mut pooled = Vec::new();
+            for &env in &envs {
+                let d = paired(metrics, env, a, b, k);
+                if d.is_empty() {
+                    continue;
+                }
+                out.push(Comparison { env: env.into(), a: a.into(), b: b.into(), metric, interval: t_interval(&d), method: PAIRED_T });
+                let values = metrics.iter().filter(|m| m.env == env).map(|m| m.values[k]);
+                let range = values.clone().fold(f64::NEG_INFINITY, f64::max) - values.fold(f64::INFINITY, f64::min);
+                if range > 0.0 {
+                    pooled.push(d.iter().map(|x| x / range).collect::<Vec<f64>>());
+                }
+            }
+            if pooled.len() >= 2 {
+                let interval = pooled_bootstrap(&pooled, &format!("{a}-{b}-{metric}"));
+                out.push(Comparison { env: "pooled".into(), a: a.into(), b: b.into(), metric, interval, method: POOLED });
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,88 @@
+//! The statistics of the report: a mean with its 95% Student-t interval over seeds (ddof = 1),
+//! paired differences per seed, and a stratified percentile bootstrap for seeds pooled across
+//! environments (as rliable does).
+
+use rand::RngExt;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// A mean over seeds with its sample standard deviation and 95% confidence interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    pub n: usize,
+    pub mean: f64,
+    /// Sample standard deviation (ddof = 1); NaN for one value.
+    pub std: f64,
+    pub low: f64,
+    pub high: f64,
+}
+
+impl Interval {
+    /// Whether the whole interval lies above (`Some(true)`) or below (`Some(false)`) zero.
+    pub fn sign(&self) -> Option<bool> {
+        if self.low > 0.0 {
+            Some(true)
+        } else if self.high < 0.0 {
+            Some(false)
+        } else {
+            None
+        }
+    }
+}
+
+/// Mean ± t(0.975, n − 1)·s/√n of `values` (NaN bounds for fewer than two).
+pub fn t_interval(values: &[f64]) -> Interval {
+    let n = values.len();
+    let mean = values.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return Interval { n, mean, std: f64::NAN, low: f64::NAN, high: f64::NAN };
+    }
+    let std = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64).expect("n − 1 ≥ 1 degrees of freedom").inverse_cdf(0.975);
+    let half = t * std / (n as f64).sqrt();
+    Interval { n, mean, std, low: mean - half, high: mean + half }
+}
+
+/// Bootstrap replicates of the report (fixed, so the report is deterministic).
+pub const BOOTSTRAP_SAMPLES: usize = 10_000;
+
+/// The mean over `groups` (environments) of each group's mean (its seeds), with a 95%
+/// percentile-bootstrap interval: each of `BOOTSTRAP_SAMPLES` replicates resamples every group's
+/// seeds with replacement (stratified by environment), from a fixed stream keyed on `key`.
+pub fn pooled_bootstrap(groups: &[Vec<f64>], key: &str) -> Interval {
+    let statistic = |pick: &mut dyn FnMut(&[f64]) -> f64| groups.iter().map(|g| pick(g)).sum::<f64>() / groups.len() as f64;
+    let mean = statistic(&mut |g| g.iter().sum::<f64>() / g.len() as f64);
+    let n = groups.iter().map(Vec::len).sum();
+    let mut rng = crate::rng::stream(&["bootstrap", key]);
+    let mut replicates: Vec<f64> = (0..BOOTSTRAP_SAMPLES)
+        .map(|_| statistic(&mut |g| (0..g.len()).map(|_| g[rng.random_range(0..g.len())]).sum::<f64>() / g.len() as f64))
+        .collect();
+    replicates.sort_by(f64::total_cmp);
+    let at = |q: f64| replicates[((q * BOOTSTRAP_SAMPLES as f64) as usize).min(BOOTSTRAP_SAMPLES - 1)];
+    Interval { n, mean, std: f64::NAN, low: at(0.025), high: at(0.975) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_t_interval_matches_a_hand_computation() {
+        // 1..5: mean 3, s = √2.5 = 1.5811; t(0.975, 4) = 2.776445; half-width 1.9632.
+        let i = t_interval(&[1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert!((i.mean - 3.0).abs() < 1e-12 && (i.std - 2.5f64.sqrt()).abs() < 1e-12);
+        assert!((i.high - i.mean - 2.776445 * 2.5f64.sqrt() / 5f64.sqrt()).abs() < 1e-5, "{i:?}");
+        assert_eq!(i.sign(), Some(true));
+        assert!(t_interval(&[1.0]).low.is_nan());
+    }
+
+    #[test]
+    fn the_bootstrap_is_deterministic_and_covers_the_mean() {
+        let groups = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![-1.0, 0.0, 1.0, 2.0, 3.0]];
+        let (a, again) = (pooled_bootstrap(&groups, "t"), pooled_bootstrap(&groups, "t"));
+        assert_eq!((a.mean, a.low, a.high), (again.mean, again.low, again.high));
+        assert!((a.mean - 2.0).abs() < 1e-12 && a.low < 2.0 && a.high > 2.0 && a.high - a.low < 3.0, "{a:?}");
+        // A constant sample has a zero-width interval.
+        let c = pooled_bootstrap(&[vec![2.0; 5]], "c");
+        assert_eq!((c.low, c.high), (2.0, 2.0));
+    }
+}
