@@ -17,7 +17,7 @@ THREADS ?= 2
 PAPER_ORDER := pendulum sparse_mountain_car halfcheetah_run halfcheetah_flip
 paper = $(wildcard $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml)) $(filter-out $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml),$(sort $(wildcard $(1)/*.toml)))
 
-.PHONY: build smoke test bench replicate replicate-2core run-manifests report fixtures mujoco
+.PHONY: build smoke test bench replicate replicate-2core run-manifests report verify check-figures fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
@@ -62,6 +62,30 @@ run-manifests:
 ## report: analyze every results directory into report/
 report: build
 	@set -e; for d in results/*/; do [ -d "$$d" ] && [ "$$d" != "results/bench/" ] && $(BIN) analyze $$d; done; true
+
+## verify: rerun the first episodes of committed trials and compare the bytes with results/
+## (MANIFEST, EPISODES and ONLY to choose; by default one seed of each Pendulum planner,
+## through its first planned episode)
+MANIFEST ?= experiments/paper/pendulum.toml
+EPISODES ?= 6
+ONLY ?= seed-0
+verify: build
+	$(BIN) verify $(MANIFEST) --episodes $(EPISODES) $(foreach o,$(ONLY),--only $(o))
+
+## check-figures: render every SVG under report/ to PNG in headless Chromium (Debian: apt-get
+## install chromium) and check that each has ink on it; outside `make test`, so CI needs no browser
+CHROMIUM ?= $(or $(shell command -v chromium 2>/dev/null),$(shell command -v chromium-browser 2>/dev/null))
+check-figures: $(VENV)/.installed
+	@[ -n "$(CHROMIUM)" ] || { echo "error: no chromium on PATH (Debian: apt-get install chromium)" >&2; exit 2; }
+	@set -e; out=$$(mktemp -d); n=0; \
+	for f in $$(find report -name '*.svg' | sort); do \
+	  png=$$out/$$(echo $$f | tr / _).png; \
+	  $(CHROMIUM) --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1400,900 \
+	    --screenshot=$$png file://$$(pwd)/$$f >/dev/null 2>&1; \
+	  $(VENV)/bin/python -c 'import sys, imageio.v3 as iio; a = iio.imread(sys.argv[1]); ink = (a[..., :3] < 200).any(-1).mean(); print(f"{ink:7.2%} ink  {sys.argv[2]}"); sys.exit(0 if ink > 0.002 else 1)' $$png $$f \
+	    || { echo "error: $$f renders blank" >&2; exit 1; }; \
+	  n=$$((n+1)); \
+	done; echo "check-figures: $$n figure(s) render with ink (PNGs in $$out)"
 
 ## fixtures: regenerate the oracle fixtures in tests/fixtures/ with the pinned oracles
 fixtures: $(VENV)/.installed

@@ -1,39 +1,14 @@
 //! `mcts-cem estimate`: projections from the bench figures, the 12-hour guard of `make
 //! replicate`, and clear errors without figures.
 
-use crate::common::{bin, stderr, write_manifest};
+use crate::common::{bin, stderr, write_manifest, TINY_CEM as MANIFEST};
 
-const MANIFEST: &str = r#"
-name = "est"
-seeds = 2
-episodes = 3
-seed_episodes = 1
-
-[[envs]]
-name = "pendulum"
-episode_steps = 30
-action_repeat = 3
-
-[model]
-ensemble_size = 2
-hidden = 8
-epochs = 2
-
-[[planners]]
-kind = "cem"
-label = "cem"
-horizon = 3
-iterations = 2
-candidates = 20
-top_k = 4
-lambda = 0.0
-"#;
 
 /// A scratch directory with the manifest and, in `bench/`, figures: CEM at 1e-6 GFLOP/s (so
 /// minutes a decision), training at 1 GFLOP/s.
 fn setup() -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
-    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
+    let manifest = write_manifest(dir.path(), "tiny.toml", MANIFEST);
     let bench = dir.path().join("bench");
     std::fs::create_dir(&bench).unwrap();
     let plan = r#"[{"planner": "cem", "config": "pendulum", "gflops_sustained": 1e-6},
@@ -56,8 +31,8 @@ fn estimate_prints_trials_and_projection_and_guards_long_runs() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
     assert!(text.contains("pendulum / cem") && text.contains("2 trial(s) to run"), "{text}");
-    // Each decision: 2 × 20 × 3 × 2 member evaluations ≈ 0.2 MFLOP at 1e-6 GFLOP/s ≈ 200 s, 20
-    // decisions a trial: hours, over a limit of 0.5 h.
+    // Each decision: 2 × 12 × 2 × 4 member evaluations of ~600 FLOPs at 1e-6 GFLOP/s ≈ 2 min,
+    // 20 decisions a trial: over a limit of 0.5 h.
     let over = estimate(&[m, "--bench", b, "--results", r, "--limit-hours", "0.5"]);
     assert_eq!(over.status.code(), Some(3), "{}", stderr(&over));
     assert!(stderr(&over).contains("CONFIRM=1"), "{}", stderr(&over));
@@ -68,7 +43,7 @@ fn estimate_prints_trials_and_projection_and_guards_long_runs() {
 #[test]
 fn estimate_without_bench_figures_is_bad_input_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
-    let manifest = write_manifest(dir.path(), "est.toml", MANIFEST);
+    let manifest = write_manifest(dir.path(), "tiny.toml", MANIFEST);
     let missing = dir.path().join("no-bench");
     let out = estimate(&[manifest.to_str().unwrap(), "--bench", missing.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));

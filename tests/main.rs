@@ -15,3 +15,4 @@ mod mountain_car_oracle;
 mod pendulum_oracle;
 mod planners;
 mod resume;
+mod verify;

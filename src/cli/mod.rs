@@ -26,6 +26,8 @@ enum Command {
     Resume(RunArgs),
     /// Trials and projected wall time of manifests on this machine, from `make bench`'s figures.
     Estimate(estimate::EstimateArgs),
+    /// Rerun the first episodes of finished trials and compare their rows byte for byte.
+    Verify(VerifyArgs),
     /// Write report/bench.md from results/bench/ (`make bench` runs it after the benchmarks).
     BenchReport(BenchReportArgs),
     /// Read a results directory and write its figures and summary table.
@@ -81,6 +83,21 @@ struct MergeArgs {
 }
 
 #[derive(Args)]
+struct VerifyArgs {
+    /// The manifest whose results to check.
+    manifest: PathBuf,
+    /// Episodes to rerun per trial (from the first).
+    #[arg(long, default_value_t = 2)]
+    episodes: usize,
+    /// Root of the results tree.
+    #[arg(long, default_value = "results")]
+    results: PathBuf,
+    /// Only the trials whose id (`env/planner/seed-k`) contains PATTERN (repeatable).
+    #[arg(long, value_name = "PATTERN")]
+    only: Vec<String>,
+}
+
+#[derive(Args)]
 struct BenchReportArgs {
     /// The benchmark figures.
     #[arg(long, default_value = "results/bench")]
@@ -131,6 +148,7 @@ pub fn main() -> i32 {
         Command::Run(args) | Command::Resume(args) => run_command(args),
         Command::Estimate(args) => estimate::estimate(args),
         Command::BenchReport(args) => bench_report_command(args),
+        Command::Verify(args) => verify_command(args),
         Command::Analyze(args) => analyze_command(args),
         Command::Merge(args) => merge_command(args),
         Command::Envs => envs::list(),
@@ -216,6 +234,24 @@ fn merge_command(args: MergeArgs) -> anyhow::Result<i32> {
     let trials = crate::experiment::merge(&args.out, &args.dirs, manifest.as_ref())?;
     println!("merged {trials} trial(s) into {}", args.out.display());
     Ok(0)
+}
+
+fn verify_command(args: VerifyArgs) -> anyhow::Result<i32> {
+    let manifest = Manifest::load(&args.manifest)?;
+    set_kernel_threads(1);
+    let checked = crate::experiment::verify(&manifest, &args.results, args.episodes, &args.only)?;
+    let mut differ = 0;
+    for v in &checked {
+        match &v.difference {
+            None => println!("identical  {} (first {} episodes)", v.trial, v.episodes),
+            Some(d) => {
+                differ += 1;
+                println!("DIFFERENT  {} (first {} episodes): {d}", v.trial, v.episodes);
+            }
+        }
+    }
+    println!("{} trial(s) checked against {}, {differ} different", checked.len(), args.results.join(&manifest.name).display());
+    Ok(if differ == 0 { 0 } else { EXIT_TRIAL_FAILED })
 }
 
 fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {

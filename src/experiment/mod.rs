@@ -13,6 +13,7 @@ mod runner;
 pub mod store;
 mod trial;
 mod trial_run;
+mod verify;
 
 pub use checkpoint::{CodeChange, TrialState};
 pub use episode::{run_episode, EpisodeOutcome};
@@ -24,3 +25,4 @@ pub use runner::{plan_trials, run, PlannedTrial, RunOptions, RunSummary};
 pub use store::{TrialPaths, TrialStatus};
 pub use trial::TrialConfig;
 pub use trial_run::EpisodeStreams;
+pub use verify::{verify, Verified};

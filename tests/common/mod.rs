@@ -108,3 +108,31 @@ batch_size = 16
 key = "env.action_repeat"
 values = [1, 2]
 "#;
+
+/// Two seeds of a tiny CEM on Pendulum: a trained model, planned episodes, in well under a
+/// second.
+pub const TINY_CEM: &str = r#"
+name = "tiny"
+seeds = [1, 2]
+episodes = 3
+seed_episodes = 1
+
+[[envs]]
+name = "pendulum"
+episode_steps = 30
+action_repeat = 3
+
+[model]
+ensemble_size = 4
+hidden = 8
+epochs = 2
+batch_size = 8
+
+[[planners]]
+kind = "cem"
+label = "cem"
+horizon = 2
+iterations = 2
+candidates = 12
+top_k = 3
+"#;

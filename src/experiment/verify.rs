@@ -1,0 +1,55 @@
+//! `mcts-cem verify`: rerun the first episodes of finished trials in a scratch directory and
+//! compare their rows of `seed-<k>.csv` byte for byte with the results tree, so a reader can
+//! check that committed figures came from this code. Every random stream is keyed on the
+//! episode index (DESIGN.md §5), so a trial cut to its first N episodes runs them exactly as
+//! the whole trial did.
+
+use std::path::Path;
+
+use super::trial_run::{run_trial, TrialContext};
+use super::{plan_trials, Manifest, RunOptions, TrialPaths, TrialStatus};
+use crate::error::InputError;
+
+/// What one trial's check found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verified {
+    pub trial: String,
+    pub episodes: usize,
+    /// `None` when the rows are identical; otherwise the first differing line, both versions.
+    pub difference: Option<String>,
+}
+
+/// Verify the finished trials of `manifest` in `results` whose id contains one of `only` (all
+/// when empty), each over its first `episodes` episodes.
+pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[String]) -> Result<Vec<Verified>, InputError> {
+    let opts = RunOptions { results: results.to_path_buf(), threads: 1, only: only.to_vec(), shard: None, replace_stale: false, allow_code_change: false };
+    let done: Vec<_> = plan_trials(manifest, &opts)?.into_iter().filter(|p| p.status == TrialStatus::Done).collect();
+    if done.is_empty() {
+        return Err(InputError::new(format!("{}: no finished trial of {} to verify", results.join(&manifest.name).display(), manifest.path.display())));
+    }
+    let scratch = tempfile::tempdir().map_err(|e| InputError::new(format!("cannot create a scratch directory: {e}")))?;
+    let mut out = Vec::new();
+    for planned in done {
+        let mut trial = planned.config.clone();
+        trial.episodes = episodes.min(trial.episodes);
+        let ctx = TrialContext { results: scratch.path(), manifest_file: &manifest.path, threads: 1, on_episode: &|_, _, _| {} };
+        let committed = std::fs::read_to_string(TrialPaths::new(results, &planned.config).episodes).map_err(|e| InputError::new(e.to_string()))?;
+        let difference = match run_trial(&trial, &ctx) {
+            Err(why) => Some(format!("the rerun failed: {why}")),
+            Ok(()) => {
+                let rerun = std::fs::read_to_string(TrialPaths::new(scratch.path(), &trial).episodes).map_err(|e| InputError::new(e.to_string()))?;
+                let lines = trial.episodes + 1; // the header and one row an episode
+                committed
+                    .lines()
+                    .take(lines)
+                    .zip(rerun.lines())
+                    .enumerate()
+                    .find(|(_, (a, b))| a != b)
+                    .map(|(i, (a, b))| format!("line {}: committed `{a}`, rerun `{b}`", i + 1))
+                    .or_else(|| (committed.lines().take(lines).count() != rerun.lines().count()).then(|| "a different number of rows".to_string()))
+            }
+        };
+        out.push(Verified { trial: planned.config.id(), episodes: trial.episodes, difference });
+    }
+    Ok(out)
+}

@@ -1,0 +1,40 @@
+//! `mcts-cem verify`: the first episodes of finished trials, rerun, match the results tree byte
+//! for byte; a tampered row is found and named.
+
+use crate::common::{bin, run, stderr, write_manifest, TINY_CEM as MANIFEST};
+
+
+#[test]
+fn verify_reruns_the_first_episodes_and_finds_a_tampered_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "tiny.toml", MANIFEST);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let verify = || bin().args(["verify", manifest.to_str().unwrap(), "--results", results.to_str().unwrap(), "--episodes", "2"]).output().unwrap();
+    let out = verify();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
+    assert!(text.contains("identical  pendulum/cem/seed-1 (first 2 episodes)") && text.contains("2 trial(s) checked"), "{text}");
+
+    // Change the planned episode's return in seed 2's committed rows.
+    let csv = results.join("tiny/pendulum/cem/seed-2.csv");
+    let original = std::fs::read_to_string(&csv).unwrap();
+    let mut lines: Vec<String> = original.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[2].split(',').map(String::from).collect();
+    cells[2] = "-1.5".into();
+    lines[2] = cells.join(",");
+    std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
+    let out = verify();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("DIFFERENT  pendulum/cem/seed-2") && text.contains("line 3") && text.contains("1 different"), "{text}");
+}
+
+#[test]
+fn verify_without_finished_trials_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "tiny.toml", MANIFEST);
+    let out = bin().args(["verify", manifest.to_str().unwrap(), "--results", dir.path().join("none").to_str().unwrap()]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("no finished trial"), "{}", stderr(&out));
+}
