@@ -7,6 +7,7 @@ pub mod cli;
 pub mod env;
 pub mod error;
 pub mod experiment;
+pub mod faults;
 pub mod model;
 pub mod plan;
 pub mod rng;

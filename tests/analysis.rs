@@ -53,7 +53,7 @@ fn analyze_leaves_out_unfinished_trials_and_says_so() {
     let out = bin().arg("analyze").arg(results.join("small")).arg("--report").arg(&report).output().unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
     let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
-    assert!(summary.contains("Left out, not complete (1)"), "{summary}");
+    assert!(summary.contains("Left out of every figure and table, not complete (1)"), "{summary}");
     assert!(summary.contains("| random__action_repeat-1 | 1 |"), "only the finished seed counts: {summary}");
 }
 

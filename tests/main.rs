@@ -8,6 +8,7 @@ mod docs;
 mod envs;
 mod estimate;
 mod experiments;
+mod faults;
 mod half_cheetah_oracle;
 mod manifest_validation;
 mod model;

@@ -6,6 +6,8 @@ use crate::common::*;
 /// (what is wrong, manifest text, text the message must contain).
 fn cases() -> Vec<(&'static str, String, &'static str)> {
     let ok = SMALL.to_string();
+    // A CEM planner with one more setting, to append to the manifest.
+    let cem = |setting: &str| format!("\n[[planners]]\nkind = \"cem\"\nlabel = \"cem\"\n{setting}\n");
     let replace = |from: &str, to: &str| {
         assert!(ok.contains(from), "case setup: {from}");
         ok.replace(from, to)
@@ -48,6 +50,11 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ("sweep naming an undeclared planner", replace("values = [1, 2]", "values = [1, 2]\nplanners = [\"cem\"]"), "cem"),
         ("sweep with no values", replace("values = [1, 2]", "values = []"), "values"),
         ("invalid TOML", replace("episodes = 4", "episodes = = 4"), "invalid TOML: "),
+        ("NaN where a size belongs", replace("episodes = 4", "episodes = nan"), "episodes"),
+        ("NaN learning rate", replace("batch_size = 16", "batch_size = 16\nlearning_rate = nan"), "learning_rate"),
+        ("NaN lambda", format!("{ok}{}", cem("lambda = nan")), "lambda"),
+        ("top_k above candidates", format!("{ok}{}", cem("candidates = 20\ntop_k = 30")), "top_k"),
+        ("unknown estimator", format!("{ok}{}", cem("estimator = \"knn\"")), "knn"),
     ]
 }
 

@@ -10,8 +10,9 @@ use crate::experiment::{Provenance, TrialStatusTag};
 pub struct Results {
     /// Columns of `seed-<k>.csv` plus `env`, `planner`, `seed`; trials in path order.
     pub frame: DataFrame,
-    /// Trials left out because they are not complete (running, interrupted or failed).
-    pub incomplete: Vec<PathBuf>,
+    /// Trials left out because they are not complete (running, interrupted or failed), with
+    /// the failure their provenance records, if any.
+    pub incomplete: Vec<(PathBuf, Option<String>)>,
     /// Provenance of every trial in the frame, in the same order.
     pub provenance: Vec<Provenance>,
 }
@@ -26,8 +27,9 @@ pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
         for planner_dir in sorted_dirs(&env_dir)? {
             let planner = file_name(&planner_dir);
             for (seed, csv) in seed_files(&planner_dir)? {
-                let Some(provenance) = complete_provenance(&planner_dir.join(format!("seed-{seed}.json"))) else {
-                    incomplete.push(csv);
+                let json = planner_dir.join(format!("seed-{seed}.json"));
+                let Some(provenance) = complete_provenance(&json) else {
+                    incomplete.push((csv, failure(&json)));
                     continue;
                 };
                 provenances.push(provenance);
@@ -68,6 +70,11 @@ fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
         frame.with_column(column)?;
     }
     Ok(frame)
+}
+
+fn failure(path: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(path).ok()?;
+    serde_json::from_str::<Provenance>(&text).ok()?.failure
 }
 
 fn complete_provenance(path: &Path) -> Option<Provenance> {

@@ -90,7 +90,7 @@ pub struct Summary<'a> {
     pub rows: &'a [PlannerRow],
     pub comparisons: &'a [Comparison],
     pub success: &'a [SuccessRow],
-    pub incomplete: &'a [PathBuf],
+    pub incomplete: &'a [(PathBuf, Option<String>)],
     pub provenance: &'a [Provenance],
 }
 
@@ -142,9 +142,12 @@ impl Summary<'_> {
             }
         }
         if !self.incomplete.is_empty() {
-            writeln!(out, "\nLeft out, not complete ({}):\n", self.incomplete.len()).unwrap();
-            for path in self.incomplete {
-                writeln!(out, "- `{}`", path.display()).unwrap();
+            writeln!(out, "\nLeft out of every figure and table, not complete ({}):\n", self.incomplete.len()).unwrap();
+            for (path, failure) in self.incomplete {
+                match failure {
+                    Some(why) => writeln!(out, "- `{}`: **failed**: {why}", path.display()).unwrap(),
+                    None => writeln!(out, "- `{}` (running or interrupted)", path.display()).unwrap(),
+                }
             }
         }
         out

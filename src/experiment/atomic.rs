@@ -3,26 +3,20 @@
 
 use std::io::Write;
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Writes performed by this process (for the fault-injection hook).
-static WRITES: AtomicU64 = AtomicU64::new(0);
-
-/// Test hook: with `MCTS_CEM_FAIL_WRITE=N` in the environment, the N-th atomic write of the
-/// process (1-based) fails as a full disk would, after writing part of its temporary file.
-const FAIL_WRITE_VAR: &str = "MCTS_CEM_FAIL_WRITE";
+use crate::faults;
 
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
     let mut tmp = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(dir)?;
-    let n = WRITES.fetch_add(1, Ordering::SeqCst) + 1;
-    if std::env::var(FAIL_WRITE_VAR).ok().and_then(|v| v.parse::<u64>().ok()) == Some(n) {
+    if let Some(n) = faults::fail_this_write() {
         tmp.write_all(&contents[..contents.len() / 2])?;
-        return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, format!("injected write failure ({FAIL_WRITE_VAR}={n})")));
+        return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, format!("no space left on device (injected: MCTS_CEM_FAIL_WRITE={n})")));
     }
     tmp.write_all(contents)?;
     tmp.as_file().sync_all()?;
+    faults::stall(faults::Point::Write);
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }

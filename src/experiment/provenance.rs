@@ -63,4 +63,8 @@ pub struct Provenance {
     pub code_changes: Vec<CodeChange>,
     /// Why the trial failed, when it did.
     pub failure: Option<String>,
+    /// SHA-256 of the finished `seed-<k>.csv` (complete trials): a file that no longer matches
+    /// is corrupt and the trial is redone. Absent in results written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub results_sha256: Option<String>,
 }

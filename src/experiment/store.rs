@@ -3,6 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use sha2::{Digest, Sha256};
+
 use super::atomic::remove_leftover_temps;
 use super::checkpoint::TrialState;
 use super::provenance::{Provenance, TrialStatusTag};
@@ -87,7 +89,16 @@ pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
             return TrialStatus::Stale { found: p.config_hash.clone() };
         }
         if p.status == TrialStatusTag::Complete && paths.episodes.exists() {
-            return TrialStatus::Done;
+            let matches = |expected: &String| {
+                std::fs::read(&paths.episodes).is_ok_and(|bytes| &super::trial::hex(&Sha256::digest(&bytes)) == expected)
+            };
+            return match &p.results_sha256 {
+                Some(expected) if !matches(expected) => TrialStatus::Corrupt {
+                    path: paths.episodes.clone(),
+                    why: "does not match the checksum its provenance recorded (truncated or edited)".into(),
+                },
+                _ => TrialStatus::Done,
+            };
         }
     }
     if paths.checkpoint.exists() {
@@ -100,7 +111,8 @@ pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
     match provenance {
         // Provenance says running but no checkpoint: killed before its first episode finished.
         Some(Ok(_)) => TrialStatus::New,
-        Some(Err(_)) | None if paths.episodes.exists() => TrialStatus::Stale { found: "unknown".into() },
+        Some(Err(why)) => TrialStatus::Corrupt { path: paths.provenance.clone(), why: format!("does not parse: {why}") },
+        None if paths.episodes.exists() => TrialStatus::Stale { found: "unknown".into() },
         _ => TrialStatus::New,
     }
 }

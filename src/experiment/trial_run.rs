@@ -5,8 +5,9 @@
 //! ends byte-identical to one that was never interrupted.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+
+use sha2::{Digest, Sha256};
 
 use super::atomic::write_atomic;
 use super::checkpoint::{CodeChange, TrialState};
@@ -63,18 +64,6 @@ impl EpisodeStreams {
     }
 }
 
-/// Test hook: `MCTS_CEM_HALT_AFTER=N` ends the process (exit 99, no clean-up) right after the
-/// N-th episode checkpoint this process writes, as a kill at that point would.
-const HALT_VAR: &str = "MCTS_CEM_HALT_AFTER";
-static CHECKPOINTS: AtomicUsize = AtomicUsize::new(0);
-
-fn halt_hook() {
-    let n = CHECKPOINTS.fetch_add(1, Ordering::SeqCst) + 1;
-    if std::env::var(HALT_VAR).ok().and_then(|v| v.parse::<usize>().ok()) == Some(n) {
-        std::process::exit(99);
-    }
-}
-
 /// Run (or resume) `trial` to completion. The error is a message for the run's summary.
 pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> {
     let paths = TrialPaths::new(ctx.results, trial);
@@ -107,6 +96,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
     };
 
     let provenance = |status: TrialStatusTag, state: &TrialState, failure: Option<String>| Provenance {
+        results_sha256: (status == TrialStatusTag::Complete).then(|| super::trial::hex(&Sha256::digest(episodes_csv(&state.records).as_bytes()))),
         trial: trial.id(),
         status,
         episodes_done: state.episodes_done(),
@@ -214,10 +204,17 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
         });
 
         state.save(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;
-        halt_hook();
+        crate::faults::after_checkpoint();
         write(&paths.episodes, episodes_csv(&state.records))?;
         write(&paths.timing, timing_csv(&state.timings))?;
         (ctx.on_episode)(&trial.id(), episode, outcome.ret);
+        if outcome.planner.nan_returns > 0 {
+            return Err(format!(
+                "episode {episode}: the planner saw {} NaN candidate returns (counted and set to 0, as Tschantz does, but a \
+                 NaN is a bug: the trial stops here, its finished episodes kept)",
+                outcome.planner.nan_returns
+            ));
+        }
     }
     // A run killed after its last checkpoint but before the CSVs: render them again.
     write(&paths.episodes, episodes_csv(&state.records))?;

@@ -23,7 +23,16 @@ pub struct Verified {
 /// when empty), each over its first `episodes` episodes.
 pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[String]) -> Result<Vec<Verified>, InputError> {
     let opts = RunOptions { results: results.to_path_buf(), threads: 1, only: only.to_vec(), shard: None, replace_stale: false, allow_code_change: false };
-    let done: Vec<_> = plan_trials(manifest, &opts)?.into_iter().filter(|p| p.status == TrialStatus::Done).collect();
+    // Finished trials, and finished trials whose rows no longer match their checksum (edited or
+    // truncated since): those are what this compares.
+    let done: Vec<_> = plan_trials(manifest, &opts)?
+        .into_iter()
+        .filter(|p| match &p.status {
+            TrialStatus::Done => true,
+            TrialStatus::Corrupt { path, .. } => *path == TrialPaths::new(results, &p.config).episodes,
+            _ => false,
+        })
+        .collect();
     if done.is_empty() {
         return Err(InputError::new(format!("{}: no finished trial of {} to verify", results.join(&manifest.name).display(), manifest.path.display())));
     }

@@ -107,6 +107,7 @@ pub fn train(
     let mut report = TrainReport { final_nll: f64::NAN, final_reward_mse: None };
     let (mut x, mut y, mut rx, mut ry) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for epoch in 0..config.epochs {
+        crate::faults::stall(crate::faults::Point::Train);
         let perms: Vec<Vec<usize>> = (0..e).map(|_| permutation(n, batches)).collect();
         let (mut nll_sum, mut mse_sum, mut steps) = (0.0, 0.0, 0);
         let mut start = 0;

@@ -131,6 +131,9 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
             .collect();
         let (mut returns, gains) = rollout(config, model, obs, &candidates, h, a, rng)?;
         model_evals += (n * h * model.members()) as u64;
+        if crate::faults::nan_returns() {
+            returns[0] = f64::NAN;
+        }
         for r in returns.iter_mut().filter(|r| r.is_nan()) {
             *r = 0.0;
             nan_returns += 1;
