@@ -2,8 +2,9 @@
 //! Mountain Car and HalfCheetah configurations of DESIGN.md §2 (the tree at its defaults), with
 //! the FLOPs of the ensemble and reward-model matmuls on every member evaluation, as a fraction
 //! of the best f32 matmul of the same run, and the peak resident memory of each decision.
-//! MCTS-CEM is timed in its two parts: the root CEM fit and the tree search on top.
-//! Writes results/bench/plan.json: one row per planner × config.
+//! MCTS-CEM is timed in its two parts: the root CEM fit and the tree search on top; both trees
+//! also with batched leaf evaluation (`leaf_batch = 10`, off by default).
+//! Writes results/bench/plan.json: one row per planner × config (all configs only).
 
 mod common;
 
@@ -29,6 +30,9 @@ const SETTINGS: &[Setting] = &[
     Setting { name: "halfcheetah", state: 19, action: 6, members: 15, hidden: 400, cem: "horizon = 15\niterations = 7\ncandidates = 700\ntop_k = 70\nlambda = 0.01\nuse_mean = true" },
 ];
 
+/// Simulations per model call in the batched rows.
+const LEAF_BATCH: usize = 10;
+
 /// Seconds and result of `f`.
 fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
     let t = Instant::now();
@@ -40,7 +44,9 @@ fn main() {
     let peak = peak_gflops();
     println!("best f32 matmul 1024³: {peak:.1} GFLOP/s");
     let mut rows = Vec::new();
-    for s in SETTINGS {
+    // `BENCH_CONFIGS=pendulum,halfcheetah` benches only those (for profiling); then no JSON.
+    let only = std::env::var("BENCH_CONFIGS").ok();
+    for s in SETTINGS.iter().filter(|s| only.as_ref().is_none_or(|o| o.split(',').any(|c| c == s.name))) {
         // A model of the configuration's sizes, trained for one epoch on random transitions.
         let mut buffer = ReplayBuffer::default();
         let data = randn(200 * (2 * s.state + s.action + 1), s.name);
@@ -106,6 +112,18 @@ fn main() {
         let source = Marginals(root.gaussian.clone());
         let (tree_secs, result) = timed(|| search(&mcts_cem.tree, horizon, model, &source, &obs, s.action, None, rng).unwrap());
         row("mcts-cem", &[("cem", cem_secs, root.model_evals), ("tree", tree_secs, result.model_evals)], peak_rss_bytes());
+
+        // Batched leaf evaluation (`leaf_batch`, off by default): the trees on their own.
+        let batched = mcts_cem::plan::TreeConfig { leaf_batch: LEAF_BATCH, ..mcts_cem::plan::TreeConfig::default() };
+        reset_peak_rss();
+        let (secs, result) =
+            timed(|| search(&batched, horizon, model, &uniform, &obs, s.action, None, &mut stream(&["bench-plan", s.name, "mcts-random"])).unwrap());
+        row(&format!("mcts-random, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
+        reset_peak_rss();
+        let (secs, result) = timed(|| search(&batched, horizon, model, &source, &obs, s.action, None, rng).unwrap());
+        row(&format!("mcts-cem tree, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
     }
-    write_rows("plan", rows);
+    if only.is_none() {
+        write_rows("plan", rows);
+    }
 }

@@ -21,6 +21,9 @@ fn f32s(values: &[f64]) -> Vec<f32> {
     values.iter().map(|&v| v as f32).collect()
 }
 
+/// Particles per member from which `step` runs the members in parallel.
+const PARALLEL_FROM: usize = 8;
+
 thread_local! {
     /// Each worker thread's buffers, reused across calls (no allocation per step once warm).
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
@@ -85,7 +88,7 @@ impl Inference {
         assert_eq!((states.len(), actions.len()), (e * n * s, n * a), "step shapes");
         let (mut next, mut var) = (vec![0f32; e * n * s], vec![0f32; e * n * s]);
         let block = (n * s).max(1);
-        next.par_chunks_mut(block).zip(var.par_chunks_mut(block)).enumerate().for_each(|(m, (next, var))| {
+        let member = |(m, (next, var)): (usize, (&mut [f32], &mut [f32]))| {
             with_scratch(|scratch| {
                 let states = &states[m * n * s..(m + 1) * n * s];
                 scratch.input.clear();
@@ -106,7 +109,14 @@ impl Inference {
                     }
                 }
             })
-        });
+        };
+        // A few particles per member (a tree's single state) are cheaper in one thread than
+        // handed round the pool; many are split by member. Same bits either way.
+        if n < PARALLEL_FROM {
+            next.chunks_mut(block).zip(var.chunks_mut(block)).enumerate().for_each(member);
+        } else {
+            next.par_chunks_mut(block).zip(var.par_chunks_mut(block)).enumerate().for_each(member);
+        }
         (next, var)
     }
 

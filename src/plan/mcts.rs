@@ -60,6 +60,11 @@ pub struct TreeConfig {
     /// Add λ·EV of the expansion to the edge reward (MCTS-CEM only; off by default).
     #[serde(default)]
     pub tree_info_gain: bool,
+    /// Simulations whose expansions and rollouts are evaluated together, in one model call per
+    /// step (1: Algorithm 1 exactly, one simulation at a time). Within a batch each selection
+    /// sees the earlier ones' visits (a virtual visit of value 0), backups come after.
+    #[serde(default = "TreeConfig::default_leaf_batch", skip_serializing_if = "TreeConfig::is_one")]
+    pub leaf_batch: usize,
 }
 
 impl TreeConfig {
@@ -81,11 +86,20 @@ impl TreeConfig {
     fn default_q_normalization() -> QNormalization {
         QNormalization::None
     }
+    fn default_leaf_batch() -> usize {
+        1
+    }
+    /// The default batch is left out of the configuration hash, so results from before the
+    /// option existed keep theirs.
+    fn is_one(n: &usize) -> bool {
+        *n == 1
+    }
 
     pub fn validate(&self) -> Result<(), SettingError> {
         at_least("tree.simulations", self.simulations, 1)?;
         at_least("tree.children", self.children, 1)?;
         at_least("tree.max_depth", self.max_depth, 1)?;
+        at_least("tree.leaf_batch", self.leaf_batch, 1)?;
         if !(self.c.is_finite() && self.c >= 0.0) {
             return Err(SettingError::new("tree.c", format!("= {} must be a finite number ≥ 0", self.c)));
         }
@@ -137,30 +151,39 @@ pub struct SearchResult {
     pub model_evals: u64,
 }
 
-/// The ensemble-mean next state and the members' mean reward of (state, action); with
-/// `info_gain = Some(λ, config)`, λ·EV is added to the reward.
-fn mean_step(
+/// The ensemble-mean next state and the members' mean reward of each of `n` (state, action)
+/// pairs (`states` [n × S], `actions` [n × A]), in one model call; with `info_gain = Some(λ,
+/// config)`, λ·EV is added to each reward.
+fn mean_steps(
     model: &dyn Dynamics,
-    state: &[f64],
-    action: &[f64],
+    states: &[f64],
+    actions: &[f64],
+    n: usize,
     info_gain: Option<(f64, &CemConfig)>,
     rng: &mut ChaCha8Rng,
-) -> Result<(Vec<f64>, f64), String> {
+) -> Result<(Vec<f64>, Vec<f64>), String> {
     let (e, s) = (model.members(), model.state_dim());
-    let states: Vec<f32> = (0..e).flat_map(|_| state.iter().map(|&x| x as f32)).collect();
-    let actions: Vec<f32> = action.iter().map(|&x| x as f32).collect();
-    let (next, var) = model.step(&states, &actions, 1)?;
-    let rewards = model.reward(&states, &actions, &next, 1)?;
-    let mut reward = rewards.iter().map(|&r| r as f64).sum::<f64>() / e as f64;
-    let mean: Vec<f64> = (0..s).map(|k| (0..e).map(|m| next[m * s + k] as f64).sum::<f64>() / e as f64).collect();
-    if let Some((lambda, cem)) = info_gain {
-        let scale = model.delta_scale();
-        let mut gain = InfoGain::new(cem.estimator, cem.samples_per_member);
-        for m in 0..e {
-            gain.members.extend((0..s).map(|k| next[m * s + k] as f64 / scale[k]));
-            gain.members.extend((0..s).map(|k| var[m * s + k] as f64 / (scale[k] * scale[k])));
+    let particles: Vec<f32> = (0..e).flat_map(|_| states.iter().map(|&x| x as f32)).collect();
+    let actions: Vec<f32> = actions.iter().map(|&x| x as f32).collect();
+    let (next, var) = model.step(&particles, &actions, n)?;
+    let rewards = model.reward(&particles, &actions, &next, n)?;
+    let mut mean = vec![0.0; n * s];
+    let mut reward = vec![0.0; n];
+    let mut gain = info_gain.map(|(_, cem)| InfoGain::new(cem.estimator, cem.samples_per_member));
+    let scale = if info_gain.is_some() { model.delta_scale() } else { Vec::new() };
+    for c in 0..n {
+        reward[c] = (0..e).map(|m| rewards[m * n + c] as f64).sum::<f64>() / e as f64;
+        for k in 0..s {
+            mean[c * s + k] = (0..e).map(|m| next[(m * n + c) * s + k] as f64).sum::<f64>() / e as f64;
         }
-        reward += lambda * gain.value(s, rng);
+        if let (Some((lambda, _)), Some(gain)) = (info_gain, gain.as_mut()) {
+            for m in 0..e {
+                let at = (m * n + c) * s;
+                gain.members.extend((0..s).map(|k| next[at + k] as f64 / scale[k]));
+                gain.members.extend((0..s).map(|k| var[at + k] as f64 / (scale[k] * scale[k])));
+            }
+            reward[c] += lambda * gain.value(s, rng);
+        }
     }
     Ok((mean, reward))
 }
@@ -189,59 +212,96 @@ pub fn search(
     rng: &mut ChaCha8Rng,
 ) -> Result<SearchResult, String> {
     let mut tree = Tree::new(root_state, action_dim, config.children);
-    let e = model.members() as u64;
+    let (e, dim) = (model.members() as u64, root_state.len());
     let mut model_evals = 0u64;
-    for _ in 0..config.simulations {
-        // Selection.
-        let mut path = vec![ROOT];
-        let mut node = ROOT;
-        while tree.num_children(node) == config.children && (tree.depth[node.0 as usize] as usize) < config.max_depth {
-            let bounds = (config.q_normalization == QNormalization::Minmax).then(|| {
-                let qs = (1..tree.len()).map(|i| tree.q(NodeId(i as u32)));
-                qs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q), hi.max(q)))
-            });
-            let mut best: Option<(NodeId, f64)> = None;
-            for child in tree.children(node) {
-                let score = ucb(&tree, node, child, config.c, bounds);
-                if best.is_none_or(|(_, s)| score > s) {
-                    best = Some((child, score));
+    let mut done = 0;
+    while done < config.simulations {
+        let batch = config.leaf_batch.min(config.simulations - done);
+        let first_new = tree.len();
+        // Selection and expansion's action for each simulation of the batch; later ones see
+        // the earlier ones' virtual visits. A selection that ends on a node expanded in this
+        // batch (its state not known yet) uses it as its leaf.
+        let mut paths: Vec<Vec<NodeId>> = Vec::with_capacity(batch);
+        let mut expansions: Vec<(NodeId, NodeId)> = Vec::new(); // (parent, new child)
+        for _ in 0..batch {
+            let mut path = vec![ROOT];
+            let mut node = ROOT;
+            while tree.num_children(node) == config.children && (tree.depth[node.0 as usize] as usize) < config.max_depth {
+                let bounds = (config.q_normalization == QNormalization::Minmax).then(|| {
+                    let qs = (1..tree.len()).map(|i| tree.q(NodeId(i as u32)));
+                    qs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q), hi.max(q)))
+                });
+                let mut best: Option<(NodeId, f64)> = None;
+                for child in tree.children(node) {
+                    let score = ucb(&tree, node, child, config.c, bounds);
+                    if best.is_none_or(|(_, s)| score > s) {
+                        best = Some((child, score));
+                    }
+                }
+                node = best.expect("a fully expanded node has children").0;
+                path.push(node);
+            }
+            let depth = tree.depth[node.0 as usize] as usize;
+            if depth < config.max_depth && (node.0 as usize) < first_new {
+                let action = source.sample(depth, rng);
+                let child = tree.add_child(node, &action, &vec![0.0; dim], 0.0);
+                expansions.push((node, child));
+                path.push(child);
+            }
+            if batch > 1 {
+                for n in &path {
+                    tree.visits[n.0 as usize] += 1; // virtual, undone before the backups
                 }
             }
-            node = best.expect("a fully expanded node has children").0;
-            path.push(node);
+            paths.push(path);
         }
-        // Expansion.
-        let depth = tree.depth[node.0 as usize] as usize;
-        if depth < config.max_depth {
-            let action = source.sample(depth, rng);
-            let (state, reward) = mean_step(model, tree.state(node), &action, tree_info_gain, rng)?;
-            model_evals += e;
-            node = tree.add_child(node, &action, &state, reward);
-            path.push(node);
-        }
-        // Rollout from the leaf to the horizon.
-        let leaf_depth = tree.depth[node.0 as usize] as usize;
-        let steps = horizon.saturating_sub(leaf_depth).min(config.rollout_horizon.unwrap_or(usize::MAX));
-        let mut state = tree.state(node).to_vec();
-        let (mut g, mut discount) = (0.0, 1.0);
-        for i in 0..steps {
-            let action = source.sample(leaf_depth + i, rng);
-            let (next, reward) = mean_step(model, &state, &action, None, rng)?;
-            model_evals += e;
-            g += discount * reward;
-            discount *= config.gamma;
-            state = next;
-        }
-        // Backup: each node receives the return of taking its edge.
-        let mut value = g;
-        for &n in path.iter().rev() {
-            let i = n.0 as usize;
-            if n != ROOT {
-                value = tree.edge_reward[i] + config.gamma * value;
+        // Expansions: one model call for all of them.
+        if !expansions.is_empty() {
+            let parents: Vec<f64> = expansions.iter().flat_map(|&(p, _)| tree.state(p).to_vec()).collect();
+            let actions: Vec<f64> = expansions.iter().flat_map(|&(_, c)| tree.action(c).to_vec()).collect();
+            let (states, rewards) = mean_steps(model, &parents, &actions, expansions.len(), tree_info_gain, rng)?;
+            model_evals += e * expansions.len() as u64;
+            for (i, &(_, child)) in expansions.iter().enumerate() {
+                let c = child.0 as usize;
+                tree.state[c * dim..(c + 1) * dim].copy_from_slice(&states[i * dim..(i + 1) * dim]);
+                tree.edge_reward[c] = rewards[i];
             }
-            tree.visits[i] += 1;
-            tree.value_sum[i] += value;
         }
+        // Rollouts from the leaves to the horizon, stepped together.
+        let leaves: Vec<NodeId> = paths.iter().map(|p| *p.last().expect("a path has the root")).collect();
+        let steps: Vec<usize> = leaves
+            .iter()
+            .map(|l| horizon.saturating_sub(tree.depth[l.0 as usize] as usize).min(config.rollout_horizon.unwrap_or(usize::MAX)))
+            .collect();
+        let mut states: Vec<f64> = leaves.iter().flat_map(|&l| tree.state(l).to_vec()).collect();
+        let (mut returns, mut discount) = (vec![0.0; batch], 1.0);
+        for t in 0..steps.iter().copied().max().unwrap_or(0) {
+            let active: Vec<usize> = (0..batch).filter(|&i| steps[i] > t).collect();
+            let from: Vec<f64> = active.iter().flat_map(|&i| states[i * dim..(i + 1) * dim].to_vec()).collect();
+            let actions: Vec<f64> = active.iter().flat_map(|&i| source.sample(tree.depth[leaves[i].0 as usize] as usize + t, rng)).collect();
+            let (next, rewards) = mean_steps(model, &from, &actions, active.len(), None, rng)?;
+            model_evals += e * active.len() as u64;
+            for (j, &i) in active.iter().enumerate() {
+                returns[i] += discount * rewards[j];
+                states[i * dim..(i + 1) * dim].copy_from_slice(&next[j * dim..(j + 1) * dim]);
+            }
+            discount *= config.gamma;
+        }
+        // Backups, in simulation order: each node receives the return of taking its edge.
+        for (path, g) in paths.iter().zip(returns) {
+            let mut value = g;
+            for &n in path.iter().rev() {
+                let i = n.0 as usize;
+                if n != ROOT {
+                    value = tree.edge_reward[i] + config.gamma * value;
+                }
+                if batch == 1 {
+                    tree.visits[i] += 1;
+                }
+                tree.value_sum[i] += value;
+            }
+        }
+        done += batch;
     }
     // The most-visited root child; ties to the higher Q, then the first.
     let best = tree
@@ -462,6 +522,42 @@ mod tests {
         eprintln!("nodes {}, depth {}, root children {root_children:?}, best {:?}", t.len(), t.max_depth(), r.best);
         assert_eq!((t.len(), t.max_depth(), t.visits[0]), GOLDEN_SHAPE);
         assert_eq!(root_children, GOLDEN_ROOT.iter().map(|&(v, q)| (v, q.to_string())).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn batched_leaves_are_deterministic_count_every_simulation_and_still_avoid_the_trap() {
+        let model = Line { reward: |s, a| if s + a > 1.2 { 1.0 } else if a < 0.0 { 0.2 } else { 0.0 } };
+        let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
+        let config = TreeConfig { simulations: 400, children: 4, max_depth: 3, c: 0.5, gamma: 1.0, leaf_batch: 8, ..TreeConfig::default() };
+        let mut found = 0;
+        for seed in 0..10 {
+            let go = || search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut stream(&["narrow-batched", &seed.to_string()])).unwrap();
+            let (r, again) = (go(), go());
+            assert_eq!(r.tree, again.tree, "seed {seed}: the same tree twice");
+            let t = &r.tree;
+            assert_eq!(t.visits[0], 400, "every simulation is backed up once");
+            let child_visits: u32 = t.children(ROOT).map(|c| t.visits[c.0 as usize]).sum();
+            assert_eq!(child_visits, 400, "and passes through one root child");
+            let best_available = t.children(ROOT).map(|c| t.action(c)[0]).fold(f64::NEG_INFINITY, f64::max);
+            if best_available > 0.6 {
+                assert!(t.action(r.best)[0] > 0.0, "seed {seed}: chose {} though {best_available} was there", t.action(r.best)[0]);
+                found += 1;
+            }
+        }
+        assert!(found >= 5, "{found}");
+    }
+
+    #[test]
+    fn a_batch_of_one_is_algorithm_1() {
+        let model = Line { reward: |s, a| -(s + a - 0.3).powi(2) - 0.1 * a * a };
+        let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
+        let config = TreeConfig { simulations: 50, children: 3, max_depth: 3, ..TreeConfig::default() };
+        let one = search(&config, 5, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut stream(&["golden"])).unwrap();
+        assert_eq!((one.tree.len(), one.tree.max_depth(), one.tree.visits[0]), GOLDEN_SHAPE);
+        let batched = TreeConfig { leaf_batch: 5, ..config };
+        let five = search(&batched, 5, &model, &Uniform(bounds), &[0.0], 1, None, &mut stream(&["golden"])).unwrap();
+        assert_ne!(one.tree, five.tree, "batching changes the search (selections see virtual visits)");
+        assert_eq!(five.tree.visits[0], 50);
     }
 
     const GOLDEN_SHAPE: (usize, u32, u32) = (13, 3, 50);
