@@ -21,9 +21,6 @@ fn f32s(values: &[f64]) -> Vec<f32> {
     values.iter().map(|&v| v as f32).collect()
 }
 
-/// Particles per member from which `step` runs the members in parallel.
-const PARALLEL_FROM: usize = 8;
-
 thread_local! {
     /// Each worker thread's buffers, reused across calls (no allocation per step once warm).
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
@@ -110,13 +107,9 @@ impl Inference {
                 }
             })
         };
-        // A few particles per member (a tree's single state) are cheaper in one thread than
-        // handed round the pool; many are split by member. Same bits either way.
-        if n < PARALLEL_FROM {
-            next.chunks_mut(block).zip(var.chunks_mut(block)).enumerate().for_each(member);
-        } else {
-            next.par_chunks_mut(block).zip(var.par_chunks_mut(block)).enumerate().for_each(member);
-        }
+        // Members in parallel, even for a tree's single state: each member's weights stay in
+        // its core's cache (one thread was 2.3× slower for MCTS at Mountain Car sizes).
+        next.par_chunks_mut(block).zip(var.par_chunks_mut(block)).enumerate().for_each(member);
         (next, var)
     }
 
