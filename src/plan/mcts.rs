@@ -199,6 +199,29 @@ fn ucb(tree: &Tree, parent: NodeId, child: NodeId, c: f64, bounds: Option<(f64, 
     q + c * (n.ln() / ni).sqrt()
 }
 
+/// Selection (Algorithm 1): from the root, the child of highest UCB while the node is fully
+/// expanded and above the depth limit. Returns the path, root first.
+fn select(tree: &Tree, config: &TreeConfig) -> Vec<NodeId> {
+    let mut path = vec![ROOT];
+    let mut node = ROOT;
+    while tree.num_children(node) == config.children && (tree.depth[node.0 as usize] as usize) < config.max_depth {
+        let bounds = (config.q_normalization == QNormalization::Minmax).then(|| {
+            let qs = (1..tree.len()).map(|i| tree.q(NodeId(i as u32)));
+            qs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q), hi.max(q)))
+        });
+        let mut best: Option<(NodeId, f64)> = None;
+        for child in tree.children(node) {
+            let score = ucb(tree, node, child, config.c, bounds);
+            if best.is_none_or(|(_, s)| score > s) {
+                best = Some((child, score));
+            }
+        }
+        node = best.expect("a fully expanded node has children").0;
+        path.push(node);
+    }
+    path
+}
+
 /// Run `config.simulations` simulations from `root_state`; rollouts look `horizon` steps ahead
 /// from the root (capped by `rollout_horizon`).
 pub fn search(
@@ -224,23 +247,8 @@ pub fn search(
         let mut paths: Vec<Vec<NodeId>> = Vec::with_capacity(batch);
         let mut expansions: Vec<(NodeId, NodeId)> = Vec::new(); // (parent, new child)
         for _ in 0..batch {
-            let mut path = vec![ROOT];
-            let mut node = ROOT;
-            while tree.num_children(node) == config.children && (tree.depth[node.0 as usize] as usize) < config.max_depth {
-                let bounds = (config.q_normalization == QNormalization::Minmax).then(|| {
-                    let qs = (1..tree.len()).map(|i| tree.q(NodeId(i as u32)));
-                    qs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q), hi.max(q)))
-                });
-                let mut best: Option<(NodeId, f64)> = None;
-                for child in tree.children(node) {
-                    let score = ucb(&tree, node, child, config.c, bounds);
-                    if best.is_none_or(|(_, s)| score > s) {
-                        best = Some((child, score));
-                    }
-                }
-                node = best.expect("a fully expanded node has children").0;
-                path.push(node);
-            }
+            let mut path = select(&tree, config);
+            let node = *path.last().expect("a path has the root");
             let depth = tree.depth[node.0 as usize] as usize;
             if depth < config.max_depth && (node.0 as usize) < first_new {
                 let action = source.sample(depth, rng);
@@ -250,7 +258,7 @@ pub fn search(
             }
             if batch > 1 {
                 for n in &path {
-                    tree.visits[n.0 as usize] += 1; // virtual, undone before the backups
+                    tree.visits[n.0 as usize] += 1; // counted now, so later selections see it; the backup adds the value
                 }
             }
             paths.push(path);
