@@ -263,3 +263,20 @@ fn hand_written_gradients_match_candle_autograd() {
         assert!(scale > 0.0 && worst <= 1e-5 * scale, "{what}: worst gradient difference {worst} (largest gradient {scale})");
     }
 }
+
+#[test]
+fn a_shared_state_is_scored_once_with_the_same_bits_as_every_members_mean() {
+    use mcts_cem::plan::Dynamics;
+    let data = pendulum_data(300, "shared");
+    let model = trained(&data, &config("ensemble_size = 5\nhidden = 32\nepochs = 2\nbatch_size = 25"), "shared");
+    let (e, n) = (5, 9);
+    let mut rng = stream(&["shared-inputs"]);
+    let states: Vec<f32> = (0..n * 3).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
+    let actions: Vec<f32> = (0..n).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
+    let particles: Vec<f32> = (0..e).flat_map(|_| states.iter().copied()).collect();
+    let (next, _) = model.step(&particles, &actions, n).unwrap();
+    let per_member = model.reward(&particles, &actions, &next, n).unwrap();
+    let mean: Vec<f64> = (0..n).map(|c| (0..e).map(|m| per_member[m * n + c] as f64).sum::<f64>() / e as f64).collect();
+    let once = model.shared_reward(&states, &actions, &next, n).unwrap();
+    assert_eq!(once.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), mean.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+}

@@ -110,7 +110,12 @@ pub fn bench_report(bench: &Path, results: &Path, manifests: &[PathBuf], threads
             cell(num(r, "peak_rss_bytes"), |x| format!("{:.0} MiB", x / (1u64 << 20) as f64)),
         )?;
     }
-    writeln!(md, "\nPeak RSS: the bench process's high-water mark during the decision (reset before each), model and buffers included.\n")?;
+    writeln!(
+        md,
+        "\nPeak RSS: the bench process's high-water mark during the decision (reset before each), model and buffers included. \
+         FLOPs are the nominal count (every member evaluation's ensemble and reward-model matmuls); the trees score each \
+         shared state's reward once for all members, so their GFLOP/s count work they did not need to do.\n"
+    )?;
 
     writeln!(md, "## Model kernels\n")?;
     writeln!(md, "| kernel | config | seconds | GFLOP/s | of peak | before |")?;

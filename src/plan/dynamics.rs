@@ -15,6 +15,16 @@ pub trait Dynamics {
     /// Reward of (s_t, a_t) for each member's particle, [E, N]; `next` [E, N, S] is the
     /// member's predicted next state (used only by the true-reward ablation).
     fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String>;
+    /// The members' mean reward of (s_t, a_t) for `n` states that every member shares (a tree
+    /// node's): `states` [N, S], `next` [E, N, S] → [N]. By default every member's particle is
+    /// scored and averaged; a model whose reward does not depend on the member scores each state
+    /// once (the same number: the mean of E equal values is exact).
+    fn shared_reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, String> {
+        let e = self.members();
+        let particles: Vec<f32> = (0..e).flat_map(|_| states.iter().copied()).collect();
+        let rewards = self.reward(&particles, actions, next, n)?;
+        Ok((0..n).map(|c| (0..e).map(|m| rewards[m * n + c] as f64).sum::<f64>() / e as f64).collect())
+    }
     /// The scale of each state dimension's delta (the normaliser's std): information gain is
     /// measured in these units, as Tschantz measures it in normalised deltas.
     fn delta_scale(&self) -> Vec<f64>;
@@ -35,6 +45,11 @@ impl Dynamics for LearnedModel {
 
     fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
         self.inference.reward(states, actions, n).ok_or_else(|| "the model has no reward model (reward = \"true\"): plan with WithTrueReward".into())
+    }
+
+    fn shared_reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f64>, String> {
+        let rewards = self.inference.reward(states, actions, n).ok_or("the model has no reward model (reward = \"true\"): plan with WithTrueReward")?;
+        Ok(rewards.into_iter().map(f64::from).collect())
     }
 
     fn delta_scale(&self) -> Vec<f64> {

@@ -163,16 +163,16 @@ fn mean_steps(
     rng: &mut ChaCha8Rng,
 ) -> Result<(Vec<f64>, Vec<f64>), String> {
     let (e, s) = (model.members(), model.state_dim());
-    let particles: Vec<f32> = (0..e).flat_map(|_| states.iter().map(|&x| x as f32)).collect();
+    let shared: Vec<f32> = states.iter().map(|&x| x as f32).collect();
+    let particles: Vec<f32> = (0..e).flat_map(|_| shared.iter().copied()).collect();
     let actions: Vec<f32> = actions.iter().map(|&x| x as f32).collect();
     let (next, var) = model.step(&particles, &actions, n)?;
-    let rewards = model.reward(&particles, &actions, &next, n)?;
+    // Every member starts from the node's state: the reward model scores each state once.
+    let mut reward = model.shared_reward(&shared, &actions, &next, n)?;
     let mut mean = vec![0.0; n * s];
-    let mut reward = vec![0.0; n];
     let mut gain = info_gain.map(|(_, cem)| InfoGain::new(cem.estimator, cem.samples_per_member));
     let scale = if info_gain.is_some() { model.delta_scale() } else { Vec::new() };
     for c in 0..n {
-        reward[c] = (0..e).map(|m| rewards[m * n + c] as f64).sum::<f64>() / e as f64;
         for k in 0..s {
             mean[c * s + k] = (0..e).map(|m| next[(m * n + c) * s + k] as f64).sum::<f64>() / e as f64;
         }
