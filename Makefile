@@ -53,7 +53,7 @@ replicate-2core: build
 
 run-manifests:
 	@set -e; [ -n "$(MANIFESTS)" ] || { echo "no manifests to run" >&2; exit 2; }; \
-	$(BIN) estimate $(MANIFESTS) --threads $(THREADS) --limit-hours 12 $(if $(CONFIRM),--confirmed); \
+	$(BIN) estimate $(MANIFESTS) --threads $(THREADS) --limit-hours 12 $(if $(filter 1,$(CONFIRM)),--confirmed); \
 	for m in $(MANIFESTS); do \
 	  echo "== $$m"; $(BIN) run $$m --threads $(THREADS); \
 	  $(BIN) analyze results/$$(basename $$m .toml); \
