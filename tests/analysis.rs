@@ -37,7 +37,7 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     };
     let (mean, std) = mean_std(&[last_return(3), last_return(7)]);
     let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
-    assert!(summary.contains("Produced by 4 trial(s) of") && summary.contains("4 episodes per trial (1 seed episodes), seeds 3, 7"), "{summary}");
+    assert!(summary.contains("Produced by 4 trial(s) of") && summary.contains("3 planned episodes per trial after 1 seed episodes, seeds 3, 7"), "{summary}");
     let row = summary.lines().find(|l| l.contains("| random__action_repeat-2 |")).expect("a row per planner");
     assert!(row.contains(&format!("{mean:.2} ± {std:.2}")), "{row} vs {mean:.2} ± {std:.2}");
 }

@@ -60,10 +60,11 @@ fn planned_episodes_record_the_model_they_planned_with() {
     assert!(run(&manifest, &results, &[], &[]).status.success());
     let csv = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-2/seed-3.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows[0][..8], ["episode", "phase", "return", "steps", "running_max", "train_nll", "reward_mse", "model_error"]);
-    assert_eq!(&rows[1][5..8], ["", "", ""], "the seed episode has no model");
+    assert_eq!(rows[0][..9], ["episode", "phase", "return", "steps", "running_max", "reached_goal", "train_nll", "reward_mse", "model_error"]);
+    assert_eq!(&rows[1][6..9], ["", "", ""], "the seed episode has no model");
+    assert_eq!((rows[1][4], rows[1][5]), ("", ""), "no running max for a seed episode, no goal in Pendulum");
     for row in &rows[2..] {
-        for cell in &row[5..8] {
+        for cell in &row[6..9] {
             assert!(cell.parse::<f64>().unwrap().is_finite(), "{row:?}");
         }
     }

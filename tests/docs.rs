@@ -26,7 +26,7 @@ fn experiments_readme_documents_every_manifest_key() {
 
     let top = Manifest::parse(std::path::Path::new("x.toml"), "zz_not_a_key = 1").unwrap_err().message;
     let top_keys = expected_fields(&top);
-    assert!(top_keys.contains(&"episodes".to_string()), "{top}");
+    assert!(top_keys.contains(&"planned_episodes".to_string()), "{top}");
     for name in EnvConfig::NAMES {
         assert!(readme.contains(&format!("`name = \"{name}\"`")), "section for env {name}");
         let err = EnvConfig::from_table(name, bogus_table()).unwrap_err();
@@ -41,7 +41,7 @@ fn experiments_readme_documents_every_manifest_key() {
     let model_keys = expected_fields(&model_err.message);
     assert!(model_keys.contains(&"epochs".to_string()), "{}", model_err.message);
     missing.extend(model_keys.into_iter().filter(|k| !documented(k)));
-    let sweep = "name='x'\nseeds=1\nepisodes=1\n[[envs]]\nname='pendulum'\n[[planners]]\nkind='random'\n[[sweeps]]\nzz_not_a_key=1\n";
+    let sweep = "name='x'\nseeds=1\nplanned_episodes=1\n[[envs]]\nname='pendulum'\n[[planners]]\nkind='random'\n[[sweeps]]\nzz_not_a_key=1\n";
     let sweep_err = Manifest::parse(std::path::Path::new("x.toml"), sweep).unwrap_err().message;
     let sweep_keys = expected_fields(&sweep_err);
     assert!(sweep_keys.contains(&"values".to_string()), "{sweep_err}");

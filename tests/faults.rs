@@ -15,7 +15,7 @@ use crate::common::*;
 /// Two planners (one model-based), two seeds, five episodes: training before each planned
 /// episode, dozens of atomic writes.
 fn killable() -> String {
-    let cem = TINY_CEM.replace("episodes = 3", "episodes = 5").replace("hidden = 8", "hidden = 16").replace("epochs = 2", "epochs = 40");
+    let cem = TINY_CEM.replace("planned_episodes = 2", "planned_episodes = 4").replace("hidden = 8", "hidden = 16").replace("epochs = 2", "epochs = 40");
     format!("{}\n[[planners]]\nkind = \"random\"\nlabel = \"random\"\n", cem.replace("candidates = 12", "candidates = 30"))
 }
 

@@ -17,14 +17,14 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ("unknown env key", replace("action_repeat = 3", "action_repeat = 3\nepisode_length = 9"), "episode_length"),
         ("unknown planner key", replace("label = \"random\"", "label = \"random\"\nlambda = 1.0"), "lambda"),
         ("unknown sweep key", replace("values = [1, 2]", "values = [1, 2]\nplanner = \"random\""), "planner"),
-        ("wrong type at top level", replace("episodes = 4", "episodes = \"four\""), "episodes"),
+        ("wrong type at top level", replace("planned_episodes = 3", "planned_episodes = \"three\""), "planned_episodes"),
         ("wrong type in env", replace("episode_steps = 60", "episode_steps = \"sixty\""), "episode_steps"),
         ("float where an integer belongs", replace("action_repeat = 3", "action_repeat = 2.5"), "action_repeat"),
-        ("zero episodes", replace("episodes = 4", "episodes = 0"), "episodes"),
-        ("negative episodes", replace("episodes = 4", "episodes = -4"), "episodes"),
+        ("zero planned episodes", replace("planned_episodes = 3", "planned_episodes = 0"), "planned_episodes"),
+        ("the old `episodes` key", replace("planned_episodes = 3", "episodes = 4"), "was renamed `planned_episodes`"),
+        ("negative planned episodes", replace("planned_episodes = 3", "planned_episodes = -3"), "planned_episodes"),
         ("zero action repeat", replace("action_repeat = 3", "action_repeat = 0"), "action_repeat"),
         ("negative episode steps", replace("episode_steps = 60", "episode_steps = -60"), "episode_steps"),
-        ("more seed episodes than episodes", replace("seed_episodes = 1", "seed_episodes = 9"), "seed_episodes"),
         ("empty seed list", replace("seeds = [3, 7]", "seeds = []"), "seeds"),
         ("zero seed count", replace("seeds = [3, 7]", "seeds = 0"), "seeds"),
         ("negative seed", replace("seeds = [3, 7]", "seeds = [3, -7]"), "seeds"),
@@ -32,7 +32,7 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ("unknown environment", replace("name = \"pendulum\"", "name = \"pendulum-v9\""), "pendulum-v9"),
         ("unknown planner", replace("kind = \"random\"", "kind = \"mcts-magic\""), "mcts-magic"),
         ("missing planner kind", replace("kind = \"random\"\n", ""), "kind"),
-        ("missing episodes", replace("episodes = 4\n", ""), "episodes"),
+        ("missing planned episodes", replace("planned_episodes = 3\n", ""), "planned_episodes"),
         ("no planners", format!("planners = []\n{}", replace("[[planners]]\nkind = \"random\"\nlabel = \"random\"\n", "")), "planners"),
         ("duplicate planner labels", format!("{ok}\n[[planners]]\nkind = \"random\"\nlabel = \"random\"\n"), "label"),
         ("duplicate environments", format!("{ok}\n[[envs]]\nname = \"pendulum\"\n"), "name"),
@@ -49,8 +49,8 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ("unknown reward source", replace("batch_size = 16", "batch_size = 16\nreward = \"oracle\""), "reward"),
         ("sweep naming an undeclared planner", replace("values = [1, 2]", "values = [1, 2]\nplanners = [\"cem\"]"), "cem"),
         ("sweep with no values", replace("values = [1, 2]", "values = []"), "values"),
-        ("invalid TOML", replace("episodes = 4", "episodes = = 4"), "invalid TOML: "),
-        ("NaN where a size belongs", replace("episodes = 4", "episodes = nan"), "episodes"),
+        ("invalid TOML", replace("planned_episodes = 3", "planned_episodes = = 3"), "invalid TOML: "),
+        ("NaN where a size belongs", replace("planned_episodes = 3", "planned_episodes = nan"), "planned_episodes"),
         ("NaN learning rate", replace("batch_size = 16", "batch_size = 16\nlearning_rate = nan"), "learning_rate"),
         ("NaN lambda", format!("{ok}{}", cem("lambda = nan")), "lambda"),
         ("top_k above candidates", format!("{ok}{}", cem("candidates = 20\ntop_k = 30")), "top_k"),
@@ -87,8 +87,8 @@ fn errors_give_the_line_of_the_offending_entry() {
     let out = run(&path, &dir.path().join("results"), &[], &[]);
     assert!(stderr(&out).contains(&format!("bad.toml:{line}:")), "{}", stderr(&out));
 
-    let text = SMALL.replace("episodes = 4", "episodes = -1");
-    let line = text.lines().position(|l| l == "episodes = -1").unwrap() + 1;
+    let text = SMALL.replace("planned_episodes = 3", "planned_episodes = -1");
+    let line = text.lines().position(|l| l == "planned_episodes = -1").unwrap() + 1;
     let path = write_manifest(dir.path(), "bad2.toml", &text);
     let out = run(&path, &dir.path().join("results"), &[], &[]);
     assert!(stderr(&out).contains(&format!("bad2.toml:{line}:")), "{}", stderr(&out));

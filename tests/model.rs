@@ -201,7 +201,8 @@ fn the_planners_forward_pass_is_bit_identical_to_candle() {
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             let (fast_next, fast_var, fast_reward) = pool.install(|| {
-                let (nx, v) = model.step(&states, &actions, n).unwrap();
+                let (delta, v) = model.step(&states, &actions, n).unwrap();
+                let nx = mcts_cem::plan::next_states(&states, &delta);
                 let r = model.reward(&states, &actions, &nx, n).unwrap();
                 (nx, v, r)
             });
@@ -274,7 +275,8 @@ fn a_shared_state_is_scored_once_with_the_same_bits_as_every_members_mean() {
     let states: Vec<f32> = (0..n * 3).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
     let actions: Vec<f32> = (0..n).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
     let particles: Vec<f32> = (0..e).flat_map(|_| states.iter().copied()).collect();
-    let (next, _) = model.step(&particles, &actions, n).unwrap();
+    let (delta, _) = model.step(&particles, &actions, n).unwrap();
+    let next = mcts_cem::plan::next_states(&particles, &delta);
     let per_member = model.reward(&particles, &actions, &next, n).unwrap();
     let mean: Vec<f64> = (0..n).map(|c| (0..e).map(|m| per_member[m * n + c] as f64).sum::<f64>() / e as f64).collect();
     let once = model.shared_reward(&states, &actions, &next, n).unwrap();

@@ -5,7 +5,7 @@ use crate::common::*;
 const CEM: &str = r#"
 name = "cem-e2e"
 seeds = [1]
-episodes = 3
+planned_episodes = 2
 seed_episodes = 1
 
 [[envs]]

@@ -103,7 +103,7 @@ fn a_changed_manifest_does_not_reuse_old_results() {
     let csv = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-1/seed-3.csv")).unwrap();
     assert!(csv.lines().skip(1).all(|l| l.split(',').nth(3) == Some("30")), "new trials ran: {csv}");
     let archived = tree(&results).into_keys().filter(|k| k.contains("/stale-")).count();
-    assert_eq!(archived, 4 * 3, "old csv, timing and json of 4 trials kept aside");
+    assert_eq!(archived, 4 * 4, "old csv, timing, trajectory and json of 4 trials kept aside");
 }
 
 #[test]

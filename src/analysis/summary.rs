@@ -42,10 +42,10 @@ fn pm(mean: f64, std: f64) -> String {
 /// The "Produced by" line: manifest, budget, seeds and code of the trials.
 pub fn produced_by(provenance: &[Provenance]) -> String {
     format!(
-        "Produced by {} trial(s) of `{}`: {} episodes per trial ({} seed episodes), seeds {}; code {}.",
+        "Produced by {} trial(s) of `{}`: {} planned episodes per trial after {} seed episodes, seeds {}; code {}.",
         provenance.len(),
         distinct(provenance.iter().map(|p| p.manifest_file.clone())),
-        distinct(provenance.iter().map(|p| p.config.episodes.to_string())),
+        distinct(provenance.iter().map(|p| p.config.planned_episodes.to_string())),
         distinct(provenance.iter().map(|p| p.config.seed_episodes.to_string())),
         distinct(provenance.iter().map(|p| p.config.seed.to_string())),
         distinct(provenance.iter().map(|p| format!("{}{}", &p.git.commit[..p.git.commit.len().min(12)], if p.git.dirty { " (dirty)" } else { "" }))),

@@ -199,11 +199,11 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
         println!("{:<8} {:>9} {:<12} trial", "status", "episodes", "config");
         for p in &planned {
             let done = match &p.status {
-                TrialStatus::Done => p.config.episodes,
+                TrialStatus::Done => p.config.episodes(),
                 TrialStatus::Partial { episodes_done } => *episodes_done,
                 _ => 0,
             };
-            let episodes = format!("{done}/{}", p.config.episodes);
+            let episodes = format!("{done}/{}", p.config.episodes());
             println!("{:<8} {:>9} {:<12} {}", p.status.label(), episodes, &p.hash[..12], p.config.id());
         }
         return Ok(0);

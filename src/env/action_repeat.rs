@@ -51,6 +51,21 @@ impl AgentEnv {
         self.env.reset(rng)
     }
 
+    /// Put the environment into an explicit physical state at the start of an episode.
+    pub fn reset_to(&mut self, state: &[f64]) -> Vec<f64> {
+        self.elapsed = 0;
+        self.env.reset_to(state)
+    }
+
+    /// The physical state (`Env::state`).
+    pub fn state(&self) -> Vec<f64> {
+        self.env.state()
+    }
+
+    pub fn has_goal(&self) -> bool {
+        self.env.has_goal()
+    }
+
     /// Raw steps taken since the last reset.
     pub fn elapsed(&self) -> usize {
         self.elapsed

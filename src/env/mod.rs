@@ -87,4 +87,9 @@ pub trait Env: Send {
     fn state(&self) -> Vec<f64>;
     /// Apply one raw step. Actions outside the bounds are clipped by the environment.
     fn step(&mut self, action: &[f64]) -> Step;
+    /// Whether the environment has a goal, reaching which is what ends an episode early
+    /// (`terminated`): then an episode's `reached_goal` is recorded (Sparse Mountain Car).
+    fn has_goal(&self) -> bool {
+        false
+    }
 }

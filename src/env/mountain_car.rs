@@ -99,6 +99,10 @@ impl Env for MountainCar {
         vec![self.position, self.velocity]
     }
 
+    fn has_goal(&self) -> bool {
+        true
+    }
+
     /// gymnasium `Continuous_MountainCarEnv.step`, in f64: v += clip(a)·0.0015 − 0.0025·cos 3x,
     /// clip v to ±0.07, x += v, clip x to [−1.2, 0.6], stop at the left wall.
     fn step(&mut self, action: &[f64]) -> Step {

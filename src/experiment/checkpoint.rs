@@ -11,10 +11,11 @@ use std::path::Path;
 
 use super::atomic::write_atomic;
 use super::records::{EpisodeRecord, TimingRecord};
+use super::trajectory::EpisodeTrajectory;
 use super::trial::hex;
 use crate::model::ReplayBuffer;
 
-const MAGIC: &str = "mcts-cem-checkpoint v1 sha256=";
+const MAGIC: &str = "mcts-cem-checkpoint v2 sha256=";
 
 /// A resume under a different git commit, allowed with `--allow-code-change`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -34,6 +35,8 @@ pub struct TrialState {
     pub records: Vec<EpisodeRecord>,
     pub timings: Vec<TimingRecord>,
     pub buffer: ReplayBuffer,
+    /// Every finished episode's steps (`trajectory-<k>.csv`).
+    pub trajectories: Vec<EpisodeTrajectory>,
     /// Episode counts at which the trial was resumed.
     pub resumed_at: Vec<usize>,
     pub code_changes: Vec<CodeChange>,
@@ -47,6 +50,7 @@ impl TrialState {
             records: Vec::new(),
             timings: Vec::new(),
             buffer: ReplayBuffer::default(),
+            trajectories: Vec::new(),
             resumed_at: Vec::new(),
             code_changes: Vec::new(),
         }

@@ -115,7 +115,7 @@ pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, act
     };
     let decisions = trial.env.episode_steps().div_ceil(trial.env.action_repeat());
     let mut seconds = 0.0;
-    for episode in trial.seed_episodes.max(from_episode).min(trial.episodes)..trial.episodes {
+    for episode in trial.seed_episodes.max(from_episode).min(trial.episodes())..trial.episodes() {
         let buffer = episode * decisions;
         seconds += rates.seconds(config, "training", model.epochs as f64 * epoch_flops(buffer, state, action, model))?;
         seconds += decisions as f64 * decision;
@@ -220,7 +220,7 @@ mod tests {
     fn a_trial_costs_its_trainings_and_decisions_at_the_benchmarked_rates() {
         let manifest = crate::experiment::Manifest::parse(
             std::path::Path::new("t.toml"),
-            "name = \"t\"\nseeds = 1\nepisodes = 3\nseed_episodes = 1\n[[envs]]\nname = \"pendulum\"\nepisode_steps = 10\naction_repeat = 2\n\
+            "name = \"t\"\nseeds = 1\nplanned_episodes = 2\nseed_episodes = 1\n[[envs]]\nname = \"pendulum\"\nepisode_steps = 10\naction_repeat = 2\n\
              [model]\nensemble_size = 2\nhidden = 4\nepochs = 3\n[[planners]]\nkind = \"cem\"\nhorizon = 2\niterations = 1\ncandidates = 5\ntop_k = 1\nlambda = 0.0\n",
         )
         .unwrap();

@@ -23,9 +23,10 @@ pub struct Manifest {
     /// Names the results directory `results/<name>/`.
     pub name: String,
     pub seeds: Vec<u64>,
-    /// Episodes per trial, seed episodes included.
-    pub episodes: usize,
-    /// Leading episodes whose actions are uniform random (the model's first data).
+    /// Planned episodes per trial, after the seed episodes (the paper's "episodes", §5).
+    pub planned_episodes: usize,
+    /// Leading episodes whose actions are uniform random (the model's first data), before the
+    /// planned ones (Tschantz's `n_seed_episodes`).
     pub seed_episodes: usize,
     pub envs: Vec<EnvEntry>,
     pub planners: Vec<PlannerEntry>,
@@ -95,7 +96,11 @@ pub enum SweepTarget {
 struct RawManifest {
     name: Spanned<String>,
     seeds: Spanned<toml::Value>,
-    episodes: Spanned<i64>,
+    /// Renamed to `planned_episodes`; read only to say so.
+    #[serde(default)]
+    episodes: Option<Spanned<toml::Value>>,
+    #[serde(default)]
+    planned_episodes: Option<Spanned<i64>>,
     #[serde(default)]
     seed_episodes: Option<Spanned<i64>>,
     envs: Spanned<Vec<Spanned<toml::Table>>>,
@@ -142,19 +147,20 @@ impl Manifest {
         check_safe_name(&name).map_err(|why| ctx.error(raw.name.span().start, "", SettingError::new("name", why)))?;
 
         let seeds = ctx.seeds(&raw.seeds)?;
-        let episodes = ctx.count(&raw.episodes, "episodes", 1)?;
+        if let Some(old) = &raw.episodes {
+            let why = "was renamed `planned_episodes`: the planned episodes after the `seed_episodes`, which come in \
+                       addition (the old `episodes` counted both: planned_episodes = episodes − seed_episodes)";
+            return Err(ctx.error(old.span().start, "", SettingError::new("episodes", why)));
+        }
+        let Some(planned) = &raw.planned_episodes else {
+            let why = "is missing: how many planned episodes a trial runs after its seed episodes (paper §5: 10)";
+            return Err(ctx.error(0, "", SettingError::new("planned_episodes", why)));
+        };
+        let planned_episodes = ctx.count(planned, "planned_episodes", 1)?;
         let seed_episodes = match &raw.seed_episodes {
             Some(value) => ctx.count(value, "seed_episodes", 0)?,
             None => 0,
         };
-        if seed_episodes > episodes {
-            let at = raw.seed_episodes.as_ref().map_or(0, |s| s.span().start);
-            return Err(ctx.error(
-                at,
-                "",
-                SettingError::new("seed_episodes", format!("= {seed_episodes} must not exceed `episodes` = {episodes}")),
-            ));
-        }
 
         let envs = ctx.envs(&raw.envs)?;
         let planners = ctx.planners(&raw.planners)?;
@@ -167,7 +173,7 @@ impl Manifest {
             }
         };
         let sweeps = ctx.sweeps(&raw.sweeps, &planners, model.is_some())?;
-        let manifest = Manifest { path: path.to_path_buf(), name, seeds, episodes, seed_episodes, envs, planners, model, sweeps };
+        let manifest = Manifest { path: path.to_path_buf(), name, seeds, planned_episodes, seed_episodes, envs, planners, model, sweeps };
         // Expanding checks what only the whole can: sweep values, labels after suffixes.
         manifest.trials()?;
         Ok(manifest)

@@ -22,7 +22,7 @@ struct Found {
 impl Found {
     fn files(&self) -> Vec<String> {
         let k = &self.seed;
-        vec![format!("seed-{k}.csv"), format!("timing-{k}.csv"), format!("seed-{k}.json"), format!("seed-{k}.ckpt")]
+        vec![format!("seed-{k}.csv"), format!("timing-{k}.csv"), format!("trajectory-{k}.csv"), format!("seed-{k}.json"), format!("seed-{k}.ckpt")]
     }
 
     fn id(&self) -> String {

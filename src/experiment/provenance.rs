@@ -67,4 +67,7 @@ pub struct Provenance {
     /// is corrupt and the trial is redone. Absent in results written before it was recorded.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub results_sha256: Option<String>,
+    /// SHA-256 of the finished `trajectory-<k>.csv` (complete trials), checked like the above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory_sha256: Option<String>,
 }

@@ -30,8 +30,11 @@ pub struct EpisodeRecord {
     pub ret: f64,
     /// Raw environment steps.
     pub steps: usize,
-    /// Best return of any episode so far, this one included (what PETS-style papers plot).
-    pub running_max: f64,
+    /// Best return of any *planned* episode so far, this one included (what PETS-style papers
+    /// plot); none for seed episodes, whose random luck must not count for a planner.
+    pub running_max: Option<f64>,
+    /// Whether the episode reached the goal (environments with one: Sparse Mountain Car).
+    pub reached_goal: Option<bool>,
     /// Final training NLL (mean per member, last epoch) of the model this episode planned with.
     pub train_nll: Option<f64>,
     /// Final reward-model MSE of that model (none with the true reward).
@@ -44,20 +47,36 @@ pub struct EpisodeRecord {
     pub planner: PlannerSummary,
 }
 
-/// A planner's per-decision statistics (`plan::DecisionStats`), over one episode.
+/// A planner's per-decision statistics (`plan::DecisionStats`), over one episode: each the
+/// mean over the episode's decisions (empty where the planner does not report it).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlannerSummary {
-    /// Mean over decisions of the planner's predicted return of its plan.
+    /// The planner's predicted return of its plan.
     pub predicted_return: Option<f64>,
-    /// Mean over decisions of the chosen plan's information gain per step (λ > 0 only).
+    /// Its reward part.
+    pub predicted_reward: Option<f64>,
+    /// Its information part, λ·Σ_t EV_t.
+    pub predicted_ev: Option<f64>,
+    /// The chosen plan's information gain per step (λ > 0 only).
     pub info_gain: Option<f64>,
-    /// Mean member-forward model evaluations per decision (compute, comparable across planners).
+    /// σ₀, the root Gaussian's first-step std (CEM, MCTS-CEM).
+    pub sigma0: Option<f64>,
+    /// MCTS-CEM: distance of the chosen action from μ₀, in units of the action range.
+    pub mu0_distance: Option<f64>,
+    /// MCTS-CEM: the fraction of decisions whose action is more than 0.1 of the action range
+    /// from μ₀.
+    pub off_mean_fraction: Option<f64>,
+    /// Tree planners: std of the root children's actions (units of the action range).
+    pub child_action_std: Option<f64>,
+    /// Tree planners: std of the root children's Q.
+    pub child_q_std: Option<f64>,
+    /// Member-forward model evaluations per decision (compute, comparable across planners).
     pub model_evals: f64,
-    /// Candidate returns that were NaN over the episode (set to 0 by CEM; should be 0).
+    /// Candidate returns that were NaN over the episode (a sum; set to 0 by CEM; should be 0).
     pub nan_returns: u64,
-    /// Mean search-tree size (nodes) per decision (tree planners).
+    /// Search-tree size (nodes) per decision (tree planners).
     pub tree_nodes: Option<f64>,
-    /// Mean depth of the deepest node per decision (tree planners).
+    /// Depth of the deepest node per decision (tree planners).
     pub tree_depth: Option<f64>,
 }
 
@@ -72,37 +91,54 @@ pub struct TimingRecord {
     pub train_seconds: f64,
 }
 
-/// Header of `seed-<k>.csv`. Other tools read these names: keep them.
-pub const EPISODE_HEADER: &str =
-    "episode,phase,return,steps,running_max,train_nll,reward_mse,model_error,predicted_return,info_gain,model_evals,nan_returns,tree_nodes,tree_depth";
-/// Header of `timing-<k>.csv`.
-pub const TIMING_HEADER: &str = "episode,episode_seconds,plan_seconds,train_seconds";
-
 /// An optional figure: empty when absent.
 fn opt(x: Option<f64>) -> String {
     x.map(|v| v.to_string()).unwrap_or_default()
 }
 
-/// `seed-<k>.csv`. Floats print as the shortest decimal that reads back to the same f64.
+/// The columns of `seed-<k>.csv`, in order: name and how a record renders it. Floats print as
+/// the shortest decimal that reads back to the same f64. Other tools read these names: keep
+/// them (`experiments/README.md` documents each).
+#[allow(clippy::type_complexity)]
+const EPISODE_COLUMNS: &[(&str, fn(&EpisodeRecord) -> String)] = &[
+    ("episode", |r| r.episode.to_string()),
+    ("phase", |r| r.phase.as_str().to_string()),
+    ("return", |r| r.ret.to_string()),
+    ("steps", |r| r.steps.to_string()),
+    ("running_max", |r| opt(r.running_max)),
+    ("reached_goal", |r| r.reached_goal.map(|g| (g as u8).to_string()).unwrap_or_default()),
+    ("train_nll", |r| opt(r.train_nll)),
+    ("reward_mse", |r| opt(r.reward_mse)),
+    ("model_error", |r| opt(r.model_error)),
+    ("predicted_return", |r| opt(r.planner.predicted_return)),
+    ("predicted_reward", |r| opt(r.planner.predicted_reward)),
+    ("predicted_ev", |r| opt(r.planner.predicted_ev)),
+    ("info_gain", |r| opt(r.planner.info_gain)),
+    ("sigma0", |r| opt(r.planner.sigma0)),
+    ("mu0_distance", |r| opt(r.planner.mu0_distance)),
+    ("off_mean_fraction", |r| opt(r.planner.off_mean_fraction)),
+    ("child_action_std", |r| opt(r.planner.child_action_std)),
+    ("child_q_std", |r| opt(r.planner.child_q_std)),
+    ("model_evals", |r| r.planner.model_evals.to_string()),
+    ("nan_returns", |r| r.planner.nan_returns.to_string()),
+    ("tree_nodes", |r| opt(r.planner.tree_nodes)),
+    ("tree_depth", |r| opt(r.planner.tree_depth)),
+];
+
+/// The header of `seed-<k>.csv`.
+pub fn episode_header() -> String {
+    EPISODE_COLUMNS.iter().map(|(name, _)| *name).collect::<Vec<_>>().join(",")
+}
+
+/// Header of `timing-<k>.csv`.
+pub const TIMING_HEADER: &str = "episode,episode_seconds,plan_seconds,train_seconds";
+
+/// `seed-<k>.csv`.
 pub fn episodes_csv(records: &[EpisodeRecord]) -> String {
-    let mut out = format!("{EPISODE_HEADER}\n");
+    let mut out = episode_header() + "\n";
     for r in records {
-        let (nll, mse, err) = (opt(r.train_nll), opt(r.reward_mse), opt(r.model_error));
-        let p = &r.planner;
-        let (pred, ig) = (opt(p.predicted_return), opt(p.info_gain));
-        let (nodes, depth) = (opt(p.tree_nodes), opt(p.tree_depth));
-        writeln!(
-            out,
-            "{},{},{},{},{},{nll},{mse},{err},{pred},{ig},{},{},{nodes},{depth}",
-            r.episode,
-            r.phase.as_str(),
-            r.ret,
-            r.steps,
-            r.running_max,
-            p.model_evals,
-            p.nan_returns
-        )
-        .unwrap();
+        let row: Vec<String> = EPISODE_COLUMNS.iter().map(|(_, cell)| cell(r)).collect();
+        writeln!(out, "{}", row.join(",")).unwrap();
     }
     out
 }

@@ -140,8 +140,8 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     let remaining: usize = todo
         .iter()
         .map(|p| match p.status {
-            TrialStatus::Partial { episodes_done } => p.config.episodes - episodes_done,
-            _ => p.config.episodes,
+            TrialStatus::Partial { episodes_done } => p.config.episodes() - episodes_done,
+            _ => p.config.episodes(),
         })
         .sum();
     let bar = progress_bar(remaining as u64, todo.len());

@@ -1,5 +1,5 @@
-//! The results tree: `results/<manifest>/<env>/<planner>/seed-<k>.{csv,json,ckpt}` and
-//! `timing-<k>.csv` (DESIGN.md §6), and what the files on disk say about a trial.
+//! The results tree: `results/<manifest>/<env>/<planner>/seed-<k>.{csv,json,ckpt}`,
+//! `timing-<k>.csv` and `trajectory-<k>.csv` (DESIGN.md §6), and what the files on disk say about a trial.
 
 use std::path::{Path, PathBuf};
 
@@ -16,6 +16,7 @@ pub struct TrialPaths {
     pub dir: PathBuf,
     pub episodes: PathBuf,
     pub timing: PathBuf,
+    pub trajectory: PathBuf,
     pub provenance: PathBuf,
     pub checkpoint: PathBuf,
 }
@@ -27,14 +28,15 @@ impl TrialPaths {
         Self {
             episodes: dir.join(format!("seed-{k}.csv")),
             timing: dir.join(format!("timing-{k}.csv")),
+            trajectory: dir.join(format!("trajectory-{k}.csv")),
             provenance: dir.join(format!("seed-{k}.json")),
             checkpoint: dir.join(format!("seed-{k}.ckpt")),
             dir,
         }
     }
 
-    pub fn all(&self) -> [&PathBuf; 4] {
-        [&self.episodes, &self.timing, &self.provenance, &self.checkpoint]
+    pub fn all(&self) -> [&PathBuf; 5] {
+        [&self.episodes, &self.timing, &self.trajectory, &self.provenance, &self.checkpoint]
     }
 
     /// Remove what a process killed while finishing the trial may have left: temporary
@@ -89,16 +91,19 @@ pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
             return TrialStatus::Stale { found: p.config_hash.clone() };
         }
         if p.status == TrialStatusTag::Complete && paths.episodes.exists() {
-            let matches = |expected: &String| {
-                std::fs::read(&paths.episodes).is_ok_and(|bytes| &super::trial::hex(&Sha256::digest(&bytes)) == expected)
+            let matches = |path: &Path, expected: &String| {
+                std::fs::read(path).is_ok_and(|bytes| &super::trial::hex(&Sha256::digest(&bytes)) == expected)
             };
-            return match &p.results_sha256 {
-                Some(expected) if !matches(expected) => TrialStatus::Corrupt {
-                    path: paths.episodes.clone(),
-                    why: "does not match the checksum its provenance recorded (truncated or edited)".into(),
-                },
-                _ => TrialStatus::Done,
-            };
+            let checked = [(&paths.episodes, &p.results_sha256), (&paths.trajectory, &p.trajectory_sha256)];
+            for (path, expected) in checked {
+                if let Some(expected) = expected {
+                    if !matches(path, expected) {
+                        let why = "does not match the checksum its provenance recorded (missing, truncated or edited)".into();
+                        return TrialStatus::Corrupt { path: path.clone(), why };
+                    }
+                }
+            }
+            return TrialStatus::Done;
         }
     }
     if paths.checkpoint.exists() {

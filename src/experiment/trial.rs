@@ -26,7 +26,8 @@ pub struct TrialConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<ModelConfig>,
     pub seed: u64,
-    pub episodes: usize,
+    /// Planned episodes, after the seed episodes.
+    pub planned_episodes: usize,
     pub seed_episodes: usize,
 }
 
@@ -35,6 +36,11 @@ impl TrialConfig {
     pub fn hash(&self) -> String {
         let json = serde_json::to_string(self).expect("a trial configuration serializes");
         hex(&Sha256::digest(json.as_bytes()))
+    }
+
+    /// Every episode of the trial: seed episodes, then planned ones.
+    pub fn episodes(&self) -> usize {
+        self.seed_episodes + self.planned_episodes
     }
 
     /// `env/planner/seed-k`, the trial's name in messages and in `--only` patterns.
@@ -111,7 +117,7 @@ impl Manifest {
                             planner: planner_config.clone(),
                             model: model_config.clone(),
                             seed,
-                            episodes: self.episodes,
+                            planned_episodes: self.planned_episodes,
                             seed_episodes: self.seed_episodes,
                         });
                     }
@@ -178,7 +184,7 @@ mod tests {
     const TEXT: &str = r#"
 name = "t"
 seeds = [5, 1]
-episodes = 2
+planned_episodes = 2
 [[envs]]
 name = "pendulum"
 action_repeat = 3
@@ -227,7 +233,7 @@ planners = ["b"]
             Manifest::parse(Path::new("t.toml"), text).unwrap().trials().unwrap().iter().map(|t| t.hash()).collect()
         };
         let base = hashes(TEXT);
-        let commented = hashes(&TEXT.replace("episodes = 2", "episodes = 2 # a comment"));
+        let commented = hashes(&TEXT.replace("planned_episodes = 2", "planned_episodes = 2 # a comment"));
         assert_eq!(base, commented);
         // Writing a default explicitly resolves to the same configuration.
         let explicit = hashes(&TEXT.replace("action_repeat = 3", "action_repeat = 3\nepisode_steps = 200"));

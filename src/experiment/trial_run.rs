@@ -18,7 +18,9 @@ use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
 use crate::model::train;
 use crate::model::RewardSource;
-use crate::plan::{Dynamics, Planner, RandomPlanner, WithTrueReward};
+use super::trajectory::{trajectory_csv, EpisodeTrajectory};
+use crate::model::RewardInput;
+use crate::plan::{DecisionStreams, Dynamics, Planner, RandomPlanner, RewardOnNextState, WithTrueReward};
 use crate::rng::stream;
 
 /// What a trial needs from the run around it.
@@ -30,9 +32,10 @@ pub struct TrialContext<'a> {
     pub on_episode: &'a (dyn Fn(&str, usize, f64) + Sync),
 }
 
-/// The streams of one episode (DESIGN.md §5). Env resets and seed-episode actions are keyed
-/// on (seed, environment) only — common random numbers, so every planner of a seed meets
-/// the same initial states and the same seed data; the planner's stream on the full identity.
+/// The streams of one episode and of its decisions (DESIGN.md §5). Env resets and
+/// seed-episode decisions are keyed on (seed, environment) only — common random numbers, so
+/// every planner of a seed meets the same initial states and the same seed data; a planned
+/// decision's streams on the full identity and the decision's (episode, step).
 pub struct EpisodeStreams;
 
 impl EpisodeStreams {
@@ -40,12 +43,13 @@ impl EpisodeStreams {
         stream(&["env-reset", trial.env.name(), &trial.seed.to_string(), &episode.to_string()])
     }
 
-    pub fn seed_actions(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
-        stream(&["seed-actions", trial.env.name(), &trial.seed.to_string(), &episode.to_string()])
-    }
-
-    pub fn planner(trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
-        Self::keyed("planner", trial, episode)
+    /// The streams of the decision at agent step `step` of `episode`.
+    pub fn decision(trial: &TrialConfig, phase: Phase, episode: usize, step: usize) -> DecisionStreams {
+        let (seed, episode, step) = (trial.seed.to_string(), episode.to_string(), step.to_string());
+        match phase {
+            Phase::Seed => DecisionStreams::new(&["seed-episode", trial.env.name(), &seed, &episode, &step]),
+            Phase::Plan => DecisionStreams::new(&["planned", trial.env.name(), &trial.planner_label, &seed, &episode, &step]),
+        }
     }
 
     /// The model's initial weights before `episode`.
@@ -97,6 +101,8 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
 
     let provenance = |status: TrialStatusTag, state: &TrialState, failure: Option<String>| Provenance {
         results_sha256: (status == TrialStatusTag::Complete).then(|| super::trial::hex(&Sha256::digest(episodes_csv(&state.records).as_bytes()))),
+        trajectory_sha256: (status == TrialStatusTag::Complete)
+            .then(|| super::trial::hex(&Sha256::digest(trajectory_csv(&state.trajectories).as_bytes()))),
         trial: trial.id(),
         status,
         episodes_done: state.episodes_done(),
@@ -135,12 +141,12 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
 
 fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState, ctx: &TrialContext) -> Result<(), String> {
     let mut env = trial.env.build_agent_env();
-    let mut seed_policy = RandomPlanner::new(env.action_bounds().clone());
-    let mut planner = trial.planner.build(env.action_bounds());
+    let seed_policy = RandomPlanner::new(env.action_bounds().clone());
+    let planner = trial.planner.build(env.action_bounds());
     let true_reward = trial.env.true_reward();
     let write = |path: &Path, text: String| write_atomic(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()));
 
-    for episode in state.episodes_done()..trial.episodes {
+    for episode in state.episodes_done()..trial.episodes() {
         let started = Instant::now();
         let phase = if episode < trial.seed_episodes { Phase::Seed } else { Phase::Plan };
         // Tschantz's protocol: a fresh model, trained on everything so far, before every
@@ -155,21 +161,27 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             _ => None,
         };
         let mut reset_rng = EpisodeStreams::reset(trial, episode);
-        let (policy, mut action_rng): (&mut dyn Planner, _) = match phase {
-            Phase::Seed => (&mut seed_policy, EpisodeStreams::seed_actions(trial, episode)),
-            Phase::Plan => (planner.as_mut(), EpisodeStreams::planner(trial, episode)),
+        let policy: &dyn Planner = match phase {
+            Phase::Seed => &seed_policy,
+            Phase::Plan => planner.as_ref(),
         };
+        let streams = |step: usize| EpisodeStreams::decision(trial, phase, episode, step);
         let first_new = state.buffer.len();
         let with_true_reward = trained.as_ref().map(|(m, _, _)| WithTrueReward { model: m, reward: &true_reward });
-        let model: Option<&dyn Dynamics> = match (&trial.model, &with_true_reward, &trained) {
+        let learned: Option<&dyn Dynamics> = match (&trial.model, &with_true_reward, &trained) {
             (Some(config), Some(w), _) if config.reward == RewardSource::True => Some(w),
             (_, _, Some((m, _, _))) => Some(m),
             _ => None,
         };
+        let on_next = learned.map(RewardOnNextState);
+        let model: Option<&dyn Dynamics> = match (&trial.model, &on_next) {
+            (Some(config), Some(n)) if config.reward_input == RewardInput::NextState => Some(n),
+            _ => learned,
+        };
         if phase == Phase::Plan && trial.planner.needs_model() && model.is_none() {
             return Err(format!("episode {episode}: the {} planner needs a trained model", trial.planner.kind()));
         }
-        let outcome = run_episode(&mut env, policy, model, &mut reset_rng, &mut action_rng, &mut state.buffer)
+        let outcome = run_episode(&mut env, policy, model, &mut reset_rng, &streams, &mut state.buffer)
             .map_err(|e| format!("episode {episode}: {e}"))?;
         if !outcome.ret.is_finite() {
             return Err(format!("episode {episode}: return is {} (not finite)", outcome.ret));
@@ -184,18 +196,22 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             }
             None => None,
         };
-        let running_max = state.records.last().map_or(outcome.ret, |r| r.running_max.max(outcome.ret));
+        // Planned episodes only: a lucky random seed episode is no planner's best.
+        let best_before = state.records.last().and_then(|r| r.running_max);
+        let running_max = (phase == Phase::Plan).then(|| best_before.map_or(outcome.ret, |b| b.max(outcome.ret)));
         state.records.push(EpisodeRecord {
             episode,
             phase,
             ret: outcome.ret,
             steps: outcome.raw_steps,
             running_max,
+            reached_goal: outcome.reached_goal,
             train_nll: trained.as_ref().map(|(_, r, _)| r.final_nll),
             reward_mse: trained.as_ref().and_then(|(_, r, _)| r.final_reward_mse),
             model_error,
             planner: outcome.planner.clone(),
         });
+        state.trajectories.push(EpisodeTrajectory { episode, phase, steps: outcome.trajectory.clone() });
         state.timings.push(TimingRecord {
             episode,
             episode_seconds: started.elapsed().as_secs_f64(),
@@ -207,6 +223,7 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
         crate::faults::after_checkpoint();
         write(&paths.episodes, episodes_csv(&state.records))?;
         write(&paths.timing, timing_csv(&state.timings))?;
+        write(&paths.trajectory, trajectory_csv(&state.trajectories))?;
         (ctx.on_episode)(&trial.id(), episode, outcome.ret);
         if outcome.planner.nan_returns > 0 {
             return Err(format!(
@@ -218,5 +235,6 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
     }
     // A run killed after its last checkpoint but before the CSVs: render them again.
     write(&paths.episodes, episodes_csv(&state.records))?;
+    write(&paths.trajectory, trajectory_csv(&state.trajectories))?;
     write(&paths.timing, timing_csv(&state.timings))
 }

@@ -40,14 +40,16 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
     let mut out = Vec::new();
     for planned in done {
         let mut trial = planned.config.clone();
-        trial.episodes = episodes.min(trial.episodes);
+        // The first `episodes` episodes: seed episodes first, then planned ones.
+        trial.seed_episodes = episodes.min(trial.seed_episodes);
+        trial.planned_episodes = episodes.min(trial.episodes()) - trial.seed_episodes;
         let ctx = TrialContext { results: scratch.path(), manifest_file: &manifest.path, threads: 1, on_episode: &|_, _, _| {} };
         let committed = std::fs::read_to_string(TrialPaths::new(results, &planned.config).episodes).map_err(|e| InputError::new(e.to_string()))?;
         let difference = match run_trial(&trial, &ctx) {
             Err(why) => Some(format!("the rerun failed: {why}")),
             Ok(()) => {
                 let rerun = std::fs::read_to_string(TrialPaths::new(scratch.path(), &trial).episodes).map_err(|e| InputError::new(e.to_string()))?;
-                let lines = trial.episodes + 1; // the header and one row an episode
+                let lines = trial.episodes() + 1; // the header and one row an episode
                 committed
                     .lines()
                     .take(lines)
@@ -58,7 +60,7 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
                     .or_else(|| (committed.lines().take(lines).count() != rerun.lines().count()).then(|| "a different number of rows".to_string()))
             }
         };
-        out.push(Verified { trial: planned.config.id(), episodes: trial.episodes, difference });
+        out.push(Verified { trial: planned.config.id(), episodes: trial.episodes(), difference });
     }
     Ok(out)
 }

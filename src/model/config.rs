@@ -14,6 +14,16 @@ pub enum RewardSource {
     True,
 }
 
+/// What the planners score the learned reward model on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RewardInput {
+    /// r(s_t, a_t), as Algorithm 1 writes it and as the model is trained (the default).
+    State,
+    /// r(s_{t+1}, a_t), as rl-inference's planner scores it (a parity switch).
+    NextState,
+}
+
 /// Whether each training starts from fresh weights.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -58,6 +68,11 @@ pub struct ModelConfig {
     /// `"scratch"`: fresh weights before every planned episode (Tschantz's protocol).
     #[serde(default = "ModelConfig::default_retrain")]
     pub retrain: Retrain,
+    /// `"state"`: planners score the reward model on (s_t, a_t) (Algorithm 1); `"next-state"`:
+    /// on the predicted (s_{t+1}, a_t), as rl-inference's planner does (a parity ablation).
+    /// Left out of the configuration hash at its default.
+    #[serde(default = "ModelConfig::default_reward_input", skip_serializing_if = "ModelConfig::scores_state")]
+    pub reward_input: RewardInput,
 }
 
 impl ModelConfig {
@@ -94,6 +109,12 @@ impl ModelConfig {
     fn default_retrain() -> Retrain {
         Retrain::Scratch
     }
+    fn default_reward_input() -> RewardInput {
+        RewardInput::State
+    }
+    fn scores_state(input: &RewardInput) -> bool {
+        *input == RewardInput::State
+    }
 
     pub fn from_table(table: toml::Table) -> Result<Self, SettingError> {
         let config: Self = crate::settings::deserialize_table(table)?;
@@ -110,6 +131,9 @@ impl ModelConfig {
             if !(value.is_finite() && value > 0.0) {
                 return Err(SettingError::new(key, format!("= {value} must be a positive number")));
             }
+        }
+        if self.reward_input == RewardInput::NextState && self.reward == RewardSource::True {
+            return Err(SettingError::new("reward_input", "= \"next-state\" scores the learned reward model: it needs `reward = \"learned\"`"));
         }
         if !(self.min_logvar.is_finite() && self.max_logvar.is_finite() && self.min_logvar < self.max_logvar) {
             let why = format!("= {} must be finite and below `max_logvar` = {}", self.min_logvar, self.max_logvar);

@@ -78,14 +78,14 @@ impl Inference {
     }
 
     /// Per-member propagation (`Dynamics::step`): `states` [E, N, S], `actions` [N, A] shared by
-    /// the members → (next-state means, delta variances), [E, N, S] each, raw units.
+    /// the members → (delta means, delta variances), [E, N, S] each, raw units.
     pub fn step(&self, states: &[f32], actions: &[f32], n: usize) -> (Vec<f32>, Vec<f32>) {
         let (e, s) = (self.members.len(), self.state_mean.len());
         let a = self.action_mean.len();
         assert_eq!((states.len(), actions.len()), (e * n * s, n * a), "step shapes");
-        let (mut next, mut var) = (vec![0f32; e * n * s], vec![0f32; e * n * s]);
+        let (mut delta, mut var) = (vec![0f32; e * n * s], vec![0f32; e * n * s]);
         let block = (n * s).max(1);
-        let member = |(m, (next, var)): (usize, (&mut [f32], &mut [f32]))| {
+        let member = |(m, (delta, var)): (usize, (&mut [f32], &mut [f32]))| {
             with_scratch(|scratch| {
                 let states = &states[m * n * s..(m + 1) * n * s];
                 scratch.input.clear();
@@ -101,7 +101,7 @@ impl Inference {
                         let sigmoid = ((-row[s + k]).exp() + 1.0).recip();
                         let logvar = sigmoid * self.logvar_span + self.min_logvar;
                         let d = self.delta_std[k];
-                        next[c * s + k] = states[c * s + k] + (row[k] * d + self.delta_mean[k]);
+                        delta[c * s + k] = row[k] * d + self.delta_mean[k];
                         var[c * s + k] = logvar.exp() * (d * d);
                     }
                 }
@@ -109,8 +109,8 @@ impl Inference {
         };
         // Members in parallel, even for a tree's single state: each member's weights stay in
         // its core's cache (one thread was 2.3× slower for MCTS at Mountain Car sizes).
-        next.par_chunks_mut(block).zip(var.par_chunks_mut(block)).enumerate().for_each(member);
-        (next, var)
+        delta.par_chunks_mut(block).zip(var.par_chunks_mut(block)).enumerate().for_each(member);
+        (delta, var)
     }
 
     /// The reward model on every member's particle (`Dynamics::reward`): `states` [E, N, S] raw,

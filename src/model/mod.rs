@@ -17,7 +17,7 @@ mod train;
 
 pub use adam::Adam;
 pub use buffer::{ReplayBuffer, Transition};
-pub use config::{ModelConfig, RewardSource, Retrain};
+pub use config::{ModelConfig, Retrain, RewardInput, RewardSource};
 pub use backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
 pub use dense::{matmul, Activation, Architecture, Dense, Mlp, Operand, Scratch};
 pub use ensemble::{Ensemble, EnsembleShape};

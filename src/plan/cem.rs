@@ -10,11 +10,11 @@
 //! would *avoid* information. Its text, active inference's expected free energy and Tschantz's
 //! code all seek information, so we maximise Σ_t r + λ·EV (DESIGN.md §1).
 
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::dynamics::Dynamics;
+use super::dynamics::{member_mean, next_states, Dynamics};
 use super::info_gain::{Estimator, InfoGain};
+use super::streams::DecisionStreams;
 use crate::rng::standard_normal;
 use crate::settings::{at_least, SettingError};
 
@@ -110,6 +110,10 @@ pub struct CemFit {
     pub gaussian: SequenceGaussian,
     /// Mean predicted return Σ_t r + λ·EV of the final iteration's elite.
     pub predicted_return: f64,
+    /// Its reward part: the elite's mean Σ_t mean_m r(s_t, a_t).
+    pub predicted_reward: f64,
+    /// Its information part: the elite's mean λ·Σ_t EV_t (0 when λ = 0).
+    pub predicted_ev: f64,
     /// Mean information gain per step of the final elite (0 when λ = 0: not computed).
     pub info_gain: f64,
     /// Member-forward evaluations (one member, one candidate, one step).
@@ -118,18 +122,34 @@ pub struct CemFit {
     pub nan_returns: u64,
 }
 
-/// Fit the sequence Gaussian from `obs` (seed paper §4.1.1).
-pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: usize, rng: &mut ChaCha8Rng) -> Result<CemFit, String> {
+impl SequenceGaussian {
+    /// σ₀: the first step's standard deviation, mean over action dimensions.
+    pub fn first_step_std(&self) -> f64 {
+        self.std[..self.action_dim].iter().sum::<f64>() / self.action_dim as f64
+    }
+}
+
+/// Per candidate: the return Σ_t r_t + λ·EV_t, and its parts Σ_t r_t and Σ_t EV_t.
+struct Scores {
+    returns: Vec<f64>,
+    rewards: Vec<f64>,
+    gains: Vec<f64>,
+}
+
+/// Fit the sequence Gaussian from `obs` (seed paper §4.1.1). Candidates come from
+/// `streams.candidates`, sampled particles from `streams.particles`, the information gain's
+/// draws from `streams.ev_samples`: changing λ or the estimator moves no other draw.
+pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<CemFit, String> {
     let (h, a, n) = (config.horizon, action_dim, config.candidates);
     let mut gaussian = SequenceGaussian { horizon: h, action_dim: a, mean: vec![0.0; h * a], std: vec![1.0; h * a] };
     let (mut model_evals, mut nan_returns) = (0u64, 0u64);
-    let (mut predicted_return, mut info_gain) = (0.0, 0.0);
+    let (mut predicted_return, mut predicted_reward, mut predicted_ev, mut info_gain) = (0.0, 0.0, 0.0, 0.0);
     for _ in 0..config.iterations {
         // Candidates [N × H × A], candidate-major.
         let candidates: Vec<f64> = (0..n)
-            .flat_map(|_| (0..h * a).map(|j| gaussian.mean[j] + gaussian.std[j] * standard_normal(rng)).collect::<Vec<_>>())
+            .flat_map(|_| (0..h * a).map(|j| gaussian.mean[j] + gaussian.std[j] * standard_normal(&mut streams.candidates)).collect::<Vec<_>>())
             .collect();
-        let (mut returns, gains) = rollout(config, model, obs, &candidates, h, a, rng)?;
+        let Scores { mut returns, rewards, gains } = rollout(config, model, obs, &candidates, h, a, streams)?;
         model_evals += (n * h * model.members()) as u64;
         if crate::faults::nan_returns() {
             returns[0] = f64::NAN;
@@ -149,26 +169,22 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
             gaussian.mean[j] = mean;
             gaussian.std[j] = var.sqrt();
         }
-        predicted_return = elite.iter().map(|&c| returns[c]).sum::<f64>() / k;
-        info_gain = elite.iter().map(|&c| gains[c]).sum::<f64>() / k / h as f64;
+        let elite_mean = |x: &[f64]| elite.iter().map(|&c| x[c]).sum::<f64>() / k;
+        predicted_return = elite_mean(&returns);
+        predicted_reward = elite_mean(&rewards);
+        predicted_ev = config.lambda * elite_mean(&gains);
+        info_gain = elite_mean(&gains) / h as f64;
     }
-    Ok(CemFit { gaussian, predicted_return, info_gain, model_evals, nan_returns })
+    Ok(CemFit { gaussian, predicted_return, predicted_reward, predicted_ev, info_gain, model_evals, nan_returns })
 }
 
-/// Tschantz's rollout: returns Σ_t mean_m r(s_t, a_t) + λ·EV_t and Σ_t EV_t per candidate.
-fn rollout(
-    config: &CemConfig,
-    model: &dyn Dynamics,
-    obs: &[f64],
-    candidates: &[f64],
-    h: usize,
-    a: usize,
-    rng: &mut ChaCha8Rng,
-) -> Result<(Vec<f64>, Vec<f64>), String> {
+/// Tschantz's rollout: per candidate Σ_t mean_m r(s_t, a_t) + λ·EV_t, with EV_t measured on the
+/// members' predicted state changes at step t (seed Eq. 18; DESIGN.md §2).
+fn rollout(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], candidates: &[f64], h: usize, a: usize, streams: &mut DecisionStreams) -> Result<Scores, String> {
     let (e, s, n) = (model.members(), model.state_dim(), candidates.len() / (h * a));
-    let scale = model.delta_scale();
+    let norm = model.delta_normalizer();
     let mut states: Vec<f32> = (0..e * n).flat_map(|_| obs.iter().map(|&x| x as f32)).collect();
-    let (mut returns, mut gains) = (vec![0.0; n], vec![0.0; n]);
+    let mut scores = Scores { returns: vec![0.0; n], rewards: vec![0.0; n], gains: vec![0.0; n] };
     let mut actions = vec![0f32; n * a];
     let mut gain = InfoGain::new(config.estimator, config.samples_per_member);
     for t in 0..h {
@@ -177,37 +193,38 @@ fn rollout(
                 actions[c * a + k] = candidates[c * h * a + t * a + k] as f32;
             }
         }
-        let (next, var) = model.step(&states, &actions, n)?;
+        let (delta, var) = model.step(&states, &actions, n)?;
+        let next = next_states(&states, &delta);
         let rewards = model.reward(&states, &actions, &next, n)?;
-        for c in 0..n {
-            returns[c] += (0..e).map(|m| rewards[m * n + c] as f64).sum::<f64>() / e as f64;
+        for (c, r) in member_mean(&rewards, e, n).into_iter().enumerate() {
+            scores.returns[c] += r;
+            scores.rewards[c] += r;
         }
         if config.lambda > 0.0 {
             for c in 0..n {
                 for m in 0..e {
                     let at = (m * n + c) * s;
-                    gain.members.extend((0..s).map(|k| next[at + k] as f64 / scale[k]));
-                    gain.members.extend((0..s).map(|k| var[at + k] as f64 / scale[k].powi(2)));
+                    gain.push_member(&delta[at..at + s], &var[at..at + s], &norm);
                 }
-                let ev = gain.value(s, rng);
-                returns[c] += config.lambda * ev;
-                gains[c] += ev;
+                let ev = gain.value(s, &mut streams.ev_samples);
+                scores.returns[c] += config.lambda * ev;
+                scores.gains[c] += ev;
             }
         }
         states = if config.use_mean {
             next
         } else {
-            next.iter().zip(&var).map(|(&mu, &v)| mu + v.max(0.0).sqrt() * standard_normal(rng) as f32).collect()
+            next.iter().zip(&var).map(|(&mu, &v)| mu + v.max(0.0).sqrt() * standard_normal(&mut streams.particles) as f32).collect()
         };
     }
-    Ok((returns, gains))
+    Ok(scores)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::stream;
-
+    use crate::plan::info_gain::DeltaNormalizer;
+    
     /// A one-state, one-step model: the state never moves; the reward is a function of the
     /// action; member m predicts a next state of `spread(a)·m`, so members disagree where
     /// `spread` is large.
@@ -225,14 +242,15 @@ mod tests {
             1
         }
         fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
-            let next = (0..self.members * n).map(|i| states[i] + (self.spread)(actions[i % n] as f64) as f32 * (i / n) as f32).collect();
-            Ok((next, vec![0.01; self.members * n]))
+            let _ = states;
+            let delta = (0..self.members * n).map(|i| (self.spread)(actions[i % n] as f64) as f32 * (i / n) as f32).collect();
+            Ok((delta, vec![0.01; self.members * n]))
         }
         fn reward(&self, _states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
             Ok((0..self.members * n).map(|i| (self.reward)(actions[i % n] as f64) as f32).collect())
         }
-        fn delta_scale(&self) -> Vec<f64> {
-            vec![1.0]
+        fn delta_normalizer(&self) -> DeltaNormalizer {
+            DeltaNormalizer::identity(1)
         }
     }
 
@@ -243,7 +261,7 @@ mod tests {
     #[test]
     fn cem_finds_the_optimum_of_a_quadratic() {
         let toy = Toy { members: 3, reward: |a| -(a - 0.7) * (a - 0.7), spread: |_| 0.0 };
-        let fit = fit(&config(0.0), &toy, &[0.0], 1, &mut stream(&["cem-quadratic"])).unwrap();
+        let fit = fit(&config(0.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-quadratic"])).unwrap();
         assert!((fit.gaussian.mean[0] - 0.7).abs() < 0.01, "mean {}", fit.gaussian.mean[0]);
         assert!(fit.gaussian.std[0] < 0.05, "the Gaussian narrows: std {}", fit.gaussian.std[0]);
         assert!(fit.predicted_return > -1e-3 && fit.nan_returns == 0);
@@ -255,14 +273,39 @@ mod tests {
         // Two equal optima at ±0.5; the members disagree (by the same amount) only for
         // positive actions, so the information gain breaks the tie without moving the optimum.
         let toy = Toy { members: 4, reward: |a| -(a.abs() - 0.5).powi(2), spread: |a| if a > 0.0 { 0.5 } else { 0.0 } };
-        let informed = fit(&config(1.0), &toy, &[0.0], 1, &mut stream(&["cem-ig"])).unwrap();
+        let informed = fit(&config(1.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-ig"])).unwrap();
         assert!((informed.gaussian.mean[0] - 0.5).abs() < 0.1, "λ = 1 goes where the information is: {}", informed.gaussian.mean[0]);
         assert!(informed.info_gain > 0.0);
         // Without λ, the side is the luck of the draw: across seeds both optima are found.
         let sides: Vec<bool> = (0..12)
-            .map(|i| fit(&config(0.0), &toy, &[0.0], 1, &mut stream(&["cem-no-ig", &i.to_string()])).unwrap().gaussian.mean[0] > 0.0)
+            .map(|i| fit(&config(0.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-no-ig", &i.to_string()])).unwrap().gaussian.mean[0] > 0.0)
             .collect();
         assert!(sides.contains(&true) && sides.contains(&false), "{sides:?}");
+    }
+
+    #[test]
+    fn information_gain_sees_the_members_state_changes_not_their_states() {
+        // Members predict state-independent deltas; sampled particles (use_mean = false) put
+        // them at different states after the first step, and the start differs by 100. EV is
+        // a function of the predicted changes alone, so every figure of the fit is bit-equal.
+        // (Measured on next states, the particles' spread and the f32 rounding of 100 + Δ
+        // would both reach it.)
+        let toy = Toy { members: 5, reward: |a| -(a - 0.3).powi(2), spread: |a| 0.2 + a.abs() };
+        let config = CemConfig { horizon: 3, use_mean: false, ..config(1.0) };
+        let go = |obs: f64| fit(&config, &toy, &[obs], 1, &mut DecisionStreams::new(&["cem-shift"])).unwrap();
+        let (at_zero, shifted) = (go(0.0), go(100.0));
+        assert!(at_zero.info_gain.abs() > 0.0 && at_zero.predicted_ev != 0.0);
+        assert_eq!(at_zero.info_gain.to_bits(), shifted.info_gain.to_bits());
+        assert_eq!(at_zero, shifted);
+    }
+
+    #[test]
+    fn the_predicted_return_is_its_reward_and_information_parts() {
+        let toy = Toy { members: 4, reward: |a| -(a.abs() - 0.5).powi(2), spread: |a| if a > 0.0 { 0.5 } else { 0.0 } };
+        let f = fit(&config(1.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-parts"])).unwrap();
+        assert!((f.predicted_reward + f.predicted_ev - f.predicted_return).abs() < 1e-9, "{f:?}");
+        assert_eq!(f.predicted_ev, f.info_gain * config(1.0).horizon as f64, "λ = 1: λ·Σ_t EV = H · mean EV");
+        assert!(f.gaussian.first_step_std() < 0.2, "σ₀ narrows: {}", f.gaussian.first_step_std());
     }
 
     #[test]

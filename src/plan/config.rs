@@ -82,7 +82,7 @@ impl PlannerConfig {
             PlannerConfig::Random(_) => Box::new(RandomPlanner::new(bounds.clone())),
             PlannerConfig::Cem(c) => Box::new(CemPlanner::new(c.clone(), bounds.dim())),
             PlannerConfig::MctsRandom(c) => Box::new(MctsRandomPlanner::new(c.clone(), bounds.clone())),
-            PlannerConfig::MctsCem(c) => Box::new(MctsCemPlanner::new(c.clone(), bounds.dim())),
+            PlannerConfig::MctsCem(c) => Box::new(MctsCemPlanner::new(c.clone(), bounds.clone())),
         }
     }
 }

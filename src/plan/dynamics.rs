@@ -1,6 +1,7 @@
 //! What a planner asks of a model: per-member one-step predictions and rewards, on flat f32
 //! buffers so that a hand-made model (in tests) is as easy to plug in as the learned one.
 
+use super::info_gain::DeltaNormalizer;
 use crate::env::TrueReward;
 use crate::model::LearnedModel;
 
@@ -9,8 +10,9 @@ pub trait Dynamics {
     fn members(&self) -> usize;
     fn state_dim(&self) -> usize;
     /// Per-member propagation (DESIGN.md §2): `states` [E, N, S] (member m's particles), `actions`
-    /// [N, A] (the same for every member) → next-state means and delta variances, [E, N, S] each,
-    /// raw units.
+    /// [N, A] (the same for every member) → the predicted state *changes*: delta means and delta
+    /// variances, [E, N, S] each, raw units. Callers add the state (`next_states`), so the delta
+    /// the information gain sees is exactly the model's, not `next − state` in f32.
     fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String>;
     /// Reward of (s_t, a_t) for each member's particle, [E, N]; `next` [E, N, S] is the
     /// member's predicted next state (used only by the true-reward ablation).
@@ -20,14 +22,22 @@ pub trait Dynamics {
     /// scored and averaged; a model whose reward does not depend on the member scores each state
     /// once (the same number: the mean of E equal values is exact).
     fn shared_reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, String> {
-        let e = self.members();
-        let particles: Vec<f32> = (0..e).flat_map(|_| states.iter().copied()).collect();
-        let rewards = self.reward(&particles, actions, next, n)?;
-        Ok((0..n).map(|c| (0..e).map(|m| rewards[m * n + c] as f64).sum::<f64>() / e as f64).collect())
+        let particles: Vec<f32> = (0..self.members()).flat_map(|_| states.iter().copied()).collect();
+        Ok(member_mean(&self.reward(&particles, actions, next, n)?, self.members(), n))
     }
-    /// The scale of each state dimension's delta (the normaliser's std): information gain is
-    /// measured in these units, as Tschantz measures it in normalised deltas.
-    fn delta_scale(&self) -> Vec<f64>;
+    /// The model's delta normaliser: information gain is measured in its units, as Tschantz
+    /// measures it in normalised deltas.
+    fn delta_normalizer(&self) -> DeltaNormalizer;
+}
+
+/// The mean over members of [E, N] values → [N], in f64, members in order.
+pub fn member_mean(values: &[f32], e: usize, n: usize) -> Vec<f64> {
+    (0..n).map(|c| (0..e).map(|m| values[m * n + c] as f64).sum::<f64>() / e as f64).collect()
+}
+
+/// `states + deltas`, element by element in f32: the particles after a step.
+pub fn next_states(states: &[f32], deltas: &[f32]) -> Vec<f32> {
+    states.iter().zip(deltas).map(|(s, d)| s + d).collect()
 }
 
 impl Dynamics for LearnedModel {
@@ -52,8 +62,8 @@ impl Dynamics for LearnedModel {
         Ok(rewards.into_iter().map(f64::from).collect())
     }
 
-    fn delta_scale(&self) -> Vec<f64> {
-        self.norm.delta.std()
+    fn delta_normalizer(&self) -> DeltaNormalizer {
+        DeltaNormalizer::new(self.norm.delta.mean().to_vec(), self.norm.delta.std())
     }
 }
 
@@ -88,7 +98,39 @@ impl Dynamics for WithTrueReward<'_> {
             .collect())
     }
 
-    fn delta_scale(&self) -> Vec<f64> {
-        self.model.delta_scale()
+    fn delta_normalizer(&self) -> DeltaNormalizer {
+        self.model.delta_normalizer()
+    }
+}
+
+/// rl-inference's scoring (a parity switch, `[model] reward_input = "next-state"`): its planner
+/// scores the reward model on (s_{t+1}, a_t), though the model is trained on (s_t, a_t) → r_t
+/// and Algorithm 1 writes r(s_t, a_t) (DESIGN.md §2). Every member's own predicted next state
+/// is scored, so states the members share are no shortcut here.
+pub struct RewardOnNextState<'a>(pub &'a dyn Dynamics);
+
+impl Dynamics for RewardOnNextState<'_> {
+    fn members(&self) -> usize {
+        self.0.members()
+    }
+
+    fn state_dim(&self) -> usize {
+        self.0.state_dim()
+    }
+
+    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+        self.0.step(states, actions, n)
+    }
+
+    fn reward(&self, _states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        self.0.reward(next, actions, next, n)
+    }
+
+    fn shared_reward(&self, _states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, String> {
+        Ok(member_mean(&self.0.reward(next, actions, next, n)?, self.members(), n))
+    }
+
+    fn delta_normalizer(&self) -> DeltaNormalizer {
+        self.0.delta_normalizer()
     }
 }

@@ -81,9 +81,33 @@ pub fn gaussian_entropy(var: &[f64]) -> f64 {
     0.5 * var.iter().map(|v| (two_pi_e * v.max(MIN_VAR)).ln()).sum::<f64>()
 }
 
+/// The model's delta normaliser (Welford mean and population std of the state changes it was
+/// trained on): information gain is measured in its units, as rl-inference measures it
+/// (`renormalize_state_delta_means` / `_vars`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeltaNormalizer {
+    pub mean: Vec<f64>,
+    /// Floored at [`MIN_STD`].
+    pub std: Vec<f64>,
+}
+
+/// The delta normaliser's std floor (Tschantz: 1e-8).
+pub const MIN_STD: f64 = 1e-8;
+
+impl DeltaNormalizer {
+    pub fn new(mean: Vec<f64>, std: Vec<f64>) -> Self {
+        Self { mean, std: std.into_iter().map(|s| s.max(MIN_STD)).collect() }
+    }
+
+    /// The identity: deltas measured in raw units (hand-made models in tests).
+    pub fn identity(d: usize) -> Self {
+        Self::new(vec![0.0; d], vec![1.0; d])
+    }
+}
+
 /// Epistemic value of one predicted step, Eq. (18): H(aggregate) − (1/M) Σ_m H(p_m).
-/// `means[m]`, `vars[m]` are member m's Gaussian (diagonal); the aggregate's entropy is
-/// estimated from `samples_per_member` draws of each member.
+/// `means[m]`, `vars[m]` are member m's Gaussian (diagonal, already normalised); the
+/// aggregate's entropy is estimated from `samples_per_member` draws of each member.
 pub fn epistemic_value(
     means: &[&[f64]],
     vars: &[&[f64]],
@@ -96,31 +120,60 @@ pub fn epistemic_value(
     gain.value(means[0].len(), rng)
 }
 
-/// The estimator with its working buffers, reused from call to call: a planner fills
-/// [`InfoGain::members`] for one predicted step and calls [`InfoGain::value`], with no
-/// allocation per candidate per step once the buffers have grown.
+/// The estimator with its working buffers, reused from call to call: a planner pushes each
+/// member's predicted state change for one step ([`InfoGain::push_member`]) and calls
+/// [`InfoGain::value`], with no allocation per candidate per step once the buffers have grown.
+/// The one place CEM and the tree compute EV.
 pub struct InfoGain {
     pub estimator: Estimator,
     pub samples_per_member: usize,
-    /// Member after member: its d means, then its d variances.
+    /// Member after member: its d normalised delta means, then its d normalised variances.
     pub members: Vec<f64>,
+    draws: Vec<f64>,
     samples: Vec<f64>,
     row: Vec<f64>,
 }
 
 impl InfoGain {
     pub fn new(estimator: Estimator, samples_per_member: usize) -> Self {
-        Self { estimator, samples_per_member, members: Vec::new(), samples: Vec::new(), row: Vec::new() }
+        Self { estimator, samples_per_member, members: Vec::new(), draws: Vec::new(), samples: Vec::new(), row: Vec::new() }
     }
 
-    /// EV (Eq. 18) of the members in [`InfoGain::members`] (dimension `d`), which it clears.
+    /// Add one member's predicted state change N(Δμ, Δvar) (raw units, as `Dynamics::step`
+    /// returns it), normalised by the model's delta normaliser: μ̃ = (Δμ − mean)/std,
+    /// ṽ = Δvar/std² (rl-inference's `measures.py`). Never a next state: the members' particles
+    /// drift apart along a rollout, and that spread is not the members' disagreement.
+    pub fn push_member(&mut self, delta_mean: &[f32], delta_var: &[f32], norm: &DeltaNormalizer) {
+        let d = delta_mean.len();
+        self.members.extend((0..d).map(|k| (delta_mean[k] as f64 - norm.mean[k]) / norm.std[k]));
+        self.members.extend((0..d).map(|k| delta_var[k] as f64 / (norm.std[k] * norm.std[k])));
+    }
+
+    /// EV (Eq. 18) of the members in [`InfoGain::members`] (dimension `d`), which it clears;
+    /// the estimator's standard-normal draws come from `rng`, member after member, sample after
+    /// sample, dimension after dimension.
     pub fn value(&mut self, d: usize, rng: &mut ChaCha8Rng) -> f64 {
+        let count = self.members.len() / 2 * self.samples_per_member;
+        let mut draws = std::mem::take(&mut self.draws);
+        draws.clear();
+        draws.extend((0..count).map(|_| standard_normal(rng)));
+        let ev = self.value_with_draws(d, &draws);
+        self.draws = draws;
+        ev
+    }
+
+    /// EV with the standard-normal draws given ([members × samples_per_member × d], the order
+    /// [`InfoGain::value`] draws them in): sample j of member m is μ̃_m + √ṽ_m · z_mj.
+    pub fn value_with_draws(&mut self, d: usize, draws: &[f64]) -> f64 {
         self.samples.clear();
         let members = self.members.len() / (2 * d);
+        assert_eq!(draws.len(), members * self.samples_per_member * d, "one draw per member, sample and dimension");
+        let mut z = draws.chunks_exact(d);
         for member in self.members.chunks_exact(2 * d) {
             let (mu, var) = member.split_at(d);
             for _ in 0..self.samples_per_member {
-                self.samples.extend(mu.iter().zip(var.iter()).map(|(m, v)| m + v.max(0.0).sqrt() * standard_normal(rng)));
+                let z = z.next().expect("counted above");
+                self.samples.extend((0..d).map(|k| mu[k] + var[k].max(0.0).sqrt() * z[k]));
             }
         }
         let entropies = self.members.chunks_exact(2 * d).map(|member| gaussian_entropy(&member[d..])).sum::<f64>() / members as f64;

@@ -14,8 +14,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::cem::{fit, CemConfig, SequenceGaussian};
-use super::dynamics::Dynamics;
+use super::dynamics::{next_states, Dynamics};
 use super::info_gain::InfoGain;
+use super::streams::DecisionStreams;
 use super::tree::{NodeId, Tree, ROOT};
 use super::{Decision, DecisionStats, Planner};
 use crate::env::ActionBounds;
@@ -151,41 +152,48 @@ pub struct SearchResult {
     pub model_evals: u64,
 }
 
-/// The ensemble-mean next state and the members' mean reward of each of `n` (state, action)
-/// pairs (`states` [n × S], `actions` [n × A]), in one model call; with `info_gain = Some(λ,
-/// config)`, λ·EV is added to each reward.
+/// One model step of `n` (state, action) pairs that every member starts from in common
+/// (`states` [n × S], `actions` [n × A]): the ensemble-mean next states, the members' mean
+/// rewards, and, with `info_gain = Some((λ, config))`, λ·EV of each step (Eq. 18, on the
+/// members' predicted state changes; else 0), which the caller adds to the reward.
+struct MeanSteps {
+    next: Vec<f64>,
+    rewards: Vec<f64>,
+    evs: Vec<f64>,
+}
+
 fn mean_steps(
     model: &dyn Dynamics,
     states: &[f64],
     actions: &[f64],
     n: usize,
     info_gain: Option<(f64, &CemConfig)>,
-    rng: &mut ChaCha8Rng,
-) -> Result<(Vec<f64>, Vec<f64>), String> {
+    ev_samples: &mut ChaCha8Rng,
+) -> Result<MeanSteps, String> {
     let (e, s) = (model.members(), model.state_dim());
     let shared: Vec<f32> = states.iter().map(|&x| x as f32).collect();
     let particles: Vec<f32> = (0..e).flat_map(|_| shared.iter().copied()).collect();
     let actions: Vec<f32> = actions.iter().map(|&x| x as f32).collect();
-    let (next, var) = model.step(&particles, &actions, n)?;
+    let (delta, var) = model.step(&particles, &actions, n)?;
+    let next = next_states(&particles, &delta);
     // Every member starts from the node's state: the reward model scores each state once.
-    let mut reward = model.shared_reward(&shared, &actions, &next, n)?;
+    let rewards = model.shared_reward(&shared, &actions, &next, n)?;
     let mut mean = vec![0.0; n * s];
-    let mut gain = info_gain.map(|(_, cem)| InfoGain::new(cem.estimator, cem.samples_per_member));
-    let scale = if info_gain.is_some() { model.delta_scale() } else { Vec::new() };
+    let mut evs = vec![0.0; n];
+    let mut gain = info_gain.map(|(_, cem)| (InfoGain::new(cem.estimator, cem.samples_per_member), model.delta_normalizer()));
     for c in 0..n {
         for k in 0..s {
             mean[c * s + k] = (0..e).map(|m| next[(m * n + c) * s + k] as f64).sum::<f64>() / e as f64;
         }
-        if let (Some((lambda, _)), Some(gain)) = (info_gain, gain.as_mut()) {
+        if let (Some((lambda, _)), Some((gain, norm))) = (info_gain, gain.as_mut()) {
             for m in 0..e {
                 let at = (m * n + c) * s;
-                gain.members.extend((0..s).map(|k| next[at + k] as f64 / scale[k]));
-                gain.members.extend((0..s).map(|k| var[at + k] as f64 / (scale[k] * scale[k])));
+                gain.push_member(&delta[at..at + s], &var[at..at + s], norm);
             }
-            reward[c] += lambda * gain.value(s, rng);
+            evs[c] = lambda * gain.value(s, ev_samples);
         }
     }
-    Ok((mean, reward))
+    Ok(MeanSteps { next: mean, rewards, evs })
 }
 
 /// UCB (Eq. 2): Q_i + C·√(ln N / N_i), Q optionally min-max normalised over the tree.
@@ -223,7 +231,10 @@ fn select(tree: &Tree, config: &TreeConfig) -> Vec<NodeId> {
 }
 
 /// Run `config.simulations` simulations from `root_state`; rollouts look `horizon` steps ahead
-/// from the root (capped by `rollout_horizon`).
+/// from the root (capped by `rollout_horizon`). Child actions come from `streams.expansion`,
+/// rollout actions from `streams.rollout`, the tree's information-gain draws from
+/// `streams.ev_samples`.
+#[allow(clippy::too_many_arguments)]
 pub fn search(
     config: &TreeConfig,
     horizon: usize,
@@ -232,7 +243,7 @@ pub fn search(
     root_state: &[f64],
     action_dim: usize,
     tree_info_gain: Option<(f64, &CemConfig)>,
-    rng: &mut ChaCha8Rng,
+    streams: &mut DecisionStreams,
 ) -> Result<SearchResult, String> {
     let mut tree = Tree::new(root_state, action_dim, config.children);
     let (e, dim) = (model.members() as u64, root_state.len());
@@ -251,7 +262,7 @@ pub fn search(
             let node = *path.last().expect("a path has the root");
             let depth = tree.depth[node.0 as usize] as usize;
             if depth < config.max_depth && (node.0 as usize) < first_new {
-                let action = source.sample(depth, rng);
+                let action = source.sample(depth, &mut streams.expansion);
                 let child = tree.add_child(node, &action, &vec![0.0; dim], 0.0);
                 expansions.push((node, child));
                 path.push(child);
@@ -267,12 +278,13 @@ pub fn search(
         if !expansions.is_empty() {
             let parents: Vec<f64> = expansions.iter().flat_map(|&(p, _)| tree.state(p).to_vec()).collect();
             let actions: Vec<f64> = expansions.iter().flat_map(|&(_, c)| tree.action(c).to_vec()).collect();
-            let (states, rewards) = mean_steps(model, &parents, &actions, expansions.len(), tree_info_gain, rng)?;
+            let step = mean_steps(model, &parents, &actions, expansions.len(), tree_info_gain, &mut streams.ev_samples)?;
             model_evals += e * expansions.len() as u64;
             for (i, &(_, child)) in expansions.iter().enumerate() {
                 let c = child.0 as usize;
-                tree.state[c * dim..(c + 1) * dim].copy_from_slice(&states[i * dim..(i + 1) * dim]);
-                tree.edge_reward[c] = rewards[i];
+                tree.state[c * dim..(c + 1) * dim].copy_from_slice(&step.next[i * dim..(i + 1) * dim]);
+                tree.edge_reward[c] = if tree_info_gain.is_some() { step.rewards[i] + step.evs[i] } else { step.rewards[i] };
+                tree.edge_ev[c] = step.evs[i];
             }
         }
         // Rollouts from the leaves to the horizon, stepped together.
@@ -286,27 +298,31 @@ pub fn search(
         for t in 0..steps.iter().copied().max().unwrap_or(0) {
             let active: Vec<usize> = (0..batch).filter(|&i| steps[i] > t).collect();
             let from: Vec<f64> = active.iter().flat_map(|&i| states[i * dim..(i + 1) * dim].to_vec()).collect();
-            let actions: Vec<f64> = active.iter().flat_map(|&i| source.sample(tree.depth[leaves[i].0 as usize] as usize + t, rng)).collect();
-            let (next, rewards) = mean_steps(model, &from, &actions, active.len(), None, rng)?;
+            let actions: Vec<f64> =
+                active.iter().flat_map(|&i| source.sample(tree.depth[leaves[i].0 as usize] as usize + t, &mut streams.rollout)).collect();
+            let step = mean_steps(model, &from, &actions, active.len(), None, &mut streams.ev_samples)?;
             model_evals += e * active.len() as u64;
             for (j, &i) in active.iter().enumerate() {
-                returns[i] += discount * rewards[j];
-                states[i * dim..(i + 1) * dim].copy_from_slice(&next[j * dim..(j + 1) * dim]);
+                returns[i] += discount * step.rewards[j];
+                states[i * dim..(i + 1) * dim].copy_from_slice(&step.next[j * dim..(j + 1) * dim]);
             }
             discount *= config.gamma;
         }
         // Backups, in simulation order: each node receives the return of taking its edge.
         for (path, g) in paths.iter().zip(returns) {
-            let mut value = g;
+            // `ev`: the λ·EV part of `value` (rollouts carry none).
+            let (mut value, mut ev) = (g, 0.0);
             for &n in path.iter().rev() {
                 let i = n.0 as usize;
                 if n != ROOT {
                     value = tree.edge_reward[i] + config.gamma * value;
+                    ev = tree.edge_ev[i] + config.gamma * ev;
                 }
                 if batch == 1 {
                     tree.visits[i] += 1;
                 }
                 tree.value_sum[i] += value;
+                tree.ev_sum[i] += ev;
             }
         }
         done += batch;
@@ -322,14 +338,36 @@ pub fn search(
     Ok(SearchResult { tree, best, model_evals })
 }
 
-fn tree_stats(result: &SearchResult, cem_evals: u64) -> DecisionStats {
+/// Population standard deviation.
+fn std_dev(values: impl Iterator<Item = f64> + Clone) -> f64 {
+    let n = values.clone().count() as f64;
+    let mean = values.clone().sum::<f64>() / n;
+    (values.map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
+}
+
+/// A tree planner's statistics: the chosen child's Q split into reward and λ·EV (its EV part
+/// is 0 without tree information gain), the tree's size, and the spread of the root's children
+/// (actions in units of the action range, mean over dimensions; Q).
+fn tree_stats(result: &SearchResult, cem_evals: u64, bounds: &ActionBounds, tree_info_gain: bool) -> DecisionStats {
+    let t = &result.tree;
+    let children: Vec<NodeId> = t.children(ROOT).collect();
+    let a = t.action_dim;
+    let child_action_std = (0..a)
+        .map(|k| std_dev(children.iter().map(|&c| t.action(c)[k] / (bounds.high[k] - bounds.low[k]))))
+        .sum::<f64>()
+        / a as f64;
+    let q = t.q(result.best);
+    let q_ev = tree_info_gain.then(|| t.q_ev(result.best));
     DecisionStats {
-        predicted_return: Some(result.tree.q(result.best)),
-        info_gain: None,
+        predicted_return: Some(q),
+        predicted_reward: Some(q - q_ev.unwrap_or(0.0)),
+        predicted_ev: q_ev,
         model_evals: result.model_evals + cem_evals,
-        nan_returns: 0,
-        tree_nodes: Some(result.tree.len() as f64),
-        tree_depth: Some(result.tree.max_depth() as f64),
+        tree_nodes: Some(t.len() as f64),
+        tree_depth: Some(t.max_depth() as f64),
+        child_action_std: Some(child_action_std),
+        child_q_std: Some(std_dev(children.iter().map(|&c| t.q(c)))),
+        ..DecisionStats::default()
     }
 }
 
@@ -387,46 +425,61 @@ impl MctsRandomPlanner {
 }
 
 impl Planner for MctsRandomPlanner {
-    fn plan(&mut self, obs: &[f64], model: Option<&dyn Dynamics>, rng: &mut ChaCha8Rng) -> Result<Decision, String> {
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
         let model = model.ok_or("the mcts-random planner needs a trained model")?;
-        let dim = self.source.0.dim();
-        let result = search(&self.config.tree, self.config.horizon, model, &self.source, obs, dim, None, rng)?;
-        Ok(Decision { action: result.tree.action(result.best).to_vec(), stats: tree_stats(&result, 0) })
+        let bounds = &self.source.0;
+        let result = search(&self.config.tree, self.config.horizon, model, &self.source, obs, bounds.dim(), None, streams)?;
+        Ok(Decision { action: result.tree.action(result.best).to_vec(), stats: tree_stats(&result, 0, bounds, false) })
     }
 }
 
 pub struct MctsCemPlanner {
     config: MctsCemConfig,
-    action_dim: usize,
+    bounds: ActionBounds,
 }
 
 impl MctsCemPlanner {
-    pub fn new(config: MctsCemConfig, action_dim: usize) -> Self {
-        Self { config, action_dim }
+    pub fn new(config: MctsCemConfig, bounds: ActionBounds) -> Self {
+        Self { config, bounds }
     }
 }
 
+/// A chosen action more than this far from the CEM mean μ₀ (in units of the action range)
+/// counts as the tree overruling CEM (`off_mean_fraction`).
+pub const OFF_MEAN: f64 = 0.1;
+
 impl Planner for MctsCemPlanner {
     /// Fit the root Gaussian with CEM (reward + λ·EV), keep it fixed, search with its marginals.
-    fn plan(&mut self, obs: &[f64], model: Option<&dyn Dynamics>, rng: &mut ChaCha8Rng) -> Result<Decision, String> {
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
         let model = model.ok_or("the mcts-cem planner needs a trained model")?;
-        let cem = &self.config.cem;
-        let root = fit(cem, model, obs, self.action_dim, rng)?;
-        let tree_ig = self.config.tree.tree_info_gain.then_some((cem.lambda, cem));
+        let (cem, tree) = (&self.config.cem, &self.config.tree);
+        let dim = self.bounds.dim();
+        let root = fit(cem, model, obs, dim, streams)?;
+        let tree_ig = tree.tree_info_gain.then_some((cem.lambda, cem));
         let source = Marginals(root.gaussian.clone());
-        let result = search(&self.config.tree, cem.horizon, model, &source, obs, self.action_dim, tree_ig, rng)?;
-        let mut stats = tree_stats(&result, root.model_evals);
-        stats.info_gain = (cem.lambda > 0.0).then_some(root.info_gain);
-        stats.nan_returns = root.nan_returns;
-        Ok(Decision { action: result.tree.action(result.best).to_vec(), stats })
+        let result = search(tree, cem.horizon, model, &source, obs, dim, tree_ig, streams)?;
+        let action = result.tree.action(result.best).to_vec();
+        let mu0 = &root.gaussian.mean[..dim];
+        let (low, high) = (&self.bounds.low, &self.bounds.high);
+        let distance = (0..dim).map(|k| ((action[k] - mu0[k]) / (high[k] - low[k])).powi(2)).sum::<f64>().sqrt();
+        let stats = DecisionStats {
+            info_gain: (cem.lambda > 0.0).then_some(root.info_gain),
+            nan_returns: root.nan_returns,
+            sigma0: Some(root.gaussian.first_step_std()),
+            mu0_distance: Some(distance),
+            off_mean: Some(distance > OFF_MEAN),
+            ..tree_stats(&result, root.model_evals, &self.bounds, tree.tree_info_gain)
+        };
+        Ok(Decision { action, stats })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::stream;
-    use std::cell::Cell;
+    use crate::plan::info_gain::DeltaNormalizer;
+    use crate::plan::PURPOSES;
+        use std::cell::Cell;
 
     /// A deterministic 1-D world: s' = s + a; every member agrees; reward r(s, a).
     struct Line {
@@ -441,13 +494,14 @@ mod tests {
             1
         }
         fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
-            Ok(((0..2 * n).map(|i| states[i] + actions[i % n]).collect(), vec![1e-4; 2 * n]))
+            let _ = states;
+            Ok(((0..2 * n).map(|i| actions[i % n]).collect(), vec![1e-4; 2 * n]))
         }
         fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
             Ok((0..2 * n).map(|i| (self.reward)(states[i] as f64, actions[i % n] as f64) as f32).collect())
         }
-        fn delta_scale(&self) -> Vec<f64> {
-            vec![1.0]
+        fn delta_normalizer(&self) -> DeltaNormalizer {
+            DeltaNormalizer::identity(1)
         }
     }
 
@@ -474,7 +528,7 @@ mod tests {
         // r(s, a) = a; γ = 0.5; no rollouts (G = 0); 2 children per node, depth ≤ 2.
         let model = Line { reward: |_, a| a };
         let source = Scripted { actions: vec![0.5, -0.25, 0.125], next: Cell::new(0) };
-        let r = search(&tree_config(3, 2, 2), 2, &model, &source, &[0.0], 1, None, &mut stream(&["t"])).unwrap();
+        let r = search(&tree_config(3, 2, 2), 2, &model, &source, &[0.0], 1, None, &mut DecisionStreams::new(&["t"])).unwrap();
         let t = &r.tree;
         // Simulation 1 expands child 1 (a = 0.5), 2 expands child 2 (a = −0.25); simulation 3
         // selects child 1 by UCB (Q 0.5 vs −0.25, equal bonus) and expands its child (0.125).
@@ -502,7 +556,7 @@ mod tests {
         let config = TreeConfig { simulations: 400, children: 4, max_depth: 3, c: 0.5, gamma: 1.0, ..TreeConfig::default() };
         let mut found = 0;
         for seed in 0..10 {
-            let r = search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut stream(&["narrow", &seed.to_string()])).unwrap();
+            let r = search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut DecisionStreams::new(&["narrow", &seed.to_string()])).unwrap();
             // A root child above 0.6 leaves the goal a likely second step away (a > 0.6: 20% a
             // draw); whenever one was sampled, the search must not fall for the trap.
             let best_available = r.tree.children(ROOT).map(|c| r.tree.action(c)[0]).fold(f64::NEG_INFINITY, f64::max);
@@ -514,7 +568,7 @@ mod tests {
         assert!(found >= 5, "most seeds sample a good root child: {found}");
         // With two simulations the choice is the first child, good or not.
         let tiny = TreeConfig { simulations: 2, ..config };
-        let r = search(&tiny, 3, &model, &Uniform(bounds), &[0.0], 1, None, &mut stream(&["narrow", "tiny"])).unwrap();
+        let r = search(&tiny, 3, &model, &Uniform(bounds), &[0.0], 1, None, &mut DecisionStreams::new(&["narrow", "tiny"])).unwrap();
         assert_eq!(r.tree.len(), 3);
     }
 
@@ -524,7 +578,7 @@ mod tests {
         let model = Line { reward: |s, a| -(s + a - 0.3).powi(2) - 0.1 * a * a };
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 50, children: 3, max_depth: 3, ..TreeConfig::default() };
-        let r = search(&config, 5, &model, &Uniform(bounds), &[0.0], 1, None, &mut stream(&["golden"])).unwrap();
+        let r = search(&config, 5, &model, &Uniform(bounds), &[0.0], 1, None, &mut DecisionStreams::new(&["golden"])).unwrap();
         let t = &r.tree;
         let root_children: Vec<(u32, String)> = t.children(ROOT).map(|c| (t.visits[c.0 as usize], format!("{:.9}", t.q(c)))).collect();
         eprintln!("nodes {}, depth {}, root children {root_children:?}, best {:?}", t.len(), t.max_depth(), r.best);
@@ -539,7 +593,7 @@ mod tests {
         let config = TreeConfig { simulations: 400, children: 4, max_depth: 3, c: 0.5, gamma: 1.0, leaf_batch: 8, ..TreeConfig::default() };
         let mut found = 0;
         for seed in 0..10 {
-            let go = || search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut stream(&["narrow-batched", &seed.to_string()])).unwrap();
+            let go = || search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut DecisionStreams::new(&["narrow-batched", &seed.to_string()])).unwrap();
             let (r, again) = (go(), go());
             assert_eq!(r.tree, again.tree, "seed {seed}: the same tree twice");
             let t = &r.tree;
@@ -560,14 +614,85 @@ mod tests {
         let model = Line { reward: |s, a| -(s + a - 0.3).powi(2) - 0.1 * a * a };
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 50, children: 3, max_depth: 3, ..TreeConfig::default() };
-        let one = search(&config, 5, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut stream(&["golden"])).unwrap();
+        let one = search(&config, 5, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut DecisionStreams::new(&["golden"])).unwrap();
         assert_eq!((one.tree.len(), one.tree.max_depth(), one.tree.visits[0]), GOLDEN_SHAPE);
         let batched = TreeConfig { leaf_batch: 5, ..config };
-        let five = search(&batched, 5, &model, &Uniform(bounds), &[0.0], 1, None, &mut stream(&["golden"])).unwrap();
+        let five = search(&batched, 5, &model, &Uniform(bounds), &[0.0], 1, None, &mut DecisionStreams::new(&["golden"])).unwrap();
         assert_ne!(one.tree, five.tree, "batching changes the search (selections see virtual visits)");
         assert_eq!(five.tree.visits[0], 50);
     }
 
-    const GOLDEN_SHAPE: (usize, u32, u32) = (13, 3, 50);
-    const GOLDEN_ROOT: &[(u32, &str)] = &[(47, "-2.223134262"), (1, "-14.875686992"), (2, "-12.656886629")];
+    /// Five members whose predicted changes do not depend on the action: Δ_m = 0.1·m − 0.2, with
+    /// variance `var` (0: every EV sample is its member's mean, so EV is one constant for every
+    /// candidate and step, though its draws are still consumed). Reward −(s + a − 0.3)².
+    struct FixedDeltas {
+        var: f32,
+    }
+
+    impl Dynamics for FixedDeltas {
+        fn members(&self) -> usize {
+            5
+        }
+        fn state_dim(&self) -> usize {
+            1
+        }
+        fn step(&self, _states: &[f32], _actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+            Ok(((0..5 * n).map(|i| 0.1 * (i / n) as f32 - 0.2).collect(), vec![self.var; 5 * n]))
+        }
+        fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+            Ok((0..5 * n).map(|i| -(states[i] + actions[i % n] - 0.3).powi(2)).collect())
+        }
+        fn delta_normalizer(&self) -> DeltaNormalizer {
+            DeltaNormalizer::identity(1)
+        }
+    }
+
+    fn mcts_cem(lambda: f64) -> MctsCemPlanner {
+        let cem = CemConfig { horizon: 3, iterations: 3, candidates: 40, top_k: 8, lambda, use_mean: false, ..CemConfig::default() };
+        let tree = TreeConfig { simulations: 30, children: 3, max_depth: 2, ..TreeConfig::default() };
+        MctsCemPlanner::new(MctsCemConfig { cem, tree }, ActionBounds { low: vec![-1.0], high: vec![1.0] })
+    }
+
+    #[test]
+    fn lambda_changes_only_the_information_gain_draws() {
+        let key = ["crn", "decision", "0", "4", "7"];
+        for var in [0.0, 0.01] {
+            let model = FixedDeltas { var };
+            let run = |lambda: f64| {
+                let mut streams = DecisionStreams::new(&key);
+                let decision = mcts_cem(lambda).plan(&[0.5], Some(&model), &mut streams).unwrap();
+                (decision, streams.positions())
+            };
+            let ((off, off_pos), (on, on_pos)) = (run(0.0), run(1.0));
+            for (i, purpose) in PURPOSES.iter().enumerate().filter(|(_, p)| **p != "ev-samples") {
+                assert_eq!(off_pos[i], on_pos[i], "variance {var}: {purpose} draws the same with λ = 0 and λ = 1");
+            }
+            let ev = PURPOSES.iter().position(|p| *p == "ev-samples").unwrap();
+            assert_eq!(off_pos[ev], 0, "λ = 0 draws no information-gain samples");
+            assert!(on_pos[ev] > 0);
+            if var == 0.0 {
+                // EV is one constant: it shifts every candidate's return alike, so the decision
+                // is λ = 0's, bit for bit; only the predicted EV tells them apart.
+                assert_eq!(off.action, on.action);
+                assert_eq!((off.stats.sigma0, off.stats.mu0_distance, off.stats.predicted_return), (on.stats.sigma0, on.stats.mu0_distance, on.stats.predicted_return));
+                assert!(on.stats.info_gain.is_some() && off.stats.info_gain.is_none());
+            }
+        }
+    }
+
+    #[test]
+    fn mcts_cem_reports_how_far_the_tree_moved_from_the_cem_mean() {
+        let model = FixedDeltas { var: 0.01 };
+        let d = mcts_cem(0.0).plan(&[0.5], Some(&model), &mut DecisionStreams::new(&["distance"])).unwrap();
+        let s = &d.stats;
+        let (mu0_distance, off_mean) = (s.mu0_distance.unwrap(), s.off_mean.unwrap());
+        assert_eq!(off_mean, mu0_distance > OFF_MEAN);
+        assert!(s.sigma0.unwrap() > 0.0 && s.child_action_std.unwrap() > 0.0 && s.child_q_std.unwrap() >= 0.0, "{s:?}");
+        assert_eq!(s.predicted_reward, s.predicted_return, "no EV in the tree without tree_info_gain");
+        assert_eq!(s.predicted_ev, None);
+    }
+
+    // Since expansions and rollouts draw from streams of their own (DESIGN.md §5).
+    const GOLDEN_SHAPE: (usize, u32, u32) = (18, 3, 50);
+    const GOLDEN_ROOT: &[(u32, &str)] = &[(1, "-3.960984057"), (7, "-3.203769356"), (42, "-1.838638983")];
 }

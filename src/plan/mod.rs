@@ -2,7 +2,7 @@
 //! (seed paper §4).
 //!
 //! A planner never knows about the runner or the results files; it gets an observation, the
-//! model as a [`Dynamics`], and an explicit random stream, and returns a [`Decision`].
+//! model as a [`Dynamics`], and the decision's random streams ([`DecisionStreams`]), and returns a [`Decision`].
 
 mod cem;
 mod config;
@@ -10,24 +10,39 @@ mod dynamics;
 pub mod info_gain;
 mod mcts;
 mod random;
+mod streams;
 mod tree;
 
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
 pub use config::PlannerConfig;
-pub use dynamics::{Dynamics, WithTrueReward};
-pub use mcts::{search, ActionSource, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform};
+pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
+pub use mcts::{search, ActionSource, OFF_MEAN, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform};
 pub use random::{RandomConfig, RandomPlanner};
+pub use streams::{DecisionStreams, PURPOSES};
 pub use tree::{NodeId, Tree, ROOT};
-
-use rand_chacha::ChaCha8Rng;
 
 /// What a researcher wants to inspect about one decision.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DecisionStats {
     /// The planner's predicted return of the plan it chose (model-based planners).
     pub predicted_return: Option<f64>,
+    /// Its reward part (CEM: the elite's Σ_t r; trees: the chosen child's Q less its EV part).
+    pub predicted_reward: Option<f64>,
+    /// Its information part, λ·Σ_t EV_t (CEM with λ > 0; trees with `tree_info_gain`).
+    pub predicted_ev: Option<f64>,
     /// Mean information gain per step of the chosen plan (when λ > 0).
     pub info_gain: Option<f64>,
+    /// σ₀: the root Gaussian's first-step std, mean over action dimensions (CEM, MCTS-CEM).
+    pub sigma0: Option<f64>,
+    /// MCTS-CEM: ‖(a − μ₀) / (high − low)‖₂, the chosen action's distance from CEM's mean.
+    pub mu0_distance: Option<f64>,
+    /// MCTS-CEM: whether that distance exceeds `mcts::OFF_MEAN` (0.1 of the action range).
+    pub off_mean: Option<bool>,
+    /// Tree planners: std of the root children's actions (units of the action range, mean
+    /// over dimensions).
+    pub child_action_std: Option<f64>,
+    /// Tree planners: std of the root children's Q.
+    pub child_q_std: Option<f64>,
     /// Member-forward model evaluations spent on the decision (one member, one state).
     pub model_evals: u64,
     /// Candidate returns that came out NaN (counted, set to 0: a NaN is a bug to report).
@@ -45,9 +60,11 @@ pub struct Decision {
     pub stats: DecisionStats,
 }
 
-pub trait Planner: Send {
+/// A planner is stateless between decisions (`&self`): a decision is a function of the
+/// observation, the model and its streams, so any one decision can be re-run alone.
+pub trait Planner: Send + Sync {
     /// Choose an action for `obs`. Model-based planners fail without a `model`.
-    fn plan(&mut self, obs: &[f64], model: Option<&dyn Dynamics>, rng: &mut ChaCha8Rng) -> Result<Decision, String>;
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String>;
 }
 
 /// The `cem` planner: a CEM fit per decision, the first action of its mean.
@@ -63,14 +80,18 @@ impl CemPlanner {
 }
 
 impl Planner for CemPlanner {
-    fn plan(&mut self, obs: &[f64], model: Option<&dyn Dynamics>, rng: &mut ChaCha8Rng) -> Result<Decision, String> {
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
         let model = model.ok_or("the cem planner needs a trained model")?;
-        let fit = cem_fit(&self.config, model, obs, self.action_dim, rng)?;
+        let fit = cem_fit(&self.config, model, obs, self.action_dim, streams)?;
+        let informed = self.config.lambda > 0.0;
         Ok(Decision {
             action: fit.gaussian.mean[..self.action_dim].to_vec(),
             stats: DecisionStats {
                 predicted_return: Some(fit.predicted_return),
-                info_gain: (self.config.lambda > 0.0).then_some(fit.info_gain),
+                predicted_reward: Some(fit.predicted_reward),
+                predicted_ev: informed.then_some(fit.predicted_ev),
+                info_gain: informed.then_some(fit.info_gain),
+                sigma0: Some(fit.gaussian.first_step_std()),
                 model_evals: fit.model_evals,
                 nan_returns: fit.nan_returns,
                 ..DecisionStats::default()

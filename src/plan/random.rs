@@ -1,10 +1,9 @@
 //! The `random` planner: uniform actions in the bounds. A baseline and the harness's
 //! exercise planner; it also chooses the actions of seed episodes.
 
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Decision, DecisionStats, Dynamics, Planner};
+use super::{Decision, DecisionStats, DecisionStreams, Dynamics, Planner};
 use crate::env::ActionBounds;
 use crate::rng::uniform_action;
 
@@ -24,7 +23,7 @@ impl RandomPlanner {
 }
 
 impl Planner for RandomPlanner {
-    fn plan(&mut self, _obs: &[f64], _model: Option<&dyn Dynamics>, rng: &mut ChaCha8Rng) -> Result<Decision, String> {
-        Ok(Decision { action: uniform_action(rng, &self.bounds), stats: DecisionStats::default() })
+    fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
+        Ok(Decision { action: uniform_action(&mut streams.action, &self.bounds), stats: DecisionStats::default() })
     }
 }

@@ -21,9 +21,13 @@ pub struct Tree {
     pub state: Vec<f64>,
     /// Reward of the edge into the node: r(parent state, action) (+ λ·EV with tree information gain).
     pub edge_reward: Vec<f64>,
+    /// The λ·EV part of `edge_reward` (0 without tree information gain).
+    pub edge_ev: Vec<f64>,
     pub visits: Vec<u32>,
     /// Sum of the values backed up into the node (its Q is the mean).
     pub value_sum: Vec<f64>,
+    /// The λ·EV part of `value_sum`: the discounted edge EVs below the node.
+    pub ev_sum: Vec<f64>,
     /// [nodes × branching], `None` until expanded.
     pub children: Vec<Option<NodeId>>,
 }
@@ -39,8 +43,10 @@ impl Tree {
             action: vec![0.0; action_dim],
             state: root_state.to_vec(),
             edge_reward: vec![0.0],
+            edge_ev: vec![0.0],
             visits: vec![0],
             value_sum: vec![0.0],
+            ev_sum: vec![0.0],
             children: vec![None; branching],
         }
     }
@@ -71,11 +77,20 @@ impl Tree {
 
     /// Mean backed-up value; 0 for an unvisited node.
     pub fn q(&self, n: NodeId) -> f64 {
+        self.per_visit(&self.value_sum, n)
+    }
+
+    /// The λ·EV part of Q: mean of the EV parts backed up; 0 for an unvisited node.
+    pub fn q_ev(&self, n: NodeId) -> f64 {
+        self.per_visit(&self.ev_sum, n)
+    }
+
+    fn per_visit(&self, sums: &[f64], n: NodeId) -> f64 {
         let i = n.0 as usize;
         if self.visits[i] == 0 {
             0.0
         } else {
-            self.value_sum[i] / self.visits[i] as f64
+            sums[i] / self.visits[i] as f64
         }
     }
 
@@ -90,8 +105,10 @@ impl Tree {
         self.action.extend_from_slice(action);
         self.state.extend_from_slice(state);
         self.edge_reward.push(edge_reward);
+        self.edge_ev.push(0.0);
         self.visits.push(0);
         self.value_sum.push(0.0);
+        self.ev_sum.push(0.0);
         self.children.extend(std::iter::repeat_n(None, self.branching));
         id
     }

@@ -86,7 +86,7 @@ pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
 pub const SMALL: &str = r#"
 name = "small"
 seeds = [3, 7]
-episodes = 4
+planned_episodes = 3
 seed_episodes = 1
 
 [[envs]]
@@ -114,7 +114,7 @@ values = [1, 2]
 pub const TINY_CEM: &str = r#"
 name = "tiny"
 seeds = [1, 2]
-episodes = 3
+planned_episodes = 2
 seed_episodes = 1
 
 [[envs]]
