@@ -1,7 +1,6 @@
 //! Running a manifest: check every trial's files, then run what is left on a rayon pool.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -159,16 +158,24 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
         .num_threads(opts.threads)
         .build()
         .map_err(|e| InputError::new(format!("cannot start {} threads: {e}", opts.threads)))?;
-    let outcomes: Vec<(String, Result<(), String>)> = pool.install(|| {
-        todo.par_iter()
-            .map(|p| {
-                let id = p.config.id();
+    // Seed-major (seed 0 of every planner, then seed 1, …), taken from one queue in that
+    // order as threads free up: the trials finished at any moment form paired sets. (rayon's
+    // `par_iter` would split the list in halves.)
+    let queue = seed_major(&todo, &manifest.seeds);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<(), String>>>> = queue.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    pool.scope(|scope| {
+        for _ in 0..opts.threads.min(queue.len()) {
+            scope.spawn(|_| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(p) = queue.get(i) else { break };
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_trial(&p.config, &ctx)))
                     .unwrap_or_else(|panic| Err(format!("panicked: {}", panic_message(&panic))));
-                (id, result)
-            })
-            .collect()
+                *slots[i].lock().expect("a result slot") = Some(result);
+            });
+        }
     });
+    let outcomes = queue.iter().zip(slots).map(|(p, slot)| (p.config.id(), slot.into_inner().expect("a result slot").expect("every trial ran")));
     bar.finish_and_clear();
     for (id, result) in outcomes {
         match result {
@@ -178,6 +185,14 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// The trials in the order the runner takes them: by the seed's place in the manifest, then in
+/// manifest order (environment, planner, sweep value).
+fn seed_major<'a>(trials: &[&'a PlannedTrial], seeds: &[u64]) -> Vec<&'a PlannedTrial> {
+    let mut queue = trials.to_vec();
+    queue.sort_by_key(|p| seeds.iter().position(|&s| s == p.config.seed));
+    queue
 }
 
 fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
@@ -198,4 +213,21 @@ fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
         .cloned()
         .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_else(|| "unknown panic".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trials_are_taken_seed_major() {
+        let text = "name = \"t\"\nseeds = [4, 2]\nplanned_episodes = 1\n[[envs]]\nname = \"pendulum\"\n\
+                    [[planners]]\nkind = \"random\"\nlabel = \"a\"\n[[planners]]\nkind = \"random\"\nlabel = \"b\"\n";
+        let manifest = Manifest::parse(std::path::Path::new("t.toml"), text).unwrap();
+        let planned: Vec<PlannedTrial> =
+            manifest.trials().unwrap().into_iter().map(|config| PlannedTrial { hash: config.hash(), config, status: TrialStatus::New }).collect();
+        let refs: Vec<&PlannedTrial> = planned.iter().collect();
+        let ids: Vec<String> = seed_major(&refs, &manifest.seeds).iter().map(|p| p.config.id()).collect();
+        assert_eq!(ids, ["pendulum/a/seed-4", "pendulum/b/seed-4", "pendulum/a/seed-2", "pendulum/b/seed-2"]);
+    }
 }
