@@ -10,6 +10,7 @@ mod estimate;
 mod experiments;
 mod faults;
 mod half_cheetah_oracle;
+mod info_gain_oracle;
 mod manifest_validation;
 mod model;
 mod mountain_car_oracle;
