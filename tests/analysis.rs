@@ -83,24 +83,28 @@ fn analyze_reads_planners_whose_columns_differ_in_type() {
 fn metrics_intervals_and_paired_differences_of_a_hand_made_results_set() {
     use mcts_cem::analysis::{comparisons, planner_rows, seed_metrics};
     use polars::prelude::*;
-    // Two planners × three seeds × five episodes; return = base(planner, seed) + episode.
-    // cem: base 0, 10, 20; mcts-cem: base 1, 13, 20 → paired differences 1, 3, 0 (every metric).
-    let (mut env, mut planner, mut seed, mut episode, mut ret) = (vec![], vec![], vec![], vec![], vec![]);
+    // Two planners × three seeds × (one seed episode + five planned); a planned episode's
+    // return = base(planner, seed) + its index among the planned, the seed episode's a lucky
+    // 1000 that must count for nothing. cem: base 0, 10, 20; mcts-cem: base 1, 13, 20 → paired
+    // differences 1, 3, 0 (every metric).
+    let (mut env, mut planner, mut seed, mut episode, mut phase, mut ret) = (vec![], vec![], vec![], vec![], vec![], vec![]);
     for (p, bases) in [("cem", [0.0, 10.0, 20.0]), ("mcts-cem", [1.0, 13.0, 20.0])] {
         for (s, base) in bases.iter().enumerate() {
-            for e in 0..5 {
+            for e in 0..6 {
                 env.push("pendulum");
                 planner.push(p);
                 seed.push(s as f64);
                 episode.push(e as f64);
-                ret.push(base + e as f64);
+                phase.push(if e == 0 { "seed" } else { "plan" });
+                ret.push(if e == 0 { 1000.0 } else { base + (e - 1) as f64 });
             }
         }
     }
-    let frame = df!("env" => env, "planner" => planner, "seed" => seed, "episode" => episode, "return" => ret).unwrap();
+    let frame = df!("env" => env, "planner" => planner, "seed" => seed, "episode" => episode, "phase" => phase, "return" => ret).unwrap();
     let metrics = seed_metrics(&frame).unwrap();
     assert_eq!(metrics.len(), 6);
-    // Final = base + 4; last 20% of 5 episodes = the last one; best = base + 4.
+    // Final = base + 4; last 20% of 5 planned episodes = the last one; best = base + 4, not the
+    // seed episode's 1000.
     assert_eq!(metrics[1].values, [14.0, 14.0, 14.0]);
     let rows = planner_rows(&metrics);
     let cem_final = &rows.iter().find(|r| r.planner == "cem" && r.metric == "final return").unwrap().interval;

@@ -31,6 +31,13 @@ pub(super) fn ints(df: &DataFrame, name: &str) -> PolarsResult<Vec<i64>> {
     Ok(col.i64()?.iter().map(|v| v.unwrap_or(0)).collect())
 }
 
+/// The planned episodes' rows (`phase` = plan): what best return, running max and every
+/// last-20% figure count, so that a lucky random seed episode is no planner's best.
+pub fn planned_only(df: &DataFrame) -> PolarsResult<DataFrame> {
+    let mask = df.column("phase")?.str()?.equal("plan");
+    df.filter(&mask)
+}
+
 fn sorted(df: DataFrame, by: &[&str]) -> PolarsResult<DataFrame> {
     df.sort(by.iter().map(|s| s.to_string()).collect::<Vec<_>>(), SortMultipleOptions::default())
 }

@@ -6,7 +6,7 @@
 
 use polars::prelude::{DataFrame, PolarsResult, SortMultipleOptions};
 
-use super::curves::{floats, ints, strings};
+use super::curves::{floats, ints, planned_only, strings};
 use super::stats::{pooled_bootstrap, t_interval, Interval};
 
 /// One trial's figures of merit.
@@ -24,11 +24,12 @@ pub const METRICS: [&str; 3] = ["final return", "last-20% mean return", "best re
 /// The pairs the paper compares: (MCTS-CEM, each baseline), by planner label.
 pub const PAIRS: [(&str, &str); 2] = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")];
 
-/// Every trial's metrics, sorted by env, planner, seed. The last 20% of a trial's episodes are
-/// its last ⌈episodes / 5⌉ (at least one).
+/// Every trial's metrics over its *planned* episodes (seed episodes count for none), sorted by
+/// env, planner, seed. The last 20% of a trial's planned episodes are its last
+/// ⌈planned / 5⌉ (at least one).
 pub fn seed_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
     let by = ["env", "planner", "seed", "episode"].map(String::from).to_vec();
-    let sorted = results.sort(by, SortMultipleOptions::default())?;
+    let sorted = planned_only(results)?.sort(by, SortMultipleOptions::default())?;
     let (envs, planners) = (strings(&sorted, "env")?, strings(&sorted, "planner")?);
     let (seeds, returns) = (ints(&sorted, "seed")?, floats(&sorted, "return")?);
     let mut out = Vec::new();

@@ -39,10 +39,11 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     let out = report.join(manifest);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let curves = episode_curves(&results.frame, "return")?;
-    let best_so_far = episode_curves(&results.frame, "running_max")?;
+    // The running max counts planned episodes only (seed episodes have none).
+    let best_so_far = episode_curves(&curves::planned_only(&results.frame)?, "running_max")?;
     let metrics = seed_metrics(&results.frame)?;
     let (rows, comparisons) = (planner_rows(&metrics), comparisons(&metrics));
-    let success = success::success_rows(&results.frame, &results.provenance)?;
+    let success = success::success_rows(&results.frame)?;
     let mut written = Vec::new();
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();

@@ -1,17 +1,11 @@
-//! Sparse Mountain Car's success rate and steps to the goal, per planner and episode.
-//!
-//! An episode succeeded when the car reached the goal. The environment gives +1 on the step
-//! that reaches it and `step_reward` on every other step (and ends the episode there), so over
-//! T raw steps a success returns (T − 1)·step_reward + 1 and a failure T·step_reward: success
-//! is return − T·step_reward above half the gap, 1 − step_reward.
+//! Sparse Mountain Car's success rate and steps to the goal, per planner and episode, from the
+//! results rows' `reached_goal` column alone (analysis never needs an environment's settings).
 
 use std::collections::BTreeMap;
 
 use polars::prelude::{DataFrame, PolarsResult};
 
 use super::curves::{floats, ints, strings};
-use crate::env::EnvConfig;
-use crate::experiment::Provenance;
 
 pub const ENV: &str = "sparse-mountain-car";
 
@@ -25,25 +19,19 @@ pub struct SuccessRow {
     pub steps_to_goal: f64,
 }
 
-pub fn success_rows(results: &DataFrame, provenance: &[Provenance]) -> PolarsResult<Vec<SuccessRow>> {
-    let step_reward: BTreeMap<(String, i64), f64> = provenance
-        .iter()
-        .filter_map(|p| match &p.config.env {
-            EnvConfig::SparseMountainCar(c) => Some(((p.config.planner_label.clone(), p.config.seed as i64), c.step_reward)),
-            _ => None,
-        })
-        .collect();
+pub fn success_rows(results: &DataFrame) -> PolarsResult<Vec<SuccessRow>> {
+    if results.column("reached_goal").is_err() {
+        return Ok(Vec::new());
+    }
     let (envs, planners) = (strings(results, "env")?, strings(results, "planner")?);
-    let (seeds, episodes) = (ints(results, "seed")?, ints(results, "episode")?);
-    let (returns, steps) = (floats(results, "return")?, floats(results, "steps")?);
+    let episodes = ints(results, "episode")?;
+    let (reached, steps) = (floats(results, "reached_goal")?, floats(results, "steps")?);
     // (planner, episode) → (seeds, successes, Σ steps of successes)
     let mut cells: BTreeMap<(String, i64), (usize, usize, f64)> = BTreeMap::new();
-    for i in (0..envs.len()).filter(|&i| envs[i] == ENV) {
-        let Some(&sr) = step_reward.get(&(planners[i].clone(), seeds[i])) else { continue };
-        let success = returns[i] - steps[i] * sr > (1.0 - sr) / 2.0;
+    for i in (0..envs.len()).filter(|&i| envs[i] == ENV && !reached[i].is_nan()) {
         let cell = cells.entry((planners[i].clone(), episodes[i])).or_default();
         cell.0 += 1;
-        if success {
+        if reached[i] == 1.0 {
             cell.1 += 1;
             cell.2 += steps[i];
         }
@@ -58,4 +46,27 @@ pub fn success_rows(results: &DataFrame, provenance: &[Provenance]) -> PolarsRes
             steps_to_goal: if ok > 0 { sum / ok as f64 } else { f64::NAN },
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polars::prelude::*;
+
+    #[test]
+    fn success_comes_from_the_reached_goal_column_alone() {
+        // Two seeds of one planner, two episodes; Pendulum rows (no goal) are ignored.
+        let frame = df!(
+            "env" => [ENV, ENV, ENV, ENV, "pendulum"],
+            "planner" => ["cem", "cem", "cem", "cem", "cem"],
+            "episode" => [0.0, 0.0, 1.0, 1.0, 1.0],
+            "reached_goal" => [Some(0.0), Some(1.0), Some(1.0), Some(1.0), None],
+            "steps" => [500.0, 120.0, 90.0, 110.0, 200.0]
+        )
+        .unwrap();
+        let rows = success_rows(&frame).unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!((rows[0].episode, rows[0].seeds, rows[0].success_rate, rows[0].steps_to_goal), (0, 2, 0.5, 120.0));
+        assert_eq!((rows[1].success_rate, rows[1].steps_to_goal), (1.0, 100.0));
+    }
 }
