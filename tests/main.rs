@@ -17,4 +17,5 @@ mod mountain_car_oracle;
 mod pendulum_oracle;
 mod planners;
 mod resume;
+mod trajectory;
 mod verify;

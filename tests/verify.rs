@@ -28,6 +28,17 @@ fn verify_reruns_the_first_episodes_and_finds_a_tampered_row() {
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("DIFFERENT  pendulum/cem/seed-2") && text.contains("line 3") && text.contains("1 different"), "{text}");
+
+    // Change one action of seed 1's trajectory: found too, in that file.
+    let trajectory = results.join("tiny/pendulum/cem/trajectory-1.csv");
+    let original = std::fs::read_to_string(&trajectory).unwrap();
+    let mut lines: Vec<String> = original.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[3].split(',').map(String::from).collect();
+    cells[6] = "0.125".into(); // action_0 (after episode, phase, step and three observations)
+    lines[3] = cells.join(",");
+    std::fs::write(&trajectory, lines.join("\n") + "\n").unwrap();
+    let text = String::from_utf8_lossy(&verify().stdout).into_owned();
+    assert!(text.contains("DIFFERENT  pendulum/cem/seed-1") && text.contains("trajectory-1.csv line 4"), "{text}");
 }
 
 #[test]

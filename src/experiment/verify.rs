@@ -1,5 +1,5 @@
 //! `mcts-cem verify`: rerun the first episodes of finished trials in a scratch directory and
-//! compare their rows of `seed-<k>.csv` byte for byte with the results tree, so a reader can
+//! compare their rows of `seed-<k>.csv` and `trajectory-<k>.csv` byte for byte with the results tree, so a reader can
 //! check that committed figures came from this code. Every random stream is keyed on the
 //! episode index (DESIGN.md §5), so a trial cut to its first N episodes runs them exactly as
 //! the whole trial did.
@@ -29,7 +29,10 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
         .into_iter()
         .filter(|p| match &p.status {
             TrialStatus::Done => true,
-            TrialStatus::Corrupt { path, .. } => *path == TrialPaths::new(results, &p.config).episodes,
+            TrialStatus::Corrupt { path, .. } => {
+                let paths = TrialPaths::new(results, &p.config);
+                *path == paths.episodes || *path == paths.trajectory
+            }
             _ => false,
         })
         .collect();
@@ -44,23 +47,34 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
         trial.seed_episodes = episodes.min(trial.seed_episodes);
         trial.planned_episodes = episodes.min(trial.episodes()) - trial.seed_episodes;
         let ctx = TrialContext { results: scratch.path(), manifest_file: &manifest.path, threads: 1, on_episode: &|_, _, _| {} };
-        let committed = std::fs::read_to_string(TrialPaths::new(results, &planned.config).episodes).map_err(|e| InputError::new(e.to_string()))?;
         let difference = match run_trial(&trial, &ctx) {
             Err(why) => Some(format!("the rerun failed: {why}")),
             Ok(()) => {
-                let rerun = std::fs::read_to_string(TrialPaths::new(scratch.path(), &trial).episodes).map_err(|e| InputError::new(e.to_string()))?;
-                let lines = trial.episodes() + 1; // the header and one row an episode
-                committed
-                    .lines()
-                    .take(lines)
-                    .zip(rerun.lines())
-                    .enumerate()
-                    .find(|(_, (a, b))| a != b)
-                    .map(|(i, (a, b))| format!("line {}: committed `{a}`, rerun `{b}`", i + 1))
-                    .or_else(|| (committed.lines().take(lines).count() != rerun.lines().count()).then(|| "a different number of rows".to_string()))
+                let read = |path: &Path| std::fs::read_to_string(path).map_err(|e| InputError::new(format!("{}: {e}", path.display())));
+                let (committed_paths, rerun_paths) = (TrialPaths::new(results, &planned.config), TrialPaths::new(scratch.path(), &trial));
+                let first = trial.episodes();
+                // seed-<k>.csv: the header and one row an episode.
+                let rows = compare(&read(&committed_paths.episodes)?, &read(&rerun_paths.episodes)?, |i, _| i <= first);
+                // trajectory-<k>.csv: the header and every row of the first episodes.
+                let in_first = |i: usize, line: &str| i == 0 || line.split(',').next().and_then(|e| e.parse::<usize>().ok()).is_some_and(|e| e < first);
+                let steps = compare(&read(&committed_paths.trajectory)?, &read(&rerun_paths.trajectory)?, in_first);
+                rows.map(|d| format!("seed-{}.csv {d}", trial.seed)).or(steps.map(|d| format!("trajectory-{}.csv {d}", trial.seed)))
             }
         };
         out.push(Verified { trial: planned.config.id(), episodes: trial.episodes(), difference });
     }
     Ok(out)
+}
+
+/// The first difference between the committed lines that `keep` selects (by index and text) and
+/// the rerun's lines, if any.
+fn compare(committed: &str, rerun: &str, keep: impl Fn(usize, &str) -> bool) -> Option<String> {
+    let kept: Vec<&str> = committed.lines().enumerate().filter(|(i, l)| keep(*i, l)).map(|(_, l)| l).collect();
+    let rerun: Vec<&str> = rerun.lines().collect();
+    kept.iter()
+        .zip(&rerun)
+        .enumerate()
+        .find(|(_, (a, b))| a != b)
+        .map(|(i, (a, b))| format!("line {}: committed `{a}`, rerun `{b}`", i + 1))
+        .or_else(|| (kept.len() != rerun.len()).then(|| format!("{} rows committed, {} rerun", kept.len(), rerun.len())))
 }
