@@ -11,7 +11,7 @@ mod common;
 use common::{peak_gflops, peak_rss_bytes, randn, reset_peak_rss, write_rows};
 use mcts_cem::experiment::flops_per_eval;
 use mcts_cem::model::{train, ModelConfig, ReplayBuffer, Transition};
-use mcts_cem::plan::{cem_fit, search, Dynamics, Marginals, MctsCemConfig, PlannerConfig, Uniform};
+use mcts_cem::plan::{cem_fit, search, DecisionStreams, Dynamics, Marginals, MctsCemConfig, PlannerConfig, Uniform};
 use mcts_cem::rng::stream;
 use std::time::Instant;
 
@@ -96,18 +96,18 @@ fn main() {
 
         let cem = mcts_cem.cem.clone();
         reset_peak_rss();
-        let (secs, fit) = timed(|| cem_fit(&cem, model, &obs, s.action, &mut stream(&["bench-plan", s.name, "cem"])).unwrap());
+        let (secs, fit) = timed(|| cem_fit(&cem, model, &obs, s.action, &mut DecisionStreams::new(&["bench-plan", s.name, "cem"])).unwrap());
         row("cem", &[("cem", secs, fit.model_evals)], peak_rss_bytes());
 
         reset_peak_rss();
         let uniform = Uniform(bounds.clone());
         let (secs, result) =
-            timed(|| search(&mcts_cem.tree, horizon, model, &uniform, &obs, s.action, None, &mut stream(&["bench-plan", s.name, "mcts-random"])).unwrap());
+            timed(|| search(&mcts_cem.tree, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap());
         row("mcts-random", &[("tree", secs, result.model_evals)], peak_rss_bytes());
 
         // MCTS-CEM exactly as its planner runs it, the two parts timed apart.
         reset_peak_rss();
-        let rng = &mut stream(&["bench-plan", s.name, "mcts-cem"]);
+        let rng = &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-cem"]);
         let (cem_secs, root) = timed(|| cem_fit(&cem, model, &obs, s.action, rng).unwrap());
         let source = Marginals(root.gaussian.clone());
         let (tree_secs, result) = timed(|| search(&mcts_cem.tree, horizon, model, &source, &obs, s.action, None, rng).unwrap());
@@ -117,7 +117,7 @@ fn main() {
         let batched = mcts_cem::plan::TreeConfig { leaf_batch: LEAF_BATCH, ..mcts_cem::plan::TreeConfig::default() };
         reset_peak_rss();
         let (secs, result) =
-            timed(|| search(&batched, horizon, model, &uniform, &obs, s.action, None, &mut stream(&["bench-plan", s.name, "mcts-random"])).unwrap());
+            timed(|| search(&batched, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap());
         row(&format!("mcts-random, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
         reset_peak_rss();
         let (secs, result) = timed(|| search(&batched, horizon, model, &source, &obs, s.action, None, rng).unwrap());
