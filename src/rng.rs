@@ -38,6 +38,24 @@ pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
 }
 
+/// Standard normal draws into `out`, two per pair of uniforms (Box–Muller, both branches: the
+/// cosine one, then the sine one), so a draw costs half a logarithm; an odd last draw takes the
+/// cosine branch alone, as [`standard_normal`].
+pub fn fill_standard_normals(rng: &mut ChaCha8Rng, out: &mut [f64]) {
+    let mut pairs = out.chunks_exact_mut(2);
+    for pair in &mut pairs {
+        let u1 = 1.0 - rng.random::<f64>();
+        let u2 = rng.random::<f64>();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (sin, cos) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        pair[0] = r * cos;
+        pair[1] = r * sin;
+    }
+    if let [last] = pairs.into_remainder() {
+        *last = standard_normal(rng);
+    }
+}
+
 /// One action drawn uniformly inside the box bounds (gymnasium's `Box.sample` for finite bounds).
 pub fn uniform_action(rng: &mut ChaCha8Rng, bounds: &ActionBounds) -> Vec<f64> {
     bounds.low.iter().zip(&bounds.high).map(|(&lo, &hi)| uniform(rng, lo, hi)).collect()
@@ -58,6 +76,17 @@ mod tests {
         let tail = xs.iter().filter(|x| x.abs() > 1.959964).count() as f64 / n as f64;
         // Standard errors: mean 0.0022, variance 0.0032, two-sided 5% tail 0.0005.
         assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.015 && (tail - 0.05).abs() < 0.003, "{mean} {var} {tail}");
+    }
+
+    #[test]
+    fn paired_normals_are_standard_normal_and_uncorrelated_within_a_pair() {
+        let mut xs = vec![0.0; 200_001];
+        fill_standard_normals(&mut stream(&["pairs"]), &mut xs);
+        let n = xs.len() as f64;
+        let mean = xs.iter().sum::<f64>() / n;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+        let pairs = xs.chunks_exact(2).map(|p| p[0] * p[1]).sum::<f64>() / (n / 2.0).floor();
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.015 && pairs.abs() < 0.01, "{mean} {var} {pairs}");
     }
 
     #[test]

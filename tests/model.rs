@@ -171,7 +171,7 @@ fn the_fused_adam_is_adam_after_pytorch_style_clipping() {
 }
 
 #[test]
-fn the_planners_forward_pass_is_bit_identical_to_candle() {
+fn the_planners_forward_pass_agrees_with_candle_and_not_with_the_thread_count() {
     use candle_core::{Device, Tensor};
     use mcts_cem::plan::Dynamics;
     let data = pendulum_data(300, "inference");
@@ -188,8 +188,8 @@ fn the_planners_forward_pass_is_bit_identical_to_candle() {
         let (next, var) = model
             .propagate(&Tensor::from_vec(states.clone(), (e, n, s), &Device::Cpu).unwrap(), &Tensor::from_vec(broadcast, (e, n, a), &Device::Cpu).unwrap())
             .unwrap();
-        let bits = |t: Tensor| t.flatten_all().unwrap().to_vec1::<f32>().unwrap().iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
-        let (next, var) = (bits(next), bits(var));
+        let values = |t: Tensor| t.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+        let (next, var) = (values(next), values(var));
         let mut x = Vec::new();
         for m in 0..e {
             for c in 0..n {
@@ -197,7 +197,15 @@ fn the_planners_forward_pass_is_bit_identical_to_candle() {
                 x.extend_from_slice(&actions[c * a..(c + 1) * a]);
             }
         }
-        let reward = bits(model.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
+        let reward = values(model.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
+        // The fused path's e^x is within 2 ulp of candle's libm one (model::elementwise): the
+        // outputs agree to a few f32 ulp, relative; across thread counts they agree bit for bit.
+        let close = |fast: &[f32], reference: &[f32], what: &str| {
+            for (i, (f, r)) in fast.iter().zip(reference).enumerate() {
+                assert!((f - r).abs() <= 2e-6 * r.abs().max(1.0), "{what}, n = {n}, entry {i}: fused {f}, candle {r}");
+            }
+        };
+        let mut by_threads = Vec::new();
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             let (fast_next, fast_var, fast_reward) = pool.install(|| {
@@ -206,11 +214,13 @@ fn the_planners_forward_pass_is_bit_identical_to_candle() {
                 let r = model.reward(&states, &actions, &nx, n).unwrap();
                 (nx, v, r)
             });
-            let to_bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
-            assert_eq!(to_bits(&fast_next), next, "next states, n = {n}, {threads} threads");
-            assert_eq!(to_bits(&fast_var), var, "variances, n = {n}, {threads} threads");
-            assert_eq!(to_bits(&fast_reward), reward, "rewards, n = {n}, {threads} threads");
+            close(&fast_next, &next, "next states");
+            close(&fast_var, &var, "variances");
+            close(&fast_reward, &reward, "rewards");
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+            by_threads.push((bits(&fast_next), bits(&fast_var), bits(&fast_reward)));
         }
+        assert_eq!(by_threads[0], by_threads[1], "n = {n}: 1 and 2 threads, the same bits");
     }
 }
 

@@ -85,6 +85,32 @@ fn resuming_under_another_commit_is_refused_unless_allowed_and_then_recorded() {
 }
 
 #[test]
+fn resuming_under_other_matmul_kernels_is_refused_unless_allowed_and_then_recorded() {
+    use mcts_cem::experiment::TrialState;
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    assert_eq!(run(&manifest, &results, &["--threads", "1"], &[("MCTS_CEM_HALT_AFTER", "2")]).status.code(), Some(99));
+    // As if the trial had started under the opt-in AVX-512 build (`--features avx512`).
+    let ckpt = results.join("small/pendulum/random__action_repeat-1/seed-3.ckpt");
+    let mut state = TrialState::load(&ckpt).unwrap();
+    assert_eq!(state.machines.len(), 1);
+    state.machines[0].kernels = "avx512".into();
+    state.save(&ckpt).unwrap();
+
+    let refused = run(&manifest, &results, &[], &[]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(stderr(&refused).contains("avx512 matmul kernels") && stderr(&refused).contains("--allow-code-change"), "{}", stderr(&refused));
+    let allowed = run(&manifest, &results, &["--allow-code-change"], &[]);
+    assert!(allowed.status.success(), "{}", stderr(&allowed));
+    let json = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-1/seed-3.json")).unwrap();
+    let provenance: mcts_cem::experiment::Provenance = serde_json::from_str(&json).unwrap();
+    let kernels: Vec<&str> = provenance.machines.iter().map(|m| m.kernels.as_str()).collect();
+    assert_eq!(kernels, ["avx512", "default"], "each run's kernels and CPU features are recorded");
+    assert_eq!((provenance.machines[1].from_episode, provenance.code_changes.len()), (2, 1));
+}
+
+#[test]
 fn a_changed_manifest_does_not_reuse_old_results() {
     let dir = tempfile::tempdir().unwrap();
     let manifest = write_manifest(dir.path(), "small.toml", SMALL);

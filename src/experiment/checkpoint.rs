@@ -11,6 +11,7 @@ use std::path::Path;
 
 use super::atomic::write_atomic;
 use super::records::{EpisodeRecord, TimingRecord};
+use super::provenance::Machine;
 use super::trajectory::EpisodeTrajectory;
 use super::trial::hex;
 use crate::model::ReplayBuffer;
@@ -39,6 +40,8 @@ pub struct TrialState {
     pub trajectories: Vec<EpisodeTrajectory>,
     /// Episode counts at which the trial was resumed.
     pub resumed_at: Vec<usize>,
+    /// The CPU features and kernels of its start and of every resume.
+    pub machines: Vec<Machine>,
     pub code_changes: Vec<CodeChange>,
 }
 
@@ -52,6 +55,7 @@ impl TrialState {
             buffer: ReplayBuffer::default(),
             trajectories: Vec::new(),
             resumed_at: Vec::new(),
+            machines: vec![Machine::this(0)],
             code_changes: Vec::new(),
         }
     }

@@ -21,7 +21,7 @@ pub use episode::{run_episode, EpisodeOutcome};
 pub use estimate::{epoch_flops, flops_per_eval, Rates};
 pub use manifest::Manifest;
 pub use merge::merge;
-pub use provenance::{cpu_features, Provenance, TrialStatusTag};
+pub use provenance::{cpu_features, kernels, Machine, Provenance, TrialStatusTag};
 pub use runner::{plan_trials, run, PlannedTrial, RunOptions, RunSummary};
 pub use store::{TrialPaths, TrialStatus};
 pub use trajectory::{parse_trajectory, rebuild_buffer, trajectory_csv, EpisodeTrajectory, TrajectoryStep};

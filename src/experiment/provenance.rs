@@ -28,6 +28,33 @@ pub fn cpu_features() -> Vec<String> {
     features
 }
 
+/// The matmul kernels this binary was built with: `"default"` (gemm's AVX2/FMA kernels, the
+/// same bits on every x86-64 CPU with AVX2 and FMA) or `"avx512"` (the opt-in `avx512` build
+/// feature: gemm's x86-v4 kernels where the CPU has AVX-512, faster, but sums in another order,
+/// so other bits). A trial never resumes under other kernels than it started with, unless
+/// allowed as a code change is.
+pub fn kernels() -> &'static str {
+    if cfg!(feature = "avx512") {
+        "avx512"
+    } else {
+        "default"
+    }
+}
+
+/// Where a stretch of a trial ran: from which episode, on which CPU features and kernels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Machine {
+    pub from_episode: usize,
+    pub cpu_features: Vec<String>,
+    pub kernels: String,
+}
+
+impl Machine {
+    pub fn this(from_episode: usize) -> Self {
+        Self { from_episode, cpu_features: cpu_features(), kernels: kernels().to_string() }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TrialStatusTag {
@@ -53,6 +80,10 @@ pub struct Provenance {
     pub git: Git,
     pub crate_version: String,
     pub cpu_features: Vec<String>,
+    /// The matmul kernels of this binary ([`kernels`]).
+    pub kernels: String,
+    /// The CPU features and kernels of every run of the trial: its start and each resume.
+    pub machines: Vec<Machine>,
     /// Trials run in parallel (`--threads`).
     pub threads: usize,
     /// Threads of the numerical kernels inside each trial (`RAYON_NUM_THREADS`).

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::checkpoint::TrialState;
 use super::manifest::Manifest;
-use super::provenance::git_commit;
+use super::provenance::{git_commit, kernels};
 use super::store::{archive_stale, trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
 use super::trial_run::{run_trial, TrialContext};
@@ -94,6 +94,17 @@ fn preflight(manifest: &Manifest, planned: &[PlannedTrial], opts: &RunOptions) -
         for p in planned.iter().filter(|p| matches!(p.status, TrialStatus::Partial { .. })) {
             let paths = TrialPaths::new(&opts.results, &p.config);
             if let Ok(state) = TrialState::load(&paths.checkpoint) {
+                let started_with = state.machines.last().map_or("default", |m| m.kernels.as_str());
+                if started_with != kernels() {
+                    return Err(InputError::new(format!(
+                        "{}: trial {} ran under the {started_with} matmul kernels and this binary has the {} ones \
+                         (build feature `avx512`): they sum in another order, so resuming is refused without \
+                         --allow-code-change (the change is then recorded in its provenance)",
+                        paths.checkpoint.display(),
+                        p.config.id(),
+                        kernels()
+                    )));
+                }
                 if state.git_commit != commit {
                     return Err(InputError::new(format!(
                         "{}: trial {} was started under commit {} and this binary is {}; \

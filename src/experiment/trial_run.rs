@@ -12,7 +12,7 @@ use sha2::{Digest, Sha256};
 use super::atomic::write_atomic;
 use super::checkpoint::{CodeChange, TrialState};
 use super::episode::run_episode;
-use super::provenance::{cpu_features, git_commit, git_dirty, Git, Provenance, TrialStatusTag};
+use super::provenance::{cpu_features, git_commit, git_dirty, kernels, Git, Machine, Provenance, TrialStatusTag};
 use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecord};
 use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
@@ -81,7 +81,9 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
         TrialStatus::Partial { .. } => {
             let mut state = TrialState::load(&paths.checkpoint)?;
             state.resumed_at.push(state.episodes_done());
-            if state.git_commit != commit {
+            state.machines.push(Machine::this(state.episodes_done()));
+            let kernels_before = state.machines.iter().rev().nth(1).map(|m| m.kernels.clone());
+            if state.git_commit != commit || kernels_before.as_deref() != Some(kernels()) {
                 // The runner refused this already unless the user allowed it.
                 state.code_changes.push(CodeChange {
                     at_episode: state.episodes_done(),
@@ -112,6 +114,8 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
         git: Git { commit: commit.clone(), dirty: git_dirty() },
         crate_version: env!("CARGO_PKG_VERSION").to_string(),
         cpu_features: cpu_features(),
+        kernels: kernels().to_string(),
+        machines: state.machines.clone(),
         threads: ctx.threads,
         kernel_threads: candle_core::utils::get_num_threads(),
         resumed_at: state.resumed_at.clone(),

@@ -11,6 +11,7 @@
 use rayon::prelude::*;
 
 use super::dense::{matmul, Activation, Architecture, Operand};
+use super::elementwise::{exp, sigmoid, swish, swish_grad};
 
 /// Activations kept by the forward pass for the backward one, reused across steps.
 #[derive(Default)]
@@ -25,7 +26,7 @@ pub struct Workspace {
 
 fn activate(activation: Activation, z: f32) -> f32 {
     match activation {
-        Activation::Silu => z / (1.0 + (-z).exp()),
+        Activation::Silu => swish(z),
         Activation::Relu => z.max(0.0),
         Activation::Identity => z,
     }
@@ -34,10 +35,7 @@ fn activate(activation: Activation, z: f32) -> f32 {
 /// d activation / dz at z (σ(z)(1 + z(1 − σ(z))) for swish).
 fn derivative(activation: Activation, z: f32) -> f32 {
     match activation {
-        Activation::Silu => {
-            let s = 1.0 / (1.0 + (-z).exp());
-            s * (1.0 + z * (1.0 - s))
-        }
+        Activation::Silu => swish_grad(z),
         Activation::Relu => {
             if z > 0.0 {
                 1.0
@@ -134,9 +132,9 @@ impl EnsembleLoss {
                 let mut total = 0.0f64;
                 for (b, (row, d)) in out.chunks_exact(2 * s).zip(d_out.chunks_exact_mut(2 * s)).enumerate() {
                     for k in 0..s {
-                        let sigmoid = 1.0 / (1.0 + (-row[s + k]).exp());
+                        let sigmoid = sigmoid(row[s + k]);
                         let logvar = self.min_logvar + span * sigmoid;
-                        let inv_var = (-logvar).exp();
+                        let inv_var = exp(-logvar);
                         let err = row[k] - y[b * s + k];
                         let sq = err * err * inv_var;
                         total += (sq + logvar) as f64;

@@ -1,16 +1,18 @@
 //! A dense layer on plain row-major f32 buffers: one gemm call, then one fused pass adding the
 //! bias and applying the activation in place. No tensors, no temporaries.
 //!
-//! Bit-identical to candle's `x.matmul(w)?.broadcast_add(b)?` followed by `silu()` / `relu()`:
-//! candle's CPU matmul calls the same `gemm` with the same strides, for every k we use
-//! (≤ 512) the whole depth is one panel whatever the row count and thread count, and the
-//! element-wise formulas below are candle's, in f32, in the same order.
+//! The matmul is candle's `x.matmul(w)?` bit for bit (the same `gemm` with the same strides; for
+//! every k we use, ≤ 512, the whole depth is one panel whatever the row count and thread count);
+//! the activation is `model::elementwise`'s (a vectorised e^x, within 2 ulp of candle's libm
+//! one), so the layer agrees with candle's `broadcast_add(b)?.silu()` to a few ulp.
 
 use gemm::{gemm, Parallelism};
 
+use super::elementwise::swish;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Activation {
-    /// swish: z·sigmoid(z), as candle computes it: z / (1 + e^(−z)).
+    /// swish: z·sigmoid(z), computed as z / (1 + e^(−z)) (`elementwise::swish`).
     Silu,
     Relu,
     Identity,
@@ -94,28 +96,18 @@ impl Dense {
         Self { input, output, weight, bias, activation }
     }
 
-    /// `x` [rows, input] → `out` [rows, output] (resized); `exp_buffer` is working space for the
-    /// activation. `threads` > 1 lets gemm split the
+    /// `x` [rows, input] → `out` [rows, output] (resized). `threads` > 1 lets gemm split the
     /// rows and columns over the current rayon pool (same bits either way).
-    pub fn forward(&self, x: &[f32], rows: usize, out: &mut Vec<f32>, exp_buffer: &mut Vec<f32>, threads: usize) {
+    pub fn forward(&self, x: &[f32], rows: usize, out: &mut Vec<f32>, threads: usize) {
         out.resize(rows * self.output, 0.0);
         matmul(out, rows, self.output, self.input, Operand::plain(x), Operand::plain(&self.weight), false, threads);
+        // One pass: bias and activation, vectorised (the e^x is plain arithmetic).
         for row in out.chunks_exact_mut(self.output) {
-            for (v, &b) in row.iter_mut().zip(&self.bias) {
-                *v += b;
+            match self.activation {
+                Activation::Silu => row.iter_mut().zip(&self.bias).for_each(|(v, &b)| *v = swish(*v + b)),
+                Activation::Relu => row.iter_mut().zip(&self.bias).for_each(|(v, &b)| *v = (*v + b).max(0.0)),
+                Activation::Identity => row.iter_mut().zip(&self.bias).for_each(|(v, &b)| *v += b),
             }
-        }
-        match self.activation {
-            // Three passes so that the add and the divide vectorise around the scalar e^(−z).
-            Activation::Silu => {
-                exp_buffer.clear();
-                exp_buffer.extend(out.iter().map(|&v| (-v).exp()));
-                for (v, &t) in out.iter_mut().zip(exp_buffer.iter()) {
-                    *v /= 1.0 + t;
-                }
-            }
-            Activation::Relu => out.iter_mut().for_each(|v| *v = v.max(0.0)),
-            Activation::Identity => {}
         }
     }
 }
@@ -185,18 +177,17 @@ impl Mlp {
 pub struct Scratch {
     pub input: Vec<f32>,
     layers: Vec<Vec<f32>>,
-    exp: Vec<f32>,
 }
 
 impl Mlp {
     /// `scratch.input` [rows, first input] → the last layer's output [rows, last output].
     pub fn forward<'s>(&self, rows: usize, scratch: &'s mut Scratch, threads: usize) -> &'s [f32] {
-        let Scratch { input, layers, exp } = scratch;
+        let Scratch { input, layers } = scratch;
         layers.resize_with(self.layers.len(), Vec::new);
         for (i, layer) in self.layers.iter().enumerate() {
             let (before, after) = layers.split_at_mut(i);
             let x: &[f32] = if i == 0 { input } else { &before[i - 1] };
-            layer.forward(x, rows, &mut after[0], exp, threads);
+            layer.forward(x, rows, &mut after[0], threads);
         }
         layers.last().map_or(input.as_slice(), |v| v.as_slice())
     }

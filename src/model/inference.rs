@@ -14,6 +14,7 @@ use candle_core::Result;
 use rayon::prelude::*;
 
 use super::dense::{Mlp, Scratch};
+use super::elementwise::{exp, sigmoid};
 use super::{Ensemble, Normalization, RewardModel};
 
 /// f64 normaliser statistics as the candle path uses them: f32.
@@ -98,11 +99,10 @@ impl Inference {
                 let out = self.members[m].forward(n, scratch, 1);
                 for (c, row) in out.chunks_exact(2 * s).enumerate() {
                     for k in 0..s {
-                        let sigmoid = ((-row[s + k]).exp() + 1.0).recip();
-                        let logvar = sigmoid * self.logvar_span + self.min_logvar;
+                        let logvar = sigmoid(row[s + k]) * self.logvar_span + self.min_logvar;
                         let d = self.delta_std[k];
                         delta[c * s + k] = row[k] * d + self.delta_mean[k];
-                        var[c * s + k] = logvar.exp() * (d * d);
+                        var[c * s + k] = exp(logvar) * (d * d);
                     }
                 }
             })

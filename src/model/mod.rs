@@ -7,6 +7,7 @@ mod backprop;
 mod buffer;
 mod config;
 mod dense;
+pub mod elementwise;
 mod ensemble;
 mod inference;
 mod init;

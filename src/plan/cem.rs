@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::dynamics::{member_mean, next_states, Dynamics};
 use super::info_gain::{Estimator, InfoGain};
 use super::streams::DecisionStreams;
-use crate::rng::standard_normal;
+use crate::rng::fill_standard_normals;
 use crate::settings::{at_least, SettingError};
 
 /// Manifest settings of `cem` (and of MCTS-CEM's root fit).
@@ -146,9 +146,12 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
     let (mut predicted_return, mut predicted_reward, mut predicted_ev, mut info_gain) = (0.0, 0.0, 0.0, 0.0);
     for _ in 0..config.iterations {
         // Candidates [N × H × A], candidate-major.
-        let candidates: Vec<f64> = (0..n)
-            .flat_map(|_| (0..h * a).map(|j| gaussian.mean[j] + gaussian.std[j] * standard_normal(&mut streams.candidates)).collect::<Vec<_>>())
-            .collect();
+        let mut candidates = vec![0.0; n * h * a];
+        fill_standard_normals(&mut streams.candidates, &mut candidates);
+        for (i, x) in candidates.iter_mut().enumerate() {
+            let j = i % (h * a);
+            *x = gaussian.mean[j] + gaussian.std[j] * *x;
+        }
         let Scores { mut returns, rewards, gains } = rollout(config, model, obs, &candidates, h, a, streams)?;
         model_evals += (n * h * model.members()) as u64;
         if crate::faults::nan_returns() {
@@ -187,6 +190,7 @@ fn rollout(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], candidates: &[
     let mut scores = Scores { returns: vec![0.0; n], rewards: vec![0.0; n], gains: vec![0.0; n] };
     let mut actions = vec![0f32; n * a];
     let mut gain = InfoGain::new(config.estimator, config.samples_per_member);
+    let mut noise = Vec::new();
     for t in 0..h {
         for c in 0..n {
             for k in 0..a {
@@ -214,7 +218,9 @@ fn rollout(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], candidates: &[
         states = if config.use_mean {
             next
         } else {
-            next.iter().zip(&var).map(|(&mu, &v)| mu + v.max(0.0).sqrt() * standard_normal(&mut streams.particles) as f32).collect()
+            noise.resize(next.len(), 0.0);
+            fill_standard_normals(&mut streams.particles, &mut noise);
+            next.iter().zip(&var).zip(&noise).map(|((&mu, &v), &z)| mu + v.max(0.0).sqrt() * z as f32).collect()
         };
     }
     Ok(scores)

@@ -9,6 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use statrs::function::gamma::{digamma, ln_gamma};
 
+use crate::rng::fill_standard_normals;
+#[cfg(test)]
 use crate::rng::standard_normal;
 
 /// The neighbour rank k of the seed paper (and Tschantz).
@@ -155,8 +157,8 @@ impl InfoGain {
     pub fn value(&mut self, d: usize, rng: &mut ChaCha8Rng) -> f64 {
         let count = self.members.len() / 2 * self.samples_per_member;
         let mut draws = std::mem::take(&mut self.draws);
-        draws.clear();
-        draws.extend((0..count).map(|_| standard_normal(rng)));
+        draws.resize(count, 0.0);
+        fill_standard_normals(rng, &mut draws);
         let ev = self.value_with_draws(d, &draws);
         self.draws = draws;
         ev
