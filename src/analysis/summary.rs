@@ -101,7 +101,8 @@ impl Summary<'_> {
         writeln!(out, "{}\n", produced_by(self.provenance)).unwrap();
         writeln!(
             out,
-            "Per trial: the *final* episode's return, the mean return over its *last 20%* of episodes, and its *best* \
+            "Per trial, over its *planned* episodes only (seed episodes act at random and count for no planner): the \
+             *final* episode's return, the mean return over its *last 20%* of planned episodes, and its *best* planned \
              episode's return. Per planner: the mean over seeds ± the sample standard deviation (ddof = 1), and the 95% \
              confidence interval of the mean (Student's t, n − 1 degrees of freedom; with 5 seeds it is wide, and honest).\n"
         )
