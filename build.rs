@@ -1,5 +1,6 @@
-//! Stamps the binary with the git commit it was built from and whether its code was dirty,
-//! for every trial's provenance (DESIGN.md §5); finds MuJoCo 3.17.0 in `.cache/mujoco` (put
+//! Stamps the binary with the last git commit that touched its code (`src/`, `build.rs`,
+//! `Cargo.*`, `benches/`; not HEAD, so committing a finished trial is no "code change" for the
+//! next resume) and whether that code was dirty, for every trial's provenance (DESIGN.md §5); finds MuJoCo 3.17.0 in `.cache/mujoco` (put
 //! there by `make mujoco`), sets the rpath so the binary runs with no extra environment, and
 //! points the build at `half_cheetah.xml`, which is embedded in the binary.
 
@@ -33,8 +34,10 @@ fn mujoco() {
 
 fn main() {
     mujoco();
-    let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
-    let code = ["src", "build.rs", "Cargo.toml", "Cargo.lock"];
+    let code = ["src", "build.rs", "Cargo.toml", "Cargo.lock", "benches"];
+    let mut log_args = vec!["log", "-1", "--format=%H", "--"];
+    log_args.extend(code);
+    let commit = git(&log_args).filter(|c| !c.is_empty()).or_else(|| git(&["rev-parse", "HEAD"])).unwrap_or_else(|| "unknown".into());
     let mut status_args = vec!["status", "--porcelain", "--untracked-files=no", "--"];
     status_args.extend(code);
     let dirty = git(&status_args).is_some_and(|s| !s.is_empty());
