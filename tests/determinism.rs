@@ -92,3 +92,24 @@ fn a_diverging_model_fails_its_trial_only_and_the_run_exits_1() {
     let json = String::from_utf8_lossy(&files[failed[0]]).into_owned();
     assert!(json.contains("\"failure\": \"episode 1: model diverged at epoch"), "{json}");
 }
+
+#[test]
+fn provenance_names_the_last_commit_that_touched_the_code_not_head() {
+    let git = |args: &[&str]| {
+        let out = std::process::Command::new("git").args(args).current_dir(crate::common::repo()).output().ok()?;
+        out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+    };
+    let Some(code_commit) = git(&["log", "-1", "--format=%H", "--", "src", "build.rs", "Cargo.toml", "Cargo.lock", "benches"]) else {
+        eprintln!("no git history here: nothing to compare");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &["--only", "random__action_repeat-1/seed-3"], &[]).status.success());
+    let json = std::fs::read_to_string(results.join("small/pendulum/random__action_repeat-1/seed-3.json")).unwrap();
+    let provenance: mcts_cem::experiment::Provenance = serde_json::from_str(&json).unwrap();
+    // The binary was built from the working tree: its stamp is the last commit of the code (a
+    // later commit of results only would not move it).
+    assert_eq!(provenance.git.commit, code_commit);
+}
