@@ -54,7 +54,8 @@ fn main() {
             row("ensemble forward (candle reference)", config, seconds, ensemble_flops(n));
         }
         // The planners' step: a trained model's `Inference::step` on N particles per member.
-        let (model, _): (LearnedModel, _) = train(&buffer(200, s, a, config), &model_config(members, hidden, 1), &mut stream(&["i"]), &mut stream(&["b"])).unwrap();
+        let (model, _): (LearnedModel, _) =
+            train(&buffer(200, s, a, config), &model_config(members, hidden, 1), &mut stream(&["i"]), &mut stream(&["b"])).unwrap();
         let (states, actions) = (randn(members * n * s, "states"), randn(n * a, "actions"));
         let seconds = median_seconds(15, || {
             model.inference.step(&states, &actions, n);

@@ -26,8 +26,22 @@ struct Setting {
 
 const SETTINGS: &[Setting] = &[
     Setting { name: "pendulum", state: 3, action: 1, members: 10, hidden: 64, cem: "horizon = 5\niterations = 5\ncandidates = 500\ntop_k = 50\nlambda = 1.0" },
-    Setting { name: "sparse-mountain-car", state: 2, action: 1, members: 25, hidden: 200, cem: "horizon = 30\niterations = 5\ncandidates = 500\ntop_k = 50\nlambda = 1.0" },
-    Setting { name: "halfcheetah", state: 19, action: 6, members: 15, hidden: 400, cem: "horizon = 15\niterations = 7\ncandidates = 700\ntop_k = 70\nlambda = 0.01\nuse_mean = true" },
+    Setting {
+        name: "sparse-mountain-car",
+        state: 2,
+        action: 1,
+        members: 25,
+        hidden: 200,
+        cem: "horizon = 30\niterations = 5\ncandidates = 500\ntop_k = 50\nlambda = 1.0",
+    },
+    Setting {
+        name: "halfcheetah",
+        state: 19,
+        action: 6,
+        members: 15,
+        hidden: 400,
+        cem: "horizon = 15\niterations = 7\ncandidates = 700\ntop_k = 70\nlambda = 0.01\nuse_mean = true",
+    },
 ];
 
 /// Simulations per model call in the batched rows.
@@ -53,9 +67,15 @@ fn main() {
         let f = |x: &[f32]| x.iter().map(|&v| v as f64).collect::<Vec<f64>>();
         for r in data.chunks(2 * s.state + s.action + 1) {
             let (st, ac) = (f(&r[..s.state]), f(&r[s.state..s.state + s.action]));
-            buffer.push(Transition { state: st, action: ac, reward: r[2 * s.state + s.action] as f64, next_state: f(&r[s.state + s.action..2 * s.state + s.action]) });
+            buffer.push(Transition {
+                state: st,
+                action: ac,
+                reward: r[2 * s.state + s.action] as f64,
+                next_state: f(&r[s.state + s.action..2 * s.state + s.action]),
+            });
         }
-        let model_config = ModelConfig::from_table(toml::from_str(&format!("ensemble_size = {}\nhidden = {}\nepochs = 1", s.members, s.hidden)).unwrap()).unwrap();
+        let model_config =
+            ModelConfig::from_table(toml::from_str(&format!("ensemble_size = {}\nhidden = {}\nepochs = 1", s.members, s.hidden)).unwrap()).unwrap();
         let (model, _) = train(&buffer, &model_config, &mut stream(&["i"]), &mut stream(&["b"])).unwrap();
         let model: &dyn Dynamics = &model;
         let per_eval = flops_per_eval(s.state, s.action, s.hidden, true);
@@ -101,8 +121,9 @@ fn main() {
 
         reset_peak_rss();
         let uniform = Uniform(bounds.clone());
-        let (secs, result) =
-            timed(|| search(&mcts_cem.tree, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap());
+        let (secs, result) = timed(|| {
+            search(&mcts_cem.tree, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap()
+        });
         row("mcts-random", &[("tree", secs, result.model_evals)], peak_rss_bytes());
 
         // MCTS-CEM exactly as its planner runs it, the two parts timed apart.
@@ -116,8 +137,9 @@ fn main() {
         // Batched leaf evaluation (`leaf_batch`, off by default): the trees on their own.
         let batched = mcts_cem::plan::TreeConfig { leaf_batch: LEAF_BATCH, ..mcts_cem::plan::TreeConfig::default() };
         reset_peak_rss();
-        let (secs, result) =
-            timed(|| search(&batched, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap());
+        let (secs, result) = timed(|| {
+            search(&batched, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap()
+        });
         row(&format!("mcts-random, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
         reset_peak_rss();
         let (secs, result) = timed(|| search(&batched, horizon, model, &source, &obs, s.action, None, rng).unwrap());

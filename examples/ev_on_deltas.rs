@@ -7,8 +7,8 @@
 //!
 //!     cargo run --release --example ev_on_deltas
 
-use mcts_cem::experiment::{run_episode, EpisodeStreams, Manifest};
 use mcts_cem::experiment::records::Phase;
+use mcts_cem::experiment::{run_episode, EpisodeStreams, Manifest};
 use mcts_cem::model::{train, ReplayBuffer};
 use mcts_cem::plan::info_gain::{DeltaNormalizer, InfoGain};
 use mcts_cem::plan::{cem_fit, next_states, Dynamics, PlannerConfig, RandomPlanner};

@@ -68,7 +68,10 @@ fn analyze_reads_planners_whose_columns_differ_in_type() {
     // random's model_evals is 0 (an integer), cem's a mean like 576.5, and random's info_gain is
     // empty throughout: the loader must not let polars infer a different type per file.
     let dir = tempfile::tempdir().unwrap();
-    let text = SMALL.replace("[model]", "[[planners]]\nkind = \"cem\"\nhorizon = 2\niterations = 1\ncandidates = 8\ntop_k = 2\nlambda = 0.5\nsamples_per_member = 2\n\n[model]");
+    let text = SMALL.replace(
+        "[model]",
+        "[[planners]]\nkind = \"cem\"\nhorizon = 2\niterations = 1\ncandidates = 8\ntop_k = 2\nlambda = 0.5\nsamples_per_member = 2\n\n[model]",
+    );
     let manifest = write_manifest(dir.path(), "mixed.toml", &text);
     let results = dir.path().join("results");
     assert!(run(&manifest, &results, &[], &[]).status.success());

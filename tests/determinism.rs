@@ -39,8 +39,7 @@ fn planners_of_one_seed_meet_the_same_initial_states_and_seed_data() {
     // is the same trajectory for every planner variant that shares the action repeat — here
     // two labels of the same planner must agree on every row.
     let dir = tempfile::tempdir().unwrap();
-    let text = SMALL.replace("[[sweeps]]\nkey = \"env.action_repeat\"\nvalues = [1, 2]\n", "")
-        + "\n[[planners]]\nkind = \"random\"\nlabel = \"other\"\n";
+    let text = SMALL.replace("[[sweeps]]\nkey = \"env.action_repeat\"\nvalues = [1, 2]\n", "") + "\n[[planners]]\nkind = \"random\"\nlabel = \"other\"\n";
     let manifest = write_manifest(dir.path(), "crn.toml", &text);
     let results = dir.path().join("results");
     let out = run(&manifest, &results, &[], &[]);
@@ -85,7 +84,8 @@ fn a_diverging_model_fails_its_trial_only_and_the_run_exits_1() {
     let msg = stderr(&out);
     assert!(msg.contains("learning_rate-10000000") && msg.contains("diverged at epoch"), "{msg}");
     let files = tree(&results);
-    let failed: Vec<&String> = files.keys().filter(|k| k.ends_with(".json") && String::from_utf8_lossy(&files[*k]).contains("\"status\": \"failed\"")).collect();
+    let failed: Vec<&String> =
+        files.keys().filter(|k| k.ends_with(".json") && String::from_utf8_lossy(&files[*k]).contains("\"status\": \"failed\"")).collect();
     let complete = files.keys().filter(|k| k.ends_with(".json") && String::from_utf8_lossy(&files[*k]).contains("\"status\": \"complete\"")).count();
     assert_eq!((failed.len(), complete), (4, 4), "{:?}", files.keys());
     assert!(failed.iter().all(|k| k.contains("learning_rate-10000000")));

@@ -3,7 +3,6 @@
 
 use crate::common::{bin, stderr, write_manifest, TINY_CEM as MANIFEST};
 
-
 /// A scratch directory with the manifest and, in `bench/`, figures: CEM at 1e-6 GFLOP/s (so
 /// minutes a decision), training at 1 GFLOP/s.
 fn setup() -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {

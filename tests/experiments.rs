@@ -62,8 +62,18 @@ fn the_paper_manifests_compare_three_planners_with_one_horizon_and_budget() {
 fn every_ablation_has_a_pendulum_version() {
     let dir = crate::common::repo().join("experiments/ablations");
     for name in [
-        "lambda", "estimator", "simulations_mcts_random", "simulations_mcts_cem", "reward_cem", "reward_mcts_cem",
-        "compute_matched_cem", "tree_info_gain", "ucb_c", "q_normalization", "reward_input_cem", "reward_input_mcts_cem",
+        "lambda",
+        "estimator",
+        "simulations_mcts_random",
+        "simulations_mcts_cem",
+        "reward_cem",
+        "reward_mcts_cem",
+        "compute_matched_cem",
+        "tree_info_gain",
+        "ucb_c",
+        "q_normalization",
+        "reward_input_cem",
+        "reward_input_mcts_cem",
     ] {
         let manifest = Manifest::load(&dir.join(format!("pendulum_{name}.toml"))).unwrap();
         assert!(manifest.envs.iter().all(|e| e.config.name() == "pendulum"), "{name}");

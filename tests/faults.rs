@@ -33,7 +33,11 @@ fn check_after_kill(results: &Path, reference: &std::collections::BTreeMap<Strin
         if ckpt.exists() {
             let state = mcts_cem::experiment::TrialState::load(&ckpt).unwrap_or_else(|e| panic!("{what}: {}: {e}", ckpt.display()));
             let rows = got.len().saturating_sub(1);
-            assert!(rows == state.episodes_done() || rows + 1 == state.episodes_done(), "{what}: {path}: {rows} rows, checkpoint has {}", state.episodes_done());
+            assert!(
+                rows == state.episodes_done() || rows + 1 == state.episodes_done(),
+                "{what}: {path}: {rows} rows, checkpoint has {}",
+                state.episodes_done()
+            );
         }
     }
 }

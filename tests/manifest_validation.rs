@@ -101,11 +101,9 @@ fn unreadable_manifests_exit_2() {
     let missing = dir.path().join("missing.toml");
     let not_utf8 = dir.path().join("latin1.toml");
     std::fs::write(&not_utf8, b"name = \"caf\xe9\"\n").unwrap();
-    for (what, path, needle) in [
-        ("missing file", missing.clone(), "missing.toml"),
-        ("a directory", dir.path().to_path_buf(), "directory"),
-        ("not UTF-8", not_utf8.clone(), "UTF-8"),
-    ] {
+    for (what, path, needle) in
+        [("missing file", missing.clone(), "missing.toml"), ("a directory", dir.path().to_path_buf(), "directory"), ("not UTF-8", not_utf8.clone(), "UTF-8")]
+    {
         let out = run(&path, &results, &[], &[]);
         assert_eq!(out.status.code(), Some(2), "{what}: {}", stderr(&out));
         assert!(stderr(&out).contains(needle), "{what}: {}", stderr(&out));

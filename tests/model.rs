@@ -126,9 +126,8 @@ fn per_member_propagation_agrees_with_the_ensemble_mean_prediction() {
     let (e, n) = (4, t.len());
     let states: Vec<f32> = (0..e).flat_map(|_| t.iter().flat_map(|x| x.state.iter().map(|&v| v as f32))).collect();
     let actions: Vec<f32> = (0..e).flat_map(|_| t.iter().flat_map(|x| x.action.iter().map(|&v| v as f32))).collect();
-    let (next, var) = model
-        .propagate(&Tensor::from_vec(states, (e, n, 3), &Device::Cpu).unwrap(), &Tensor::from_vec(actions, (e, n, 1), &Device::Cpu).unwrap())
-        .unwrap();
+    let (next, var) =
+        model.propagate(&Tensor::from_vec(states, (e, n, 3), &Device::Cpu).unwrap(), &Tensor::from_vec(actions, (e, n, 1), &Device::Cpu).unwrap()).unwrap();
     let averaged = next.mean(0).unwrap().to_vec2::<f32>().unwrap();
     let pairs: Vec<(&[f64], &[f64])> = t.iter().map(|x| (x.state.as_slice(), x.action.as_slice())).collect();
     let expected = model.predict_mean_next_state(&pairs).unwrap();

@@ -41,9 +41,7 @@ fn pendulum_matches_gymnasium_to_the_bit() {
         }
         let step = env.step(&[row.action]);
         let state = env.state();
-        for (what, ours, theirs) in
-            [("theta", state[0], row.state[0]), ("theta_dot", state[1], row.state[1]), ("reward", step.reward, row.reward)]
-        {
+        for (what, ours, theirs) in [("theta", state[0], row.state[0]), ("theta_dot", state[1], row.state[1]), ("reward", step.reward, row.reward)] {
             if ours.to_bits() != theirs.to_bits() {
                 mismatches.push(format!("row {i} {what}: {ours:e} vs gymnasium {theirs:e}"));
             }
@@ -64,13 +62,7 @@ fn replay_prints_gymnasium_trajectories_exactly() {
         let path = dir.path().join(format!("actions-{traj}.csv"));
         std::fs::write(&path, traj_rows.iter().map(|r| format!("{:?}\n", r.action)).collect::<String>()).unwrap();
         let [th, thdot] = traj_rows[0].state0;
-        let out = bin()
-            .args(["replay", "--env", "pendulum", "--state"])
-            .arg(format!("{th:?},{thdot:?}"))
-            .arg("--actions")
-            .arg(&path)
-            .output()
-            .unwrap();
+        let out = bin().args(["replay", "--env", "pendulum", "--state"]).arg(format!("{th:?},{thdot:?}")).arg("--actions").arg(&path).output().unwrap();
         assert!(out.status.success(), "{}", stderr(&out));
         let stdout = String::from_utf8(out.stdout).unwrap();
         let lines: Vec<&str> = stdout.lines().collect();

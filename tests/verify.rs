@@ -3,7 +3,6 @@
 
 use crate::common::{bin, run, stderr, write_manifest, TINY_CEM as MANIFEST};
 
-
 #[test]
 fn verify_reruns_the_first_episodes_and_finds_a_tampered_row() {
     let dir = tempfile::tempdir().unwrap();

@@ -183,7 +183,13 @@ fn targets(md: &mut String, rows: &[Value], kernels: &[Value], peak: f64) -> any
         if let Some(r) = plan(config, "cem") {
             let (got, frac) = (num(r, "gflops_sustained").unwrap_or(0.0), num(r, "fraction_of_peak").unwrap_or(0.0));
             let target = gflops / REFERENCE_PEAK;
-            writeln!(md, "| CEM decision, {config}: ≥ {gflops:.0} GFLOP/s | {} of peak | {got:.1} GFLOP/s = {} | {} |", pct(target), pct(frac), if frac >= target { "yes" } else { "no" })?;
+            writeln!(
+                md,
+                "| CEM decision, {config}: ≥ {gflops:.0} GFLOP/s | {} of peak | {got:.1} GFLOP/s = {} | {} |",
+                pct(target),
+                pct(frac),
+                if frac >= target { "yes" } else { "no" }
+            )?;
         }
     }
     if let Some(k) = kernels.iter().find(|k| text(k, "kernel") == "training epoch" && text(k, "config") == "halfcheetah") {
@@ -202,13 +208,24 @@ fn targets(md: &mut String, rows: &[Value], kernels: &[Value], peak: f64) -> any
     for config in ["pendulum", "sparse-mountain-car", "halfcheetah"] {
         if let (Some(cem), Some(tree)) = (plan(config, "cem"), plan(config, "mcts-cem")) {
             let ratio = num(tree, "tree_seconds").unwrap_or(f64::NAN) / num(cem, "seconds_per_decision").unwrap_or(f64::NAN);
-            writeln!(md, "| MCTS-CEM's tree, {config}: ≤ ½ the CEM decision | – | {:.0}% of it | {} |", 100.0 * ratio, if ratio <= 0.5 { "yes" } else { "no" })?;
+            writeln!(
+                md,
+                "| MCTS-CEM's tree, {config}: ≤ ½ the CEM decision | – | {:.0}% of it | {} |",
+                100.0 * ratio,
+                if ratio <= 0.5 { "yes" } else { "no" }
+            )?;
         }
     }
     if let Some(r) = plan("pendulum", "cem") {
         let bound = num(r, "flops_per_decision").unwrap_or(f64::NAN) / (peak * 1e9);
         let ratio = num(r, "seconds_per_decision").unwrap_or(f64::NAN) / bound;
-        writeln!(md, "| Pendulum CEM decision within 3× its FLOP bound | – | {ratio:.1}× ({:.3} s vs {:.3} s at peak) | {} |", bound * ratio, bound, if ratio <= 3.0 { "yes" } else { "no" })?;
+        writeln!(
+            md,
+            "| Pendulum CEM decision within 3× its FLOP bound | – | {ratio:.1}× ({:.3} s vs {:.3} s at peak) | {} |",
+            bound * ratio,
+            bound,
+            if ratio <= 3.0 { "yes" } else { "no" }
+        )?;
     }
     Ok(())
 }

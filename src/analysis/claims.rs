@@ -75,7 +75,8 @@ pub fn claims_markdown(envs: &[&str], comparisons: &[Comparison]) -> String {
         let metric = METRICS[claim.metric];
         out.push_str(&format!("**{}.** The paper: {} Tested on the {metric}:\n\n", claim.env, claim.text));
         for &test in claim.tests {
-            let line = verdict(comparisons, claim.env, metric, test).unwrap_or_else(|| format!("{} vs {}: no complete trials of both here (yet).", test.0, test.1));
+            let line =
+                verdict(comparisons, claim.env, metric, test).unwrap_or_else(|| format!("{} vs {}: no complete trials of both here (yet).", test.0, test.1));
             out.push_str(&format!("- {line}\n"));
         }
         out.push('\n');

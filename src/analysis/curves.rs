@@ -46,9 +46,8 @@ fn sorted(df: DataFrame, by: &[&str]) -> PolarsResult<DataFrame> {
 /// then planner, then episode.
 pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Curve>> {
     let keys = ["env", "planner", "episode"];
-    let grouped = |f: &dyn Fn(GroupBy) -> PolarsResult<DataFrame>| -> PolarsResult<DataFrame> {
-        sorted(f(results.group_by_stable(keys)?.select([column]))?, &keys)
-    };
+    let grouped =
+        |f: &dyn Fn(GroupBy) -> PolarsResult<DataFrame>| -> PolarsResult<DataFrame> { sorted(f(results.group_by_stable(keys)?.select([column]))?, &keys) };
     let mean = grouped(&|g| g.mean())?;
     let std = grouped(&|g| g.std(1))?;
     let count = grouped(&|g| g.count())?;

@@ -58,8 +58,7 @@ pub struct Quantity {
 }
 
 pub const RETURN: Quantity = Quantity { title: "return per episode", axis: "return (mean ± std across seeds)" };
-pub const RUNNING_MAX: Quantity =
-    Quantity { title: "best return so far", axis: "running max of the return (mean ± std across seeds)" };
+pub const RUNNING_MAX: Quantity = Quantity { title: "best return so far", axis: "running max of the return (mean ± std across seeds)" };
 
 pub fn write_figure(path: &Path, manifest: &str, env: &str, quantity: &Quantity, curves: &[&Curve]) -> anyhow::Result<()> {
     let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
@@ -115,13 +114,7 @@ pub fn write_figure(path: &Path, manifest: &str, env: &str, quantity: &Quantity,
             .iter()
             .zip(c.mean.iter().zip(&c.std))
             .map(|(&e, (&m, &s))| (e as f64, m + if finite(s) { s } else { 0.0 }))
-            .chain(
-                c.episodes
-                    .iter()
-                    .zip(c.mean.iter().zip(&c.std))
-                    .rev()
-                    .map(|(&e, (&m, &s))| (e as f64, m - if finite(s) { s } else { 0.0 })),
-            )
+            .chain(c.episodes.iter().zip(c.mean.iter().zip(&c.std)).rev().map(|(&e, (&m, &s))| (e as f64, m - if finite(s) { s } else { 0.0 })))
             .collect();
         chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
         let seeds = c.seeds.iter().max().copied().unwrap_or(0);

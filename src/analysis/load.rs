@@ -78,10 +78,7 @@ fn failure(path: &Path) -> Option<String> {
 }
 
 fn complete_provenance(path: &Path) -> Option<Provenance> {
-    std::fs::read_to_string(path)
-        .ok()
-        .and_then(|t| serde_json::from_str::<Provenance>(&t).ok())
-        .filter(|p| p.status == TrialStatusTag::Complete)
+    std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<Provenance>(&t).ok()).filter(|p| p.status == TrialStatusTag::Complete)
 }
 
 fn sorted_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {

@@ -81,7 +81,8 @@ pub struct Comparison {
 }
 
 pub const PAIRED_T: &str = "paired difference per seed, 95% t interval";
-pub const POOLED: &str = "range-normalised paired differences, environments pooled: 95% percentile bootstrap, 10,000 resamples stratified by environment, fixed seed";
+pub const POOLED: &str =
+    "range-normalised paired differences, environments pooled: 95% percentile bootstrap, 10,000 resamples stratified by environment, fixed seed";
 
 /// Paired differences of `a` − `b` in `env`, metric `k`, over their common seeds.
 fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<f64> {

@@ -13,8 +13,8 @@ mod summary;
 
 pub use bench::bench_report;
 pub use curves::{episode_curves, Curve};
-pub use metrics::{comparisons, planner_rows, seed_metrics, Comparison, PlannerRow, SeedMetrics};
 pub use load::{load_results, Results};
+pub use metrics::{comparisons, planner_rows, seed_metrics, Comparison, PlannerRow, SeedMetrics};
 
 use anyhow::Context;
 use std::path::{Path, PathBuf};
@@ -28,10 +28,8 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     if !results_dir.is_dir() {
         return Err(InputError::new(format!("{}: not a results directory (expected results/<manifest>)", results_dir.display())).into());
     }
-    let manifest = results_dir
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| InputError::new(format!("{}: cannot tell the manifest name", results_dir.display())))?;
+    let manifest =
+        results_dir.file_name().and_then(|n| n.to_str()).ok_or_else(|| InputError::new(format!("{}: cannot tell the manifest name", results_dir.display())))?;
     let results = load_results(results_dir)?;
     if results.frame.height() == 0 {
         return Err(InputError::new(format!("{}: no finished trials to analyze", results_dir.display())).into());
@@ -57,7 +55,14 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
             written.push(path);
         }
     }
-    let summary = summary::Summary { manifest, rows: &rows, comparisons: &comparisons, success: &success, incomplete: &results.incomplete, provenance: &results.provenance };
+    let summary = summary::Summary {
+        manifest,
+        rows: &rows,
+        comparisons: &comparisons,
+        success: &success,
+        incomplete: &results.incomplete,
+        provenance: &results.provenance,
+    };
     for (name, text) in [("summary.md", summary.markdown()), ("summary.csv", summary.csv())] {
         let path = out.join(name);
         std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;

@@ -53,9 +53,8 @@ pub fn pooled_bootstrap(groups: &[Vec<f64>], key: &str) -> Interval {
     let mean = statistic(&mut |g| g.iter().sum::<f64>() / g.len() as f64);
     let n = groups.iter().map(Vec::len).sum();
     let mut rng = crate::rng::stream(&["bootstrap", key]);
-    let mut replicates: Vec<f64> = (0..BOOTSTRAP_SAMPLES)
-        .map(|_| statistic(&mut |g| (0..g.len()).map(|_| g[rng.random_range(0..g.len())]).sum::<f64>() / g.len() as f64))
-        .collect();
+    let mut replicates: Vec<f64> =
+        (0..BOOTSTRAP_SAMPLES).map(|_| statistic(&mut |g| (0..g.len()).map(|_| g[rng.random_range(0..g.len())]).sum::<f64>() / g.len() as f64)).collect();
     replicates.sort_by(f64::total_cmp);
     let at = |q: f64| replicates[((q * BOOTSTRAP_SAMPLES as f64) as usize).min(BOOTSTRAP_SAMPLES - 1)];
     Interval { n, mean, std: f64::NAN, low: at(0.025), high: at(0.975) }

@@ -133,8 +133,12 @@ impl Summary<'_> {
             writeln!(out, "\n## The paper's claims\n\n{claims}").unwrap();
         }
         if !self.success.is_empty() {
-            writeln!(out, "\n## Sparse Mountain Car: success per episode\n\nSuccess: the car reached the goal (the episode's return includes the +1). \
-                           Per planner and episode: the fraction of seeds that succeeded, and the mean raw steps to the goal over those that did.\n").unwrap();
+            writeln!(
+                out,
+                "\n## Sparse Mountain Car: success per episode\n\nSuccess: the car reached the goal (the episode's return includes the +1). \
+                           Per planner and episode: the fraction of seeds that succeeded, and the mean raw steps to the goal over those that did.\n"
+            )
+            .unwrap();
             writeln!(out, "| planner | episode | seeds | success rate | steps to goal |").unwrap();
             writeln!(out, "|---|---:|---:|---:|---:|").unwrap();
             for s in self.success {
@@ -159,11 +163,26 @@ impl Summary<'_> {
         let mut out = String::from("kind,env,planner,metric,n,mean,std,ci_low,ci_high,method\n");
         for r in self.rows {
             let i = r.interval;
-            writeln!(out, "planner,{},{},{},{},{},{},{},{},mean over seeds; 95% t interval", r.env, r.planner, r.metric, i.n, i.mean, i.std, i.low, i.high).unwrap();
+            writeln!(out, "planner,{},{},{},{},{},{},{},{},mean over seeds; 95% t interval", r.env, r.planner, r.metric, i.n, i.mean, i.std, i.low, i.high)
+                .unwrap();
         }
         for c in self.comparisons {
             let i = c.interval;
-            writeln!(out, "difference,{},{} − {},{},{},{},{},{},{},{}", c.env, c.a, c.b, c.metric, i.n, i.mean, i.std, i.low, i.high, c.method.replace(',', ";")).unwrap();
+            writeln!(
+                out,
+                "difference,{},{} − {},{},{},{},{},{},{},{}",
+                c.env,
+                c.a,
+                c.b,
+                c.metric,
+                i.n,
+                i.mean,
+                i.std,
+                i.low,
+                i.high,
+                c.method.replace(',', ";")
+            )
+            .unwrap();
         }
         out
     }
@@ -171,7 +190,8 @@ impl Summary<'_> {
     /// The main table drawn as an SVG (plotters), with the "Produced by" line under it.
     pub fn write_svg(&self, path: &Path) -> anyhow::Result<()> {
         let (header, table) = main_table(self.rows);
-        let widths: Vec<usize> = (0..header.len()).map(|c| table.iter().map(|r| r[c].chars().count()).chain([header[c].chars().count()]).max().unwrap_or(1)).collect();
+        let widths: Vec<usize> =
+            (0..header.len()).map(|c| table.iter().map(|r| r[c].chars().count()).chain([header[c].chars().count()]).max().unwrap_or(1)).collect();
         let char_w = 8;
         let row_h = 24;
         let note = produced_by(self.provenance);
@@ -188,8 +208,12 @@ impl Summary<'_> {
                 f.color(&BLACK)
             }
         };
-        root.draw(&Text::new(format!("{}: returns per environment and planner (mean ± std over seeds, 95% t CI)", self.manifest), (16, 12), ("sans-serif", 16).into_font().color(&BLACK)))
-            .map_err(|e| err(&e))?;
+        root.draw(&Text::new(
+            format!("{}: returns per environment and planner (mean ± std over seeds, 95% t CI)", self.manifest),
+            (16, 12),
+            ("sans-serif", 16).into_font().color(&BLACK),
+        ))
+        .map_err(|e| err(&e))?;
         let top = 40;
         for (r, line) in std::iter::once(&header).chain(&table).enumerate() {
             let y = (top + r * row_h) as i32;

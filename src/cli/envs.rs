@@ -30,15 +30,7 @@ pub fn list() -> anyhow::Result<i32> {
         } else {
             format!("{:?}..{:?}", b.low, b.high)
         };
-        println!(
-            "{:<22} {:>4} {:>7}  {:<22} {:>13} {:>7}",
-            name,
-            env.observation_size(),
-            b.dim(),
-            bounds,
-            config.episode_steps(),
-            config.action_repeat()
-        );
+        println!("{:<22} {:>4} {:>7}  {:<22} {:>13} {:>7}", name, env.observation_size(), b.dim(), bounds, config.episode_steps(), config.action_repeat());
     }
     Ok(0)
 }

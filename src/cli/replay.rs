@@ -44,8 +44,8 @@ fn replay_trajectory(path: &Path, episode: usize) -> anyhow::Result<i32> {
     let Some(json) = json.filter(|j| j.exists()) else {
         return Err(InputError::new(format!("{file}: expected a trial's trajectory-<k>.csv with its seed-<k>.json beside it")).into());
     };
-    let provenance: Provenance = serde_json::from_str(&std::fs::read_to_string(&json)?)
-        .map_err(|e| InputError::new(format!("{}: does not parse: {e}", json.display())))?;
+    let provenance: Provenance =
+        serde_json::from_str(&std::fs::read_to_string(&json)?).map_err(|e| InputError::new(format!("{}: does not parse: {e}", json.display())))?;
     let Some(recorded) = episodes.iter().find(|e| e.episode == episode) else {
         return Err(InputError::new(format!("{file}: no episode {episode} (it has {})", episodes.len())).into());
     };
@@ -75,7 +75,10 @@ fn replay_trajectory(path: &Path, episode: usize) -> anyhow::Result<i32> {
     let steps = recorded.steps.len() - 1;
     match mismatches.first() {
         None => {
-            println!("identical  {file} episode {episode}: {steps} agent steps replayed through {}, every observation, reward and state bit for bit", provenance.config.env.name());
+            println!(
+                "identical  {file} episode {episode}: {steps} agent steps replayed through {}, every observation, reward and state bit for bit",
+                provenance.config.env.name()
+            );
             Ok(0)
         }
         Some(first) => {
@@ -86,9 +89,7 @@ fn replay_trajectory(path: &Path, episode: usize) -> anyhow::Result<i32> {
 }
 
 fn numbers(text: &str, what: &str) -> Result<Vec<f64>, InputError> {
-    text.split(',')
-        .map(|s| s.trim().parse::<f64>().map_err(|_| InputError::new(format!("{what}: `{}` is not a number", s.trim()))))
-        .collect()
+    text.split(',').map(|s| s.trim().parse::<f64>().map_err(|_| InputError::new(format!("{what}: `{}` is not a number", s.trim())))).collect()
 }
 
 pub fn replay(args: ReplayArgs) -> anyhow::Result<i32> {

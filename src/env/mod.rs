@@ -47,11 +47,7 @@ impl ActionBounds {
 
     /// Clip each component into `[low, high]`, as `np.clip` does (NaN stays NaN).
     pub fn clip(&self, action: &[f64]) -> Vec<f64> {
-        action
-            .iter()
-            .zip(self.low.iter().zip(&self.high))
-            .map(|(&a, (&lo, &hi))| clip(a, lo, hi))
-            .collect()
+        action.iter().zip(self.low.iter().zip(&self.high)).map(|(&a, (&lo, &hi))| clip(a, lo, hi)).collect()
     }
 }
 

@@ -57,11 +57,7 @@ impl Default for Pendulum {
 
 impl Pendulum {
     pub fn new() -> Self {
-        Self {
-            theta: 0.0,
-            theta_dot: 0.0,
-            bounds: ActionBounds { low: vec![-MAX_TORQUE], high: vec![MAX_TORQUE] },
-        }
+        Self { theta: 0.0, theta_dot: 0.0, bounds: ActionBounds { low: vec![-MAX_TORQUE], high: vec![MAX_TORQUE] } }
     }
 
     fn obs(&self) -> Vec<f64> {

@@ -48,9 +48,7 @@ impl TrueReward {
                     step_reward * repeat as f64
                 }
             }
-            TrueReward::HalfCheetah { repeat, index } => {
-                (next[index] - 0.1 * action.iter().map(|a| a * a).sum::<f64>()) * repeat as f64
-            }
+            TrueReward::HalfCheetah { repeat, index } => (next[index] - 0.1 * action.iter().map(|a| a * a).sum::<f64>()) * repeat as f64,
         }
     }
 }

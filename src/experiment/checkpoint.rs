@@ -10,8 +10,8 @@ use sha2::{Digest, Sha256};
 use std::path::Path;
 
 use super::atomic::write_atomic;
-use super::records::{EpisodeRecord, TimingRecord};
 use super::provenance::Machine;
+use super::records::{EpisodeRecord, TimingRecord};
 use super::trajectory::EpisodeTrajectory;
 use super::trial::hex;
 use crate::model::ReplayBuffer;

@@ -82,7 +82,10 @@ impl Rates {
         if flops == 0.0 {
             return Ok(0.0);
         }
-        let rate = self.0.get(&(config.to_string(), work.to_string())).ok_or_else(|| format!("no benchmark figure for {work} at the {config} configuration (rerun `make bench`)"))?;
+        let rate = self
+            .0
+            .get(&(config.to_string(), work.to_string()))
+            .ok_or_else(|| format!("no benchmark figure for {work} at the {config} configuration (rerun `make bench`)"))?;
         Ok(flops / (rate * 1e9))
     }
 }

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use crate::env::EnvConfig;
-use crate::model::ModelConfig;
 use crate::error::InputError;
+use crate::model::ModelConfig;
 use crate::plan::PlannerConfig;
 use crate::settings::{key_path, quoted_list, SettingError};
 
@@ -211,11 +211,7 @@ impl Ctx<'_> {
         let offset = err.span().map_or(0, |s| s.start);
         let (line, column) = line_col(self.source, offset);
         let text = self.source.lines().nth(line - 1).unwrap_or("");
-        InputError::new(format!(
-            "{}:{line}:{column}: invalid TOML: {}\n    {line} | {text}",
-            self.path.display(),
-            err.message().trim()
-        ))
+        InputError::new(format!("{}:{line}:{column}: invalid TOML: {}\n    {line} | {text}", self.path.display(), err.message().trim()))
     }
 
     /// A toml error as `file:line:column: key `k`: message`.
@@ -280,8 +276,7 @@ impl Ctx<'_> {
         let mut names = BTreeSet::new();
         let mut out = Vec::new();
         for (line, mut table) in self.tables(entries, "envs")? {
-            let name = take_string(&mut table, "name", EnvConfig::NAMES)
-                .map_err(|e| self.error_at_line(line, "[[envs]]", e))?;
+            let name = take_string(&mut table, "name", EnvConfig::NAMES).map_err(|e| self.error_at_line(line, "[[envs]]", e))?;
             let what = format!("env \"{name}\"");
             let config = EnvConfig::from_table(&name, table.clone()).map_err(|e| self.error_at_line(line, &what, e))?;
             if !names.insert(name.clone()) {
@@ -296,8 +291,7 @@ impl Ctx<'_> {
         let mut labels = BTreeSet::new();
         let mut out = Vec::new();
         for (line, mut table) in self.tables(entries, "planners")? {
-            let kind = take_string(&mut table, "kind", PlannerConfig::KINDS)
-                .map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
+            let kind = take_string(&mut table, "kind", PlannerConfig::KINDS).map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
             let label = match table.remove("label") {
                 None => kind.clone(),
                 Some(toml::Value::String(s)) => s,
@@ -336,9 +330,7 @@ impl Ctx<'_> {
                 return Err(err(SettingError::new("values", "is empty: give at least one value")));
             }
             let labels = match &sweep.planners {
-                Some(labels) if labels.is_empty() => {
-                    return Err(err(SettingError::new("planners", "is empty: omit it to sweep every planner")))
-                }
+                Some(labels) if labels.is_empty() => return Err(err(SettingError::new("planners", "is empty: omit it to sweep every planner"))),
                 Some(labels) => labels.clone(),
                 None => planners.iter().map(|p| p.label.clone()).collect(),
             };
@@ -372,10 +364,7 @@ fn take_string(table: &mut toml::Table, key: &str, expected: &[&str]) -> Result<
 
 /// Names that become directory names: ASCII letters, digits, `-`, `_`, `.`; not `.`/`..`.
 pub fn check_safe_name(name: &str) -> Result<(), String> {
-    let ok = !name.is_empty()
-        && name != "."
-        && name != ".."
-        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    let ok = !name.is_empty() && name != "." && name != ".." && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
     if ok {
         Ok(())
     } else {

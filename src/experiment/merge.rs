@@ -44,8 +44,7 @@ fn walk(root: &Path, dir: &Path, out: &mut Vec<Found>) -> Result<(), InputError>
         }
         let Some(seed) = name.strip_prefix("seed-").and_then(|n| n.strip_suffix(".json")) else { continue };
         let text = std::fs::read_to_string(&path).map_err(|e| InputError::new(format!("{}: {e}", path.display())))?;
-        let provenance: Provenance =
-            serde_json::from_str(&text).map_err(|e| InputError::new(format!("{}: not a trial's provenance: {e}", path.display())))?;
+        let provenance: Provenance = serde_json::from_str(&text).map_err(|e| InputError::new(format!("{}: not a trial's provenance: {e}", path.display())))?;
         let rel_dir = path.parent().unwrap().strip_prefix(root).unwrap().to_path_buf();
         out.push(Found { rel_dir, seed: seed.to_string(), root: root.to_path_buf(), provenance });
     }
@@ -102,7 +101,8 @@ pub fn merge(out: &Path, dirs: &[PathBuf], manifest: Option<&Manifest>) -> Resul
         let other_config: Vec<&String> =
             trials.iter().filter(|(id, f)| expected.get(*id).is_some_and(|h| *h != f.provenance.config_hash)).map(|(id, _)| id).collect();
         let extra: Vec<&String> = trials.keys().filter(|id| !expected.contains_key(*id)).collect();
-        for (what, list) in [("missing", missing), ("not complete", unfinished), ("under another configuration", other_config), ("not in the manifest", extra)] {
+        for (what, list) in [("missing", missing), ("not complete", unfinished), ("under another configuration", other_config), ("not in the manifest", extra)]
+        {
             if !list.is_empty() {
                 let shown: Vec<String> = list.iter().take(5).map(|s| s.to_string()).collect();
                 return Err(InputError::new(format!(
@@ -124,9 +124,7 @@ pub fn merge(out: &Path, dirs: &[PathBuf], manifest: Option<&Manifest>) -> Resul
             let to = out.join(&f.rel_dir).join(&name);
             match read(&to) {
                 Some(existing) if existing == bytes => continue,
-                Some(_) => {
-                    return Err(InputError::new(format!("{}: exists with other contents; merge into an empty directory", to.display())))
-                }
+                Some(_) => return Err(InputError::new(format!("{}: exists with other contents; merge into an empty directory", to.display()))),
                 None => copies.push((to, bytes)),
             }
         }

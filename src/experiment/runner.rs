@@ -57,11 +57,7 @@ pub fn plan_trials(manifest: &Manifest, opts: &RunOptions) -> Result<Vec<Planned
         return Ok(Vec::new());
     }
     if selected.is_empty() {
-        return Err(InputError::new(format!(
-            "{}: no trial matches --only {}",
-            manifest.path.display(),
-            opts.only.join(", ")
-        )));
+        return Err(InputError::new(format!("{}: no trial matches --only {}", manifest.path.display(), opts.only.join(", "))));
     }
     Ok(selected
         .into_iter()
@@ -130,17 +126,14 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     for p in &planned {
         if let TrialStatus::Stale { found } = &p.status {
             let paths = TrialPaths::new(&opts.results, &p.config);
-            let dest = archive_stale(&paths, found)
-                .map_err(|e| InputError::new(format!("{}: cannot move stale results aside: {e}", paths.dir.display())))?;
+            let dest = archive_stale(&paths, found).map_err(|e| InputError::new(format!("{}: cannot move stale results aside: {e}", paths.dir.display())))?;
             eprintln!("moved stale results of {} to {}", p.config.id(), dest.display());
         }
     }
 
     for p in planned.iter().filter(|p| p.status == TrialStatus::Done) {
         let paths = TrialPaths::new(&opts.results, &p.config);
-        paths
-            .remove_leftovers(true)
-            .map_err(|e| InputError::new(format!("{}: cannot remove a leftover checkpoint: {e}", paths.dir.display())))?;
+        paths.remove_leftovers(true).map_err(|e| InputError::new(format!("{}: cannot remove a leftover checkpoint: {e}", paths.dir.display())))?;
     }
 
     let mut summary = RunSummary::default();
@@ -159,12 +152,7 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
         bar.inc(1);
         bar.set_message(format!("{id} episode {episode} return {ret:.1}"));
     };
-    let ctx = TrialContext {
-        results: &opts.results,
-        manifest_file: &manifest.path,
-        threads: opts.threads,
-        on_episode: &on_episode,
-    };
+    let ctx = TrialContext { results: &opts.results, manifest_file: &manifest.path, threads: opts.threads, on_episode: &on_episode };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -209,21 +197,15 @@ fn seed_major<'a>(trials: &[&'a PlannedTrial], seeds: &[u64]) -> Vec<&'a Planned
 fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(episodes), ProgressDrawTarget::stderr());
     bar.set_style(
-        ProgressStyle::with_template(&format!(
-            "{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} episodes of {trials} trial(s), ETA {{eta}}  {{msg}}"
-        ))
-        .expect("a valid template")
-        .progress_chars("=> "),
+        ProgressStyle::with_template(&format!("{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} episodes of {trials} trial(s), ETA {{eta}}  {{msg}}"))
+            .expect("a valid template")
+            .progress_chars("=> "),
     );
     bar
 }
 
 fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
-    panic
-        .downcast_ref::<String>()
-        .cloned()
-        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-        .unwrap_or_else(|| "unknown panic".into())
+    panic.downcast_ref::<String>().cloned().or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_else(|| "unknown panic".into())
 }
 
 #[cfg(test)]

@@ -81,19 +81,16 @@ impl TrialStatus {
 
 /// Read a trial's status from its files, trusting nothing that fails to parse.
 pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
-    let provenance: Option<Result<Provenance, String>> = paths.provenance.exists().then(|| {
-        std::fs::read_to_string(&paths.provenance)
-            .map_err(|e| e.to_string())
-            .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
-    });
+    let provenance: Option<Result<Provenance, String>> = paths
+        .provenance
+        .exists()
+        .then(|| std::fs::read_to_string(&paths.provenance).map_err(|e| e.to_string()).and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string())));
     if let Some(Ok(p)) = &provenance {
         if p.config_hash != config_hash {
             return TrialStatus::Stale { found: p.config_hash.clone() };
         }
         if p.status == TrialStatusTag::Complete && paths.episodes.exists() {
-            let matches = |path: &Path, expected: &String| {
-                std::fs::read(path).is_ok_and(|bytes| &super::trial::hex(&Sha256::digest(&bytes)) == expected)
-            };
+            let matches = |path: &Path, expected: &String| std::fs::read(path).is_ok_and(|bytes| &super::trial::hex(&Sha256::digest(&bytes)) == expected);
             let checked = [(&paths.episodes, &p.results_sha256), (&paths.trajectory, &p.trajectory_sha256)];
             for (path, expected) in checked {
                 if let Some(expected) = expected {

@@ -9,8 +9,8 @@ use sha2::{Digest, Sha256};
 
 use super::manifest::{Manifest, Sweep, SweepTarget};
 use crate::env::EnvConfig;
-use crate::model::ModelConfig;
 use crate::error::InputError;
+use crate::model::ModelConfig;
 use crate::plan::PlannerConfig;
 use crate::settings::SettingError;
 
@@ -73,9 +73,8 @@ impl Manifest {
                             SweepTarget::Planner => &mut planner_table,
                             SweepTarget::Model => &mut model_table,
                         };
-                        set_path(table, &path, (*value).clone()).map_err(|e| {
-                            self.error_at_line(sweep.line, &format!("sweep over \"{}\" on planner \"{}\"", sweep.key, planner.label), e)
-                        })?;
+                        set_path(table, &path, (*value).clone())
+                            .map_err(|e| self.error_at_line(sweep.line, &format!("sweep over \"{}\" on planner \"{}\"", sweep.key, planner.label), e))?;
                         label.push_str(&suffix(path.last().expect("a sweep key has a path"), value));
                     }
                     // The entries were valid on their own, so an error now comes from the sweeps.
@@ -169,10 +168,7 @@ fn suffix(key: &str, value: &toml::Value) -> String {
         toml::Value::String(s) => s.clone(),
         other => other.to_string(),
     };
-    let safe: String = text
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' })
-        .collect();
+    let safe: String = text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' }).collect();
     format!("__{key}-{safe}")
 }
 
@@ -229,9 +225,7 @@ planners = ["b"]
 
     #[test]
     fn the_hash_follows_values_not_text() {
-        let hashes = |text: &str| -> Vec<String> {
-            Manifest::parse(Path::new("t.toml"), text).unwrap().trials().unwrap().iter().map(|t| t.hash()).collect()
-        };
+        let hashes = |text: &str| -> Vec<String> { Manifest::parse(Path::new("t.toml"), text).unwrap().trials().unwrap().iter().map(|t| t.hash()).collect() };
         let base = hashes(TEXT);
         let commented = hashes(&TEXT.replace("planned_episodes = 2", "planned_episodes = 2 # a comment"));
         assert_eq!(base, commented);

@@ -15,11 +15,11 @@ use super::episode::run_episode;
 use super::provenance::{cpu_features, git_commit, git_dirty, kernels, Git, Machine, Provenance, TrialStatusTag};
 use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecord};
 use super::store::{trial_status, TrialPaths, TrialStatus};
+use super::trajectory::{trajectory_csv, EpisodeTrajectory};
 use super::trial::TrialConfig;
 use crate::model::train;
-use crate::model::RewardSource;
-use super::trajectory::{trajectory_csv, EpisodeTrajectory};
 use crate::model::RewardInput;
+use crate::model::RewardSource;
 use crate::plan::{DecisionStreams, Dynamics, Planner, RandomPlanner, RewardOnNextState, WithTrueReward};
 use crate::rng::stream;
 
@@ -85,11 +85,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
             let kernels_before = state.machines.iter().rev().nth(1).map(|m| m.kernels.clone());
             if state.git_commit != commit || kernels_before.as_deref() != Some(kernels()) {
                 // The runner refused this already unless the user allowed it.
-                state.code_changes.push(CodeChange {
-                    at_episode: state.episodes_done(),
-                    from_commit: state.git_commit.clone(),
-                    to_commit: commit.clone(),
-                });
+                state.code_changes.push(CodeChange { at_episode: state.episodes_done(), from_commit: state.git_commit.clone(), to_commit: commit.clone() });
                 state.git_commit = commit.clone();
             }
             state
@@ -103,8 +99,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
 
     let provenance = |status: TrialStatusTag, state: &TrialState, failure: Option<String>| Provenance {
         results_sha256: (status == TrialStatusTag::Complete).then(|| super::trial::hex(&Sha256::digest(episodes_csv(&state.records).as_bytes()))),
-        trajectory_sha256: (status == TrialStatusTag::Complete)
-            .then(|| super::trial::hex(&Sha256::digest(trajectory_csv(&state.trajectories).as_bytes()))),
+        trajectory_sha256: (status == TrialStatusTag::Complete).then(|| super::trial::hex(&Sha256::digest(trajectory_csv(&state.trajectories).as_bytes()))),
         trial: trial.id(),
         status,
         episodes_done: state.episodes_done(),
@@ -185,8 +180,7 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
         if phase == Phase::Plan && trial.planner.needs_model() && model.is_none() {
             return Err(format!("episode {episode}: the {} planner needs a trained model", trial.planner.kind()));
         }
-        let outcome = run_episode(&mut env, policy, model, &mut reset_rng, &streams, &mut state.buffer)
-            .map_err(|e| format!("episode {episode}: {e}"))?;
+        let outcome = run_episode(&mut env, policy, model, &mut reset_rng, &streams, &mut state.buffer).map_err(|e| format!("episode {episode}: {e}"))?;
         if !outcome.ret.is_finite() {
             return Err(format!("episode {episode}: return is {} (not finite)", outcome.ret));
         }

@@ -41,16 +41,16 @@ impl Adam {
         let bc1 = (1.0 - self.beta1.powi(self.t)) as f32;
         let bc2 = (1.0 - self.beta2.powi(self.t)) as f32;
         let (lr, eps) = (self.lr as f32, self.eps as f32);
-        (params.par_chunks_mut(BLOCK), grads.par_chunks(BLOCK), self.m.par_chunks_mut(BLOCK), self.v.par_chunks_mut(BLOCK))
-            .into_par_iter()
-            .for_each(|(theta, grad, m, v)| {
+        (params.par_chunks_mut(BLOCK), grads.par_chunks(BLOCK), self.m.par_chunks_mut(BLOCK), self.v.par_chunks_mut(BLOCK)).into_par_iter().for_each(
+            |(theta, grad, m, v)| {
                 for (((theta, &g), m), v) in theta.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut()) {
                     let gi = g * coef;
                     *m = b1 * *m + (1.0 - b1) * gi;
                     *v = b2 * *v + (1.0 - b2) * gi * gi;
                     *theta -= lr * (*m / bc1) / ((*v / bc2).sqrt() + eps);
                 }
-            });
+            },
+        );
         norm
     }
 }

@@ -121,10 +121,8 @@ impl EnsembleLoss {
         let span = self.max_logvar - self.min_logvar;
         let scale = 1.0 / (batch * s) as f32;
         let mut losses = vec![0.0; self.members];
-        (params.par_chunks(p), grads.par_chunks_mut(p), ws.par_iter_mut(), losses.par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(m, (params, grads, ws, loss))| {
+        (params.par_chunks(p), grads.par_chunks_mut(p), ws.par_iter_mut(), losses.par_iter_mut()).into_par_iter().enumerate().for_each(
+            |(m, (params, grads, ws, loss))| {
                 let x = &x[m * batch * width..(m + 1) * batch * width];
                 let y = &y[m * batch * s..(m + 1) * batch * s];
                 let out = forward(&self.arch, params, x, batch, ws, 1);
@@ -145,7 +143,8 @@ impl EnsembleLoss {
                 }
                 *loss = total / (batch * s) as f64;
                 backward(&self.arch, params, x, batch, &d_out, ws, grads, 1);
-            });
+            },
+        );
         losses
     }
 }

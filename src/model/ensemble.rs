@@ -37,12 +37,7 @@ impl Ensemble {
     /// (Tschantz), drawn member after member, layer after layer, from `rng`.
     pub fn new(shape: EnsembleShape, rng: &mut ChaCha8Rng) -> Result<Self> {
         let e = shape.members;
-        let sizes = [
-            (shape.input, shape.hidden),
-            (shape.hidden, shape.hidden),
-            (shape.hidden, shape.hidden),
-            (shape.hidden, 2 * shape.output),
-        ];
+        let sizes = [(shape.input, shape.hidden), (shape.hidden, shape.hidden), (shape.hidden, shape.hidden), (shape.hidden, 2 * shape.output)];
         let mut layers = Vec::with_capacity(4);
         for (i, &(fan_in, fan_out)) in sizes.iter().enumerate() {
             let mut w = Vec::with_capacity(e * fan_in * fan_out);

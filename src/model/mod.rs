@@ -17,9 +17,9 @@ mod reward;
 mod train;
 
 pub use adam::Adam;
+pub use backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
 pub use buffer::{ReplayBuffer, Transition};
 pub use config::{ModelConfig, Retrain, RewardInput, RewardSource};
-pub use backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
 pub use dense::{matmul, Activation, Architecture, Dense, Mlp, Operand, Scratch};
 pub use ensemble::{Ensemble, EnsembleShape};
 pub use inference::Inference;

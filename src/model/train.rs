@@ -43,12 +43,7 @@ fn permutation(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
 }
 
 /// Train a fresh model on `buffer`. `init` draws the weights, `batches` the permutations.
-pub fn train(
-    buffer: &ReplayBuffer,
-    config: &ModelConfig,
-    init: &mut ChaCha8Rng,
-    batches: &mut ChaCha8Rng,
-) -> Result<(LearnedModel, TrainReport), TrainError> {
+pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng, batches: &mut ChaCha8Rng) -> Result<(LearnedModel, TrainReport), TrainError> {
     if buffer.is_empty() {
         return Err(TrainError::Empty);
     }
@@ -56,14 +51,7 @@ pub fn train(
     let transitions = buffer.transitions();
     let (n, s, a) = (transitions.len(), transitions[0].state.len(), transitions[0].action.len());
     let e = config.ensemble_size;
-    let shape = EnsembleShape {
-        members: e,
-        input: s + a,
-        output: s,
-        hidden: config.hidden,
-        min_logvar: config.min_logvar,
-        max_logvar: config.max_logvar,
-    };
+    let shape = EnsembleShape { members: e, input: s + a, output: s, hidden: config.hidden, min_logvar: config.min_logvar, max_logvar: config.max_logvar };
     let ensemble = Ensemble::new(shape, init)?;
     let reward = match config.reward {
         RewardSource::Learned => Some(RewardModel::new(s + a, config.hidden, init)?),
@@ -84,13 +72,8 @@ pub fn train(
 
     // One flat buffer for both models (the ensemble member-major, then the reward model),
     // trained with the hand-written gradients of `model::backprop`.
-    let ensemble_loss = EnsembleLoss {
-        arch: ensemble.architecture(),
-        members: e,
-        state: s,
-        min_logvar: config.min_logvar as f32,
-        max_logvar: config.max_logvar as f32,
-    };
+    let ensemble_loss =
+        EnsembleLoss { arch: ensemble.architecture(), members: e, state: s, min_logvar: config.min_logvar as f32, max_logvar: config.max_logvar as f32 };
     let mut params = ensemble.member_major()?;
     let split = params.len();
     let reward_arch = reward.as_ref().map(|r| r.architecture());

@@ -183,7 +183,15 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
 
 /// Tschantz's rollout: per candidate Σ_t mean_m r(s_t, a_t) + λ·EV_t, with EV_t measured on the
 /// members' predicted state changes at step t (seed Eq. 18; DESIGN.md §2).
-fn rollout(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], candidates: &[f64], h: usize, a: usize, streams: &mut DecisionStreams) -> Result<Scores, String> {
+fn rollout(
+    config: &CemConfig,
+    model: &dyn Dynamics,
+    obs: &[f64],
+    candidates: &[f64],
+    h: usize,
+    a: usize,
+    streams: &mut DecisionStreams,
+) -> Result<Scores, String> {
     let (e, s, n) = (model.members(), model.state_dim(), candidates.len() / (h * a));
     let norm = model.delta_normalizer();
     let mut states: Vec<f32> = (0..e * n).flat_map(|_| obs.iter().map(|&x| x as f32)).collect();
@@ -230,7 +238,7 @@ fn rollout(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], candidates: &[
 mod tests {
     use super::*;
     use crate::plan::info_gain::DeltaNormalizer;
-    
+
     /// A one-state, one-step model: the state never moves; the reward is a function of the
     /// action; member m predicts a next state of `spread(a)·m`, so members disagree where
     /// `spread` is large.

@@ -4,8 +4,8 @@ use serde::{Deserialize, Serialize};
 
 use super::info_gain::K;
 use super::{CemConfig, CemPlanner, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, Planner, RandomConfig, RandomPlanner};
-use crate::model::ModelConfig;
 use crate::env::ActionBounds;
+use crate::model::ModelConfig;
 use crate::settings::{deserialize_table, SettingError};
 
 /// One planner's hyperparameters, tagged by its kind.

@@ -110,13 +110,7 @@ impl DeltaNormalizer {
 /// Epistemic value of one predicted step, Eq. (18): H(aggregate) − (1/M) Σ_m H(p_m).
 /// `means[m]`, `vars[m]` are member m's Gaussian (diagonal, already normalised); the
 /// aggregate's entropy is estimated from `samples_per_member` draws of each member.
-pub fn epistemic_value(
-    means: &[&[f64]],
-    vars: &[&[f64]],
-    samples_per_member: usize,
-    estimator: Estimator,
-    rng: &mut ChaCha8Rng,
-) -> f64 {
+pub fn epistemic_value(means: &[&[f64]], vars: &[&[f64]], samples_per_member: usize, estimator: Estimator, rng: &mut ChaCha8Rng) -> f64 {
     let mut gain = InfoGain::new(estimator, samples_per_member);
     gain.members.extend(means.iter().zip(vars).flat_map(|(m, v)| m.iter().chain(v.iter()).copied()));
     gain.value(means[0].len(), rng)

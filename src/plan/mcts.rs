@@ -289,17 +289,14 @@ pub fn search(
         }
         // Rollouts from the leaves to the horizon, stepped together.
         let leaves: Vec<NodeId> = paths.iter().map(|p| *p.last().expect("a path has the root")).collect();
-        let steps: Vec<usize> = leaves
-            .iter()
-            .map(|l| horizon.saturating_sub(tree.depth[l.0 as usize] as usize).min(config.rollout_horizon.unwrap_or(usize::MAX)))
-            .collect();
+        let steps: Vec<usize> =
+            leaves.iter().map(|l| horizon.saturating_sub(tree.depth[l.0 as usize] as usize).min(config.rollout_horizon.unwrap_or(usize::MAX))).collect();
         let mut states: Vec<f64> = leaves.iter().flat_map(|&l| tree.state(l).to_vec()).collect();
         let (mut returns, mut discount) = (vec![0.0; batch], 1.0);
         for t in 0..steps.iter().copied().max().unwrap_or(0) {
             let active: Vec<usize> = (0..batch).filter(|&i| steps[i] > t).collect();
             let from: Vec<f64> = active.iter().flat_map(|&i| states[i * dim..(i + 1) * dim].to_vec()).collect();
-            let actions: Vec<f64> =
-                active.iter().flat_map(|&i| source.sample(tree.depth[leaves[i].0 as usize] as usize + t, &mut streams.rollout)).collect();
+            let actions: Vec<f64> = active.iter().flat_map(|&i| source.sample(tree.depth[leaves[i].0 as usize] as usize + t, &mut streams.rollout)).collect();
             let step = mean_steps(model, &from, &actions, active.len(), None, &mut streams.ev_samples)?;
             model_evals += e * active.len() as u64;
             for (j, &i) in active.iter().enumerate() {
@@ -352,10 +349,7 @@ fn tree_stats(result: &SearchResult, cem_evals: u64, bounds: &ActionBounds, tree
     let t = &result.tree;
     let children: Vec<NodeId> = t.children(ROOT).collect();
     let a = t.action_dim;
-    let child_action_std = (0..a)
-        .map(|k| std_dev(children.iter().map(|&c| t.action(c)[k] / (bounds.high[k] - bounds.low[k]))))
-        .sum::<f64>()
-        / a as f64;
+    let child_action_std = (0..a).map(|k| std_dev(children.iter().map(|&c| t.action(c)[k] / (bounds.high[k] - bounds.low[k])))).sum::<f64>() / a as f64;
     let q = t.q(result.best);
     let q_ev = tree_info_gain.then(|| t.q_ev(result.best));
     DecisionStats {
@@ -479,7 +473,7 @@ mod tests {
     use super::*;
     use crate::plan::info_gain::DeltaNormalizer;
     use crate::plan::PURPOSES;
-        use std::cell::Cell;
+    use std::cell::Cell;
 
     /// A deterministic 1-D world: s' = s + a; every member agrees; reward r(s, a).
     struct Line {
@@ -551,7 +545,17 @@ mod tests {
     fn mcts_finds_a_narrow_high_reward_branch_behind_a_trap() {
         // From s = 0: negative actions pay 0.2 at once (the trap); only s + a > 1.2, two
         // positive steps away, pays 1.0 a step. Best first action: positive (value 2.0 vs 1.2).
-        let model = Line { reward: |s, a| if s + a > 1.2 { 1.0 } else if a < 0.0 { 0.2 } else { 0.0 } };
+        let model = Line {
+            reward: |s, a| {
+                if s + a > 1.2 {
+                    1.0
+                } else if a < 0.0 {
+                    0.2
+                } else {
+                    0.0
+                }
+            },
+        };
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 400, children: 4, max_depth: 3, c: 0.5, gamma: 1.0, ..TreeConfig::default() };
         let mut found = 0;
@@ -588,12 +592,25 @@ mod tests {
 
     #[test]
     fn batched_leaves_are_deterministic_count_every_simulation_and_still_avoid_the_trap() {
-        let model = Line { reward: |s, a| if s + a > 1.2 { 1.0 } else if a < 0.0 { 0.2 } else { 0.0 } };
+        let model = Line {
+            reward: |s, a| {
+                if s + a > 1.2 {
+                    1.0
+                } else if a < 0.0 {
+                    0.2
+                } else {
+                    0.0
+                }
+            },
+        };
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 400, children: 4, max_depth: 3, c: 0.5, gamma: 1.0, leaf_batch: 8, ..TreeConfig::default() };
         let mut found = 0;
         for seed in 0..10 {
-            let go = || search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut DecisionStreams::new(&["narrow-batched", &seed.to_string()])).unwrap();
+            let go = || {
+                search(&config, 3, &model, &Uniform(bounds.clone()), &[0.0], 1, None, &mut DecisionStreams::new(&["narrow-batched", &seed.to_string()]))
+                    .unwrap()
+            };
             let (r, again) = (go(), go());
             assert_eq!(r.tree, again.tree, "seed {seed}: the same tree twice");
             let t = &r.tree;
@@ -674,7 +691,10 @@ mod tests {
                 // EV is one constant: it shifts every candidate's return alike, so the decision
                 // is λ = 0's, bit for bit; only the predicted EV tells them apart.
                 assert_eq!(off.action, on.action);
-                assert_eq!((off.stats.sigma0, off.stats.mu0_distance, off.stats.predicted_return), (on.stats.sigma0, on.stats.mu0_distance, on.stats.predicted_return));
+                assert_eq!(
+                    (off.stats.sigma0, off.stats.mu0_distance, off.stats.predicted_return),
+                    (on.stats.sigma0, on.stats.mu0_distance, on.stats.predicted_return)
+                );
                 assert!(on.stats.info_gain.is_some() && off.stats.info_gain.is_none());
             }
         }

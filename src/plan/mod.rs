@@ -16,7 +16,10 @@ mod tree;
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
 pub use config::PlannerConfig;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
-pub use mcts::{search, ActionSource, OFF_MEAN, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform};
+pub use mcts::{
+    search, ActionSource, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform,
+    OFF_MEAN,
+};
 pub use random::{RandomConfig, RandomPlanner};
 pub use streams::{DecisionStreams, PURPOSES};
 pub use tree::{NodeId, Tree, ROOT};
