@@ -89,7 +89,9 @@ fn sigkill_anywhere_then_resume_gives_the_uninterrupted_results() {
     // Chosen points (one trial at a time, so each point is one place): mid-write (the
     // temporary file synced, not renamed) early, in the middle and late; mid-training, in the
     // first and in a later training. Then five kills at random times with two trials at once.
-    let mut kills: Vec<(String, String, Vec<(&str, String)>)> = ["write:1", "write:17", "write:40", "train:1", "train:95"]
+    // (what, threads, environment)
+    type Kill<'a> = (String, String, Vec<(&'a str, String)>);
+    let mut kills: Vec<Kill> = ["write:1", "write:17", "write:40", "train:1", "train:95"]
         .iter()
         .map(|point| (format!("stalled at {point}"), "1".to_string(), vec![("MCTS_CEM_STALL", point.to_string())]))
         .collect();

@@ -51,10 +51,10 @@ fn one_step_from_gymnasium_state_agrees_to_float32_rounding() {
         let step = env.step(&[row.action]);
         assert_eq!(step.terminated, row.terminated, "row {i}: termination");
         let scale = [prev[0].abs() + row.state[1].abs(), prev[1].abs() + 0.004];
-        for k in 0..2 {
+        for (k, &scale) in scale.iter().enumerate() {
             let ours = step.obs[k];
             let theirs = row.state[k];
-            let ulps = (ours - theirs).abs() / f32_ulp(scale[k]);
+            let ulps = (ours - theirs).abs() / f32_ulp(scale);
             worst = worst.max(ulps);
             assert!(ulps <= 1.0, "row {i} component {k}: {ours} vs gymnasium {theirs} ({ulps:.2} f32 ulps)");
             exact += ((ours as f32) as f64 == theirs) as usize;

@@ -73,6 +73,7 @@ fn forward<'w>(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, ws: 
 
 /// The backward pass after [`forward`] on the same `x`: `d_out` [rows, out] is ∂loss/∂output;
 /// the parameter gradients are added to `grads`.
+#[allow(clippy::too_many_arguments)]
 fn backward(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, d_out: &[f32], ws: &mut Workspace, grads: &mut [f32], threads: usize) {
     let n = arch.layers.len();
     let Workspace { pre, post, grad, below } = ws;

@@ -22,18 +22,12 @@ const ROUNDER: f32 = 12_582_912.0;
 /// [−87.34, 88]; NaN stays NaN.
 #[inline(always)]
 pub fn exp(x: f32) -> f32 {
-    let x = if x > HI {
-        HI
-    } else if x < LO {
-        LO
-    } else {
-        x
-    };
+    let x = x.clamp(LO, HI); // NaN stays NaN
     let t = x * LOG2E + ROUNDER;
     let n = t - ROUNDER;
     let r = x - n * C1 - n * C2;
     let z = r * r;
-    let p = ((((1.987_569_1e-4 * r + 1.398_2e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2) * r + 1.666_666_5e-1) * r + 5.000_000_1e-1;
+    let p = ((((1.987_569_1e-4 * r + 1.398_2e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2) * r + 1.666_666_5e-1) * r + 0.5; // Cephes' 5.0000001e-1, which is 0.5 in f32
     let y = p * z + r + 1.0;
     // n + 127 in the exponent field: t's low mantissa bits hold n (offset by ROUNDER's).
     let exponent = (t.to_bits() as i32 - ROUNDER.to_bits() as i32 + 127) as u32;

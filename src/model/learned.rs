@@ -39,6 +39,9 @@ impl Normalization {
     }
 }
 
+/// One value per member, pair and state dimension: [E][N][S].
+pub type PerMember = Vec<Vec<Vec<f32>>>;
+
 pub struct LearnedModel {
     pub norm: Normalization,
     pub ensemble: Ensemble,
@@ -75,7 +78,7 @@ impl LearnedModel {
 
     /// Every member's predicted delta for each (state, action), normalised units:
     /// (means, variances), each [E][N][S].
-    pub fn member_predictions(&self, pairs: &[(&[f64], &[f64])]) -> Result<(Vec<Vec<Vec<f32>>>, Vec<Vec<Vec<f32>>>)> {
+    pub fn member_predictions(&self, pairs: &[(&[f64], &[f64])]) -> Result<(PerMember, PerMember)> {
         let e = self.ensemble.shape.members;
         let (n, width) = (pairs.len(), self.ensemble.shape.input);
         let one = self.norm.inputs(pairs);

@@ -101,7 +101,10 @@ pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng,
                 break;
             }
             let b = end - start;
-            (x.clear(), y.clear(), rx.clear(), ry.clear());
+            x.clear();
+            y.clear();
+            rx.clear();
+            ry.clear();
             for perm in &perms {
                 for &i in &perm[start..end] {
                     x.extend_from_slice(&inputs[i * width..(i + 1) * width]);
