@@ -19,5 +19,7 @@ impl InputError {
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code when some trial failed (the others ran and their results stand).
 pub const EXIT_TRIAL_FAILED: i32 = 1;
+/// Exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
+pub const EXIT_INTERRUPTED: i32 = 130;
 /// Exit code of `estimate --limit-hours` when the projection is over the limit and not confirmed.
 pub const EXIT_NEEDS_CONFIRMATION: i32 = 3;

@@ -8,6 +8,7 @@ pub mod env;
 pub mod error;
 pub mod experiment;
 pub mod faults;
+pub mod interrupt;
 pub mod model;
 pub mod plan;
 pub mod rng;

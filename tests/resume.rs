@@ -57,7 +57,7 @@ fn a_finished_run_is_skipped_on_rerun_and_dry_run_says_so() {
     let before = tree(&results);
     let again = run(&manifest, &results, &[], &[]);
     assert!(again.status.success());
-    assert!(String::from_utf8_lossy(&again.stdout).contains("0 trial(s) run, 4 already done"));
+    assert!(String::from_utf8_lossy(&again.stdout).contains("0 trial(s) run (0 resumed), 4 already done"));
     assert_eq!(tree(&results), before, "a rerun of a finished manifest writes nothing");
 }
 
@@ -244,4 +244,43 @@ fn merge_combines_shard_trees_and_refuses_gaps_and_conflicts() {
     let conflict = merge(&dir.path().join("merged-2"), &[&shards[0], &shards[1], &copy]);
     assert_eq!(conflict.status.code(), Some(2));
     assert!(stderr(&conflict).contains("seed-7") && stderr(&conflict).contains("different"), "{}", stderr(&conflict));
+}
+
+#[test]
+fn ctrl_c_abandons_the_episodes_in_flight_keeps_the_finished_ones_and_a_rerun_resumes_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    // Long enough episodes that the signal lands inside one.
+    let text = TINY_CEM
+        .replace("episode_steps = 30", "episode_steps = 300")
+        .replace("planned_episodes = 2", "planned_episodes = 1")
+        .replace("horizon = 2\niterations = 2\ncandidates = 12", "horizon = 10\niterations = 3\ncandidates = 300");
+    let manifest = write_manifest(dir.path(), "tiny.toml", &text);
+    let (interrupted, whole) = (dir.path().join("interrupted"), dir.path().join("whole"));
+    assert!(run(&manifest, &whole, &[], &[]).status.success());
+
+    let child = bin().arg("run").arg(&manifest).arg("--results").arg(&interrupted).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let ckpt = interrupted.join("tiny/pendulum/cem/seed-1.ckpt");
+    let started = std::time::Instant::now();
+    while !ckpt.exists() {
+        assert!(started.elapsed().as_secs() < 120, "no checkpoint within 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300)); // into the first planned episode
+    assert!(std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted") && err.contains("again to resume"), "{err}");
+    let kept = mcts_cem::experiment::TrialState::load(&ckpt).expect("the checkpoint of the finished episodes is intact");
+    assert_eq!(kept.episodes_done(), 1, "the seed episode kept, the planned one abandoned");
+    let provenance = std::fs::read_to_string(interrupted.join("tiny/pendulum/cem/seed-1.json")).unwrap();
+    assert!(provenance.contains("\"status\": \"running\""), "an interrupted trial is not a failed one: {provenance}");
+
+    let again = run(&manifest, &interrupted, &[], &[]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(String::from_utf8_lossy(&again.stdout).contains("resumed)"), "{}", String::from_utf8_lossy(&again.stdout));
+    let deterministic = |t: std::collections::BTreeMap<String, Vec<u8>>| -> std::collections::BTreeMap<String, Vec<u8>> {
+        t.into_iter().filter(|(k, _)| k.contains("/seed-") && k.ends_with(".csv") || k.contains("/trajectory-")).collect()
+    };
+    assert_eq!(deterministic(tree(&interrupted)), deterministic(tree(&whole)), "resumed = uninterrupted, byte for byte");
 }

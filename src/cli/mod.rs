@@ -8,7 +8,7 @@ mod replay;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
-use crate::error::{InputError, EXIT_BAD_INPUT, EXIT_TRIAL_FAILED};
+use crate::error::{InputError, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TRIAL_FAILED};
 use crate::experiment::{plan_trials, run, Manifest, RunOptions, TrialStatus};
 
 #[derive(Parser)]
@@ -208,17 +208,32 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
         }
         return Ok(0);
     }
+    crate::interrupt::install().map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
     let summary = run(&manifest, &opts)?;
     let out = opts.results.join(&manifest.name);
+    if !summary.interrupted.is_empty() {
+        eprintln!(
+            "interrupted: the episodes in flight were abandoned; every finished episode is saved. {} trial(s) are partial \
+             or not started: {}.\nRun `mcts-cem run {}` again to resume them.",
+            summary.interrupted.len(),
+            summary.interrupted.join(", "),
+            manifest.path.display()
+        );
+    }
     println!(
-        "{}: {} trial(s) run, {} already done, {} failed in {:.1} s; results in {}",
+        "{}: {} trial(s) run ({} resumed), {} already done, {} failed, {} interrupted in {:.1} s; results in {}",
         manifest.path.display(),
         summary.completed.len(),
+        summary.resumed,
         summary.skipped.len(),
         summary.failed.len(),
+        summary.interrupted.len(),
         summary.seconds,
         out.display()
     );
+    if !summary.interrupted.is_empty() {
+        return Ok(EXIT_INTERRUPTED);
+    }
     if summary.failed.is_empty() {
         return Ok(0);
     }

@@ -65,6 +65,9 @@ pub fn run_episode(
     let mut stats = Vec::new();
     let mut trajectory = Vec::new();
     let terminated = loop {
+        if crate::interrupt::requested() {
+            return Err(crate::interrupt::INTERRUPTED.into());
+        }
         let started = Instant::now();
         let step_index = stats.len();
         let decision = planner.plan(&obs, model, &mut streams(step_index)).map_err(|e| format!("decision {step_index}: {e}"))?;

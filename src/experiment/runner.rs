@@ -9,7 +9,7 @@ use super::manifest::Manifest;
 use super::provenance::{git_commit, kernels};
 use super::store::{archive_stale, trial_status, TrialPaths, TrialStatus};
 use super::trial::TrialConfig;
-use super::trial_run::{run_trial, TrialContext};
+use super::trial_run::{run_trial, TrialContext, TrialEnd};
 use crate::error::InputError;
 
 #[derive(Debug, Clone)]
@@ -40,6 +40,10 @@ pub struct RunSummary {
     pub skipped: Vec<String>,
     pub completed: Vec<String>,
     pub failed: Vec<(String, String)>,
+    /// Trials left partial or not started because the run was interrupted (Ctrl-C, SIGTERM).
+    pub interrupted: Vec<String>,
+    /// Trials that continued from a checkpoint.
+    pub resumed: usize,
     pub seconds: f64,
 }
 
@@ -162,10 +166,13 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     // `par_iter` would split the list in halves.)
     let queue = seed_major(&todo, &manifest.seeds);
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<(), String>>>> = queue.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let slots: Vec<std::sync::Mutex<Option<Result<TrialEnd, String>>>> = queue.iter().map(|_| std::sync::Mutex::new(None)).collect();
     pool.scope(|scope| {
         for _ in 0..opts.threads.min(queue.len()) {
             scope.spawn(|_| loop {
+                if crate::interrupt::requested() {
+                    break; // no new trial after Ctrl-C
+                }
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let Some(p) = queue.get(i) else { break };
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_trial(&p.config, &ctx)))
@@ -174,11 +181,14 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
             });
         }
     });
-    let outcomes = queue.iter().zip(slots).map(|(p, slot)| (p.config.id(), slot.into_inner().expect("a result slot").expect("every trial ran")));
+    // A trial never started (the run was interrupted) ends as an interrupted one.
+    let outcomes = queue.iter().zip(slots).map(|(p, slot)| (p.config.id(), slot.into_inner().expect("a result slot").unwrap_or(Ok(TrialEnd::Interrupted))));
+    summary.resumed = queue.iter().filter(|p| matches!(p.status, TrialStatus::Partial { .. })).count();
     bar.finish_and_clear();
     for (id, result) in outcomes {
         match result {
-            Ok(()) => summary.completed.push(id),
+            Ok(TrialEnd::Complete) => summary.completed.push(id),
+            Ok(TrialEnd::Interrupted) => summary.interrupted.push(id),
             Err(why) => summary.failed.push((id, why)),
         }
     }

@@ -68,8 +68,17 @@ impl EpisodeStreams {
     }
 }
 
+/// How a trial's run ended, when it did not fail.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrialEnd {
+    Complete,
+    /// Stopped by Ctrl-C or SIGTERM: the episode in flight abandoned, every finished one in the
+    /// checkpoint, the provenance still `running`; rerunning resumes it.
+    Interrupted,
+}
+
 /// Run (or resume) `trial` to completion. The error is a message for the run's summary.
-pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> {
+pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, String> {
     let paths = TrialPaths::new(ctx.results, trial);
     let hash = trial.hash();
     let commit = git_commit();
@@ -77,7 +86,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
     paths.remove_leftovers(false).map_err(|e| format!("{}: {e}", paths.dir.display()))?;
 
     let mut state = match trial_status(&paths, &hash) {
-        TrialStatus::Done => return Ok(()),
+        TrialStatus::Done => return Ok(TrialEnd::Complete),
         TrialStatus::Partial { .. } => {
             let mut state = TrialState::load(&paths.checkpoint)?;
             state.resumed_at.push(state.episodes_done());
@@ -128,8 +137,9 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<(), String> 
         Ok(()) => {
             write_provenance(&provenance(TrialStatusTag::Complete, &state, None))?;
             std::fs::remove_file(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;
-            Ok(())
+            Ok(TrialEnd::Complete)
         }
+        Err(_) if crate::interrupt::requested() => Ok(TrialEnd::Interrupted),
         Err(why) => {
             // Best effort: the failure itself may be that nothing can be written.
             let _ = write_provenance(&provenance(TrialStatusTag::Failed, &state, Some(why.clone())));
@@ -146,6 +156,9 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
     let write = |path: &Path, text: String| write_atomic(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()));
 
     for episode in state.episodes_done()..trial.episodes() {
+        if crate::interrupt::requested() {
+            return Err(crate::interrupt::INTERRUPTED.into());
+        }
         let started = Instant::now();
         let phase = if episode < trial.seed_episodes { Phase::Seed } else { Phase::Plan };
         // Tschantz's protocol: a fresh model, trained on everything so far, before every

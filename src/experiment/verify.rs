@@ -49,7 +49,7 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
         let ctx = TrialContext { results: scratch.path(), manifest_file: &manifest.path, threads: 1, on_episode: &|_, _, _| {} };
         let difference = match run_trial(&trial, &ctx) {
             Err(why) => Some(format!("the rerun failed: {why}")),
-            Ok(()) => {
+            Ok(_) => {
                 let read = |path: &Path| std::fs::read_to_string(path).map_err(|e| InputError::new(format!("{}: {e}", path.display())));
                 let (committed_paths, rerun_paths) = (TrialPaths::new(results, &planned.config), TrialPaths::new(scratch.path(), &trial));
                 let first = trial.episodes();

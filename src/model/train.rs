@@ -28,6 +28,8 @@ pub enum TrainError {
     Diverged { epoch: usize, which: String, loss: f64 },
     #[error("the replay buffer is empty: nothing to train on")]
     Empty,
+    #[error("{}", crate::interrupt::INTERRUPTED)]
+    Interrupted,
     #[error("candle: {0}")]
     Candle(#[from] candle_core::Error),
 }
@@ -91,6 +93,9 @@ pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng,
     let (mut x, mut y, mut rx, mut ry) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for epoch in 0..config.epochs {
         crate::faults::stall(crate::faults::Point::Train);
+        if crate::interrupt::requested() {
+            return Err(TrainError::Interrupted);
+        }
         let perms: Vec<Vec<usize>> = (0..e).map(|_| permutation(n, batches)).collect();
         let (mut nll_sum, mut mse_sum, mut steps) = (0.0, 0.0, 0);
         let mut start = 0;
