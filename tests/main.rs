@@ -3,6 +3,7 @@
 mod common;
 
 mod analysis;
+mod committed;
 mod determinism;
 mod docs;
 mod envs;
