@@ -118,3 +118,26 @@ fn bad_command_lines_exit_2() {
     let out = bin().args(["frobnicate"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_results_or_report_path_that_is_a_file_is_one_bad_input_error_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    let out = run(&manifest, &file.join("results"), &[], &[]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--results") && stderr(&out).contains("is a file"), "{}", stderr(&out));
+    assert_eq!(stderr(&out).matches("error").count(), 1, "one error, not one per trial: {}", stderr(&out));
+
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &["--only", "random__action_repeat-1"], &[]).status.success());
+    let out = bin().arg("analyze").arg(results.join("small")).arg("--report").arg(&file).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--report"), "{}", stderr(&out));
+    // The results root: every manifest's tree under it.
+    let report = dir.path().join("report");
+    let out = bin().arg("analyze").arg(&results).arg("--report").arg(&report).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(report.join("small/summary.md").exists());
+}

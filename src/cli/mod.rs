@@ -6,7 +6,7 @@ mod estimate;
 mod replay;
 
 use clap::{Args, Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::error::{InputError, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TRIAL_FAILED};
 use crate::experiment::{plan_trials, run, Manifest, RunOptions, TrialStatus};
@@ -117,7 +117,7 @@ struct BenchReportArgs {
 
 #[derive(Args)]
 struct AnalyzeArgs {
-    /// A manifest's results directory, e.g. results/smoke.
+    /// A manifest's results directory, e.g. results/smoke, or the results root (every manifest under it).
     results: PathBuf,
     /// Where figures and tables go (`<report>/<manifest>/`).
     #[arg(long, default_value = "report")]
@@ -208,6 +208,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
         }
         return Ok(0);
     }
+    writable_dir(&opts.results, "--results")?;
     crate::interrupt::install().map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
     let summary = run(&manifest, &opts)?;
     let out = opts.results.join(&manifest.name);
@@ -276,9 +277,44 @@ fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
 }
 
 fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
-    let written = crate::analysis::analyze(&args.results, &args.report)?;
-    for path in &written {
-        println!("wrote {}", path.display());
+    writable_dir(&args.report, "--report")?;
+    // `results/` itself: every manifest's tree under it, in name order.
+    let trees: Vec<PathBuf> = if holds_trials(&args.results, 3) || !holds_trials(&args.results, 4) {
+        vec![args.results.clone()]
+    } else {
+        let mut dirs: Vec<PathBuf> = std::fs::read_dir(&args.results)?.flatten().map(|e| e.path()).filter(|p| holds_trials(p, 3)).collect();
+        dirs.sort();
+        dirs
+    };
+    for tree in &trees {
+        for path in crate::analysis::analyze(tree, &args.report)? {
+            println!("wrote {}", path.display());
+        }
     }
     Ok(0)
+}
+
+/// Whether some `seed-<k>.json` lies `depth` directories below `dir` (3 for a manifest's results
+/// tree `<env>/<planner>/`, 4 for the results root).
+fn holds_trials(dir: &Path, depth: usize) -> bool {
+    let Ok(entries) = std::fs::read_dir(dir) else { return false };
+    entries.flatten().map(|e| e.path()).any(|p| {
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if depth == 1 {
+            name.starts_with("seed-") && name.ends_with(".json")
+        } else {
+            p.is_dir() && !name.starts_with("stale-") && holds_trials(&p, depth - 1)
+        }
+    })
+}
+
+/// `path` is, or can be made, a directory this process writes in: else one bad-input error that
+/// names the flag, before anything runs.
+fn writable_dir(path: &Path, flag: &str) -> Result<(), InputError> {
+    let bad = |why: &str| InputError::new(format!("{flag} {}: {why}", path.display()));
+    let existing = path.ancestors().find(|a| a.exists()).unwrap_or(Path::new("."));
+    if !existing.is_dir() {
+        return Err(bad(&format!("{} is a file, expected a directory", existing.display())));
+    }
+    tempfile::tempdir_in(existing).map(drop).map_err(|e| bad(&format!("cannot write in {}: {e}", existing.display())))
 }
