@@ -55,6 +55,11 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ("NaN lambda", format!("{ok}{}", cem("lambda = nan")), "lambda"),
         ("top_k above candidates", format!("{ok}{}", cem("candidates = 20\ntop_k = 30")), "top_k"),
         ("unknown estimator", format!("{ok}{}", cem("estimator = \"knn\"")), "knn"),
+        (
+            "a sweep of a key only some planners have, with no planners list",
+            format!("{ok}{}\n[[sweeps]]\nkey = \"planner.horizon\"\nvalues = [2, 3]\n", cem("horizon = 2")),
+            "\"random\" has no `horizon`: name the planners that have it, `planners = [\"cem\"]`",
+        ),
     ]
 }
 

@@ -341,6 +341,26 @@ impl Ctx<'_> {
                     return Err(err(SettingError::new("planners", why)));
                 }
             }
+            if sweep.planners.is_none() && parts[0] == "planner" {
+                // Swept on every planner: say which planners lack the key, and which to name.
+                let has_key = |p: &PlannerEntry| {
+                    let mut table = p.table.clone();
+                    super::trial::set_path(&mut table, &parts[1..], sweep.values[0].clone()).is_ok()
+                        && PlannerConfig::from_table(p.config.kind(), table).is_ok()
+                };
+                let (with, without): (Vec<&PlannerEntry>, Vec<&PlannerEntry>) = planners.iter().partition(|p| has_key(p));
+                if !with.is_empty() && !without.is_empty() {
+                    let names = |ps: &[&PlannerEntry]| quoted_list(&ps.iter().map(|p| p.label.as_str()).collect::<Vec<_>>());
+                    let why = format!(
+                        "sweeps every planner, but {} {} no `{}`: name the planners that have it, `planners = [{}]`",
+                        names(&without),
+                        if without.len() == 1 { "has" } else { "have" },
+                        parts[1..].join("."),
+                        names(&with)
+                    );
+                    return Err(err(SettingError::new("planners", why)));
+                }
+            }
             out.push(Sweep { key: sweep.key.clone(), values: sweep.values.clone(), planners: labels, line });
         }
         Ok(out)

@@ -148,7 +148,7 @@ fn variants<'a>(sweeps: &[&'a Sweep]) -> Vec<Vec<&'a toml::Value>> {
 /// Set a key (dotted path) to `value`, creating intermediate tables. A key the settings do not
 /// have is caught when the table is deserialized (`deny_unknown_fields`), so a typo in a sweep
 /// is an error, never the same trial run under several names.
-fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value) -> Result<(), SettingError> {
+pub(super) fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Value) -> Result<(), SettingError> {
     let (last, parents) = path.split_last().expect("non-empty path");
     let mut current = table;
     for part in parents {
