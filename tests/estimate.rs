@@ -64,3 +64,16 @@ fn bench_report_tabulates_the_figures_and_projects_the_manifests() {
     assert!(md.contains("| pendulum | cem |") && md.contains("| pendulum | mcts-random |"), "{md}");
     assert!(md.contains(&format!("| `{}` | 2 |", manifest.display())), "{md}");
 }
+
+#[test]
+fn estimate_finds_the_repository_bench_figures_from_anywhere_and_totals_each_manifest() {
+    let repo = crate::common::repo();
+    let elsewhere = tempfile::tempdir().unwrap();
+    let manifests = [repo.join("experiments/ablations/pendulum_lambda.toml"), repo.join("experiments/ablations/pendulum_compute_matched_cem.toml")];
+    let out = bin().current_dir(elsewhere.path()).arg("estimate").args(&manifests).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(out.status.success(), "{text}{}", stderr(&out));
+    assert!(text.contains("ablation_pendulum_lambda ") && text.contains("10 trial(s) to run, projected"), "{text}");
+    assert!(text.contains("ablation_pendulum_compute_matched_cem") && text.contains("5 trial(s) to run, projected"), "{text}");
+    assert!(text.contains(&format!("from {}", repo.join("results/bench").display())), "{text}");
+}

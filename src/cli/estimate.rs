@@ -3,7 +3,7 @@
 //! episodes not yet in `results/`.
 
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::error::{InputError, EXIT_NEEDS_CONFIRMATION};
 use crate::experiment::estimate::{human, project, wall_seconds};
@@ -17,12 +17,13 @@ pub struct EstimateArgs {
     /// Trials run in parallel.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
     threads: u16,
-    /// Root of the results tree (finished episodes are not counted).
-    #[arg(long, default_value = "results")]
-    results: PathBuf,
-    /// The benchmark figures (plan.json, model.json).
-    #[arg(long, default_value = "results/bench")]
-    bench: PathBuf,
+    /// Root of the results tree (finished episodes are not counted); by default the repository's
+    /// `results/` (found from the working directory, else from the first manifest's path).
+    #[arg(long)]
+    results: Option<PathBuf>,
+    /// The benchmark figures (plan.json, model.json); by default the repository's `results/bench`.
+    #[arg(long)]
+    bench: Option<PathBuf>,
     /// Exit 3 when the projection exceeds this many hours, unless `--confirmed`.
     #[arg(long, value_name = "HOURS")]
     limit_hours: Option<f64>,
@@ -31,25 +32,51 @@ pub struct EstimateArgs {
     confirmed: bool,
 }
 
+/// The repository the manifests belong to: the working directory when it has `results/bench`,
+/// else the nearest directory above the first manifest that has it.
+fn repository(manifests: &[PathBuf]) -> PathBuf {
+    let has_bench = |dir: &Path| dir.join("results/bench/plan.json").exists();
+    if has_bench(Path::new(".")) {
+        return PathBuf::from(".");
+    }
+    let first = manifests.first().and_then(|m| std::fs::canonicalize(m).ok());
+    first.as_deref().and_then(|m| m.ancestors().find(|d| has_bench(d)).map(Path::to_path_buf)).unwrap_or_else(|| PathBuf::from("."))
+}
+
 pub fn estimate(args: EstimateArgs) -> anyhow::Result<i32> {
-    let rates = Rates::load(&args.bench).map_err(InputError::new)?;
+    let repo = repository(&args.manifests);
+    let bench = args.bench.clone().unwrap_or_else(|| repo.join("results/bench"));
+    let results = args.results.clone().unwrap_or_else(|| repo.join("results"));
+    let rates = Rates::load(&bench).map_err(InputError::new)?;
     let threads = args.threads as usize;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut all = Vec::new();
-    println!("{:<22} {:<44} {:>6} {:>12}", "manifest", "env / planner", "trials", "each (longest)");
+    let mut rows = Vec::new(); // (manifest, group, trials, longest)
+    let mut totals = Vec::new(); // (manifest, trials, wall seconds)
     for path in &args.manifests {
         let manifest = Manifest::load(path)?;
-        let projection = project(&manifest, Some(&args.results), &rates)?;
+        let projection = project(&manifest, Some(&results), &rates)?;
         for (key, n, seconds) in &projection.groups {
-            println!("{:<22} {key:<44} {n:>6} {:>12}", manifest.name, human(*seconds));
+            rows.push((manifest.name.clone(), key.clone(), n.to_string(), human(*seconds)));
         }
         if projection.groups.is_empty() {
-            println!("{:<22} every trial is finished", manifest.name);
+            rows.push((manifest.name.clone(), "every trial is finished".into(), "0".into(), "–".into()));
         }
+        totals.push((manifest.name.clone(), projection.trials.len(), wall_seconds(&projection.trials, threads, cores)));
         all.extend(projection.trials);
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let width = |f: &dyn Fn(&(String, String, String, String)) -> usize, title: &str| rows.iter().map(f).chain([title.chars().count()]).max().unwrap_or(0);
+    let (wm, wg) = (width(&|r| r.0.chars().count(), "manifest"), width(&|r| r.1.chars().count(), "env / planner"));
+    println!("{:<wm$}  {:<wg$}  {:>6}  {:>14}", "manifest", "env / planner", "trials", "each (longest)");
+    for (m, g, n, longest) in &rows {
+        println!("{m:<wm$}  {g:<wg$}  {n:>6}  {longest:>14}");
+    }
+    println!();
+    for (m, n, seconds) in &totals {
+        println!("{m:<wm$}  {n:>4} trial(s) to run, projected {} on {threads} thread(s)", human(*seconds));
+    }
     let wall = wall_seconds(&all, threads, cores);
-    println!("{} trial(s) to run; projected wall time on {threads} thread(s): {} (from {}; an upper bound)", all.len(), human(wall), args.bench.display());
+    println!("{} trial(s) to run; projected wall time on {threads} thread(s): {} (from {}; an upper bound)", all.len(), human(wall), bench.display());
     if let Some(limit) = args.limit_hours {
         if wall > limit * 3600.0 && !args.confirmed {
             eprintln!(
