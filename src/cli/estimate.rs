@@ -65,8 +65,8 @@ pub fn estimate(args: EstimateArgs) -> anyhow::Result<i32> {
         totals.push((manifest.name.clone(), projection.trials.len(), wall_seconds(&projection.trials, threads, cores)));
         all.extend(projection.trials);
     }
-    let width = |f: &dyn Fn(&(String, String, String, String)) -> usize, title: &str| rows.iter().map(f).chain([title.chars().count()]).max().unwrap_or(0);
-    let (wm, wg) = (width(&|r| r.0.chars().count(), "manifest"), width(&|r| r.1.chars().count(), "env / planner"));
+    let width = |cells: Vec<&String>, title: &str| cells.iter().map(|c| c.chars().count()).chain([title.chars().count()]).max().unwrap_or(0);
+    let (wm, wg) = (width(rows.iter().map(|r| &r.0).collect(), "manifest"), width(rows.iter().map(|r| &r.1).collect(), "env / planner"));
     println!("{:<wm$}  {:<wg$}  {:>6}  {:>14}", "manifest", "env / planner", "trials", "each (longest)");
     for (m, g, n, longest) in &rows {
         println!("{m:<wm$}  {g:<wg$}  {n:>6}  {longest:>14}");
