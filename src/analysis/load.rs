@@ -4,7 +4,7 @@ use anyhow::Context;
 use polars::prelude::{Column, CsvReadOptions, DataFrame, DataType, SerReader};
 use std::path::{Path, PathBuf};
 
-use crate::experiment::{Provenance, TrialStatusTag};
+use super::provenance::TrialRecord;
 
 /// Every finished trial's episodes, with `env`, `planner` and `seed` columns added.
 pub struct Results {
@@ -14,7 +14,7 @@ pub struct Results {
     /// the failure their provenance records, if any.
     pub incomplete: Vec<(PathBuf, Option<String>)>,
     /// Provenance of every trial in the frame, in the same order.
-    pub provenance: Vec<Provenance>,
+    pub provenance: Vec<TrialRecord>,
 }
 
 /// Load `results/<manifest>/<env>/<planner>/seed-<k>.csv` for every complete trial.
@@ -74,11 +74,11 @@ fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
 
 fn failure(path: &Path) -> Option<String> {
     let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str::<Provenance>(&text).ok()?.failure
+    TrialRecord::parse(&text)?.failure
 }
 
-fn complete_provenance(path: &Path) -> Option<Provenance> {
-    std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<Provenance>(&t).ok()).filter(|p| p.status == TrialStatusTag::Complete)
+fn complete_provenance(path: &Path) -> Option<TrialRecord> {
+    std::fs::read_to_string(path).ok().and_then(|t| TrialRecord::parse(&t)).filter(TrialRecord::is_complete)
 }
 
 fn sorted_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {

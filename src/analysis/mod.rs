@@ -7,6 +7,7 @@ mod curves;
 mod figure;
 mod load;
 mod metrics;
+pub mod provenance;
 pub mod stats;
 mod success;
 mod summary;

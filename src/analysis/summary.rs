@@ -9,8 +9,8 @@ use plotters::prelude::*;
 
 use super::claims::claims_markdown;
 use super::metrics::{Comparison, PlannerRow};
+use super::provenance::TrialRecord;
 use super::success::SuccessRow;
-use crate::experiment::Provenance;
 
 /// Distinct values, in first-seen order, joined.
 fn distinct(values: impl Iterator<Item = String>) -> String {
@@ -40,7 +40,7 @@ fn pm(mean: f64, std: f64) -> String {
 }
 
 /// The "Produced by" line: manifest, budget, seeds and code of the trials.
-pub fn produced_by(provenance: &[Provenance]) -> String {
+pub fn produced_by(provenance: &[TrialRecord]) -> String {
     format!(
         "Produced by {} trial(s) of `{}`: {} planned episodes per trial after {} seed episodes, seeds {}; code {}.",
         provenance.len(),
@@ -91,7 +91,7 @@ pub struct Summary<'a> {
     pub comparisons: &'a [Comparison],
     pub success: &'a [SuccessRow],
     pub incomplete: &'a [(PathBuf, Option<String>)],
-    pub provenance: &'a [Provenance],
+    pub provenance: &'a [TrialRecord],
 }
 
 impl Summary<'_> {
