@@ -2,7 +2,7 @@
 //! actions, resetting at the episode's end; the median of 7 runs. Writes results/bench/envs.json.
 
 use mcts_cem::env::EnvConfig;
-use mcts_cem::rng::{stream, uniform_action};
+use mcts_cem::rng::stream;
 use std::time::Instant;
 
 fn main() {
@@ -16,7 +16,7 @@ fn main() {
         let bounds = env.action_bounds().clone();
         let mut rng = stream(&["bench", name]);
         let steps = if name.starts_with("halfcheetah") { 20_000 } else { 2_000_000 };
-        let actions: Vec<Vec<f64>> = (0..1024).map(|_| uniform_action(&mut rng, &bounds)).collect();
+        let actions: Vec<Vec<f64>> = (0..1024).map(|_| bounds.sample(&mut rng)).collect();
         let mut runs = Vec::new();
         let mut checksum = 0.0;
         for _ in 0..7 {

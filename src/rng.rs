@@ -8,8 +8,6 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sha2::{Digest, Sha256};
 
-use crate::env::ActionBounds;
-
 /// Version tag mixed into every stream key; bump it only to change every stream at once.
 const STREAM_DOMAIN: &str = "mcts-cem/stream/v1";
 
@@ -54,11 +52,6 @@ pub fn fill_standard_normals(rng: &mut ChaCha8Rng, out: &mut [f64]) {
     if let [last] = pairs.into_remainder() {
         *last = standard_normal(rng);
     }
-}
-
-/// One action drawn uniformly inside the box bounds (gymnasium's `Box.sample` for finite bounds).
-pub fn uniform_action(rng: &mut ChaCha8Rng, bounds: &ActionBounds) -> Vec<f64> {
-    bounds.low.iter().zip(&bounds.high).map(|(&lo, &hi)| uniform(rng, lo, hi)).collect()
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use mcts_cem::env::{Env, Pendulum};
 use mcts_cem::model::{train, LearnedModel, ModelConfig, ReplayBuffer, Transition};
-use mcts_cem::rng::{stream, uniform_action};
+use mcts_cem::rng::stream;
 
 /// `n` transitions of raw Pendulum steps under uniform random actions, resetting every 200.
 fn pendulum_data(n: usize, key: &str) -> ReplayBuffer {
@@ -15,7 +15,7 @@ fn pendulum_data(n: usize, key: &str) -> ReplayBuffer {
         if i % 200 == 0 {
             obs = env.reset(&mut rng);
         }
-        let action = uniform_action(&mut rng, &bounds);
+        let action = bounds.sample(&mut rng);
         let step = env.step(&action);
         buffer.push(Transition { state: obs.clone(), action, reward: step.reward, next_state: step.obs.clone() });
         obs = step.obs;

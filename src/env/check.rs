@@ -1,7 +1,7 @@
 //! gymnasium-style sanity checks of an environment (`mcts-cem check-env`).
 
 use super::{ActionBounds, Env};
-use crate::rng::{stream, uniform_action};
+use crate::rng::stream;
 
 /// One check: what was claimed and whether it held (with a reason when it did not).
 #[derive(Debug, Clone, PartialEq)]
@@ -22,7 +22,7 @@ pub fn check_env(make: &dyn Fn() -> Box<dyn Env>, steps: usize) -> Vec<Check> {
     let obs = env.reset(&mut stream(&["check-env", "reset"]));
     let mut all_obs = vec![obs];
     for _ in 0..steps {
-        let step = env.step(&uniform_action(&mut rng, &bounds));
+        let step = env.step(&bounds.sample(&mut rng));
         if !step.reward.is_finite() {
             failure.get_or_insert(format!("reward {} is not finite", step.reward));
         }
@@ -70,7 +70,7 @@ pub fn check_env(make: &dyn Fn() -> Box<dyn Env>, steps: usize) -> Vec<Check> {
     checks.push(Check { claim: "actions outside the bounds are clipped", failure });
 
     let mut actions_rng = stream(&["check-env", "replay"]);
-    let actions: Vec<Vec<f64>> = (0..steps.min(50)).map(|_| uniform_action(&mut actions_rng, &bounds)).collect();
+    let actions: Vec<Vec<f64>> = (0..steps.min(50)).map(|_| bounds.sample(&mut actions_rng)).collect();
     let replay = || {
         let mut e = make();
         e.reset_to(&state);

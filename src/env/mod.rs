@@ -45,6 +45,11 @@ impl ActionBounds {
         self.low.len()
     }
 
+    /// One action drawn uniformly inside the bounds (gymnasium's `Box.sample` for finite bounds).
+    pub fn sample(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        self.low.iter().zip(&self.high).map(|(&lo, &hi)| crate::rng::uniform(rng, lo, hi)).collect()
+    }
+
     /// Clip each component into `[low, high]`, as `np.clip` does (NaN stays NaN).
     pub fn clip(&self, action: &[f64]) -> Vec<f64> {
         action.iter().zip(self.low.iter().zip(&self.high)).map(|(&a, (&lo, &hi))| clip(a, lo, hi)).collect()

@@ -73,7 +73,7 @@ mod tests {
             let bounds = env.action_bounds().clone();
             let mut obs = env.reset(&mut rng);
             for _ in 0..50 {
-                let action = crate::rng::uniform_action(&mut rng, &bounds);
+                let action = bounds.sample(&mut rng);
                 let step = env.step(&action);
                 let ours = reward.reward(&obs, &action, &step.obs);
                 let tol = 1e-12 * step.reward.abs().max(1.0);

@@ -20,7 +20,7 @@ use super::streams::DecisionStreams;
 use super::tree::{NodeId, Tree, ROOT};
 use super::{Decision, DecisionStats, Planner};
 use crate::env::ActionBounds;
-use crate::rng::{standard_normal, uniform_action};
+use crate::rng::standard_normal;
 use crate::settings::{at_least, SettingError};
 
 /// How UCB sees Q.
@@ -127,7 +127,7 @@ pub struct Uniform(pub ActionBounds);
 
 impl ActionSource for Uniform {
     fn sample(&self, _step: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
-        uniform_action(rng, &self.0)
+        self.0.sample(rng)
     }
 }
 

@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use super::{Decision, DecisionStats, DecisionStreams, Dynamics, Planner};
 use crate::env::ActionBounds;
-use crate::rng::uniform_action;
 
 /// Manifest settings of `random` (it has none).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -24,6 +23,6 @@ impl RandomPlanner {
 
 impl Planner for RandomPlanner {
     fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
-        Ok(Decision { action: uniform_action(&mut streams.action, &self.bounds), stats: DecisionStats::default() })
+        Ok(Decision { action: self.bounds.sample(&mut streams.action), stats: DecisionStats::default() })
     }
 }
