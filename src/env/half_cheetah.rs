@@ -25,11 +25,11 @@ const CTRL_COST: f64 = 0.1;
 /// Which reward and observation (DESIGN.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Task {
-    /// Tschantz's HalfCheetah-Run: reward obs[0] − 0.1·Σa², 19-d observation.
+    /// Tschantz's HalfCheetah-Run: reward `obs[0] − 0.1·Σa²`, 19-d observation.
     Run,
-    /// Tschantz's HalfCheetah-Flip: reward obs[12] (the root pitch rate) − 0.1·Σa².
+    /// Tschantz's HalfCheetah-Flip: reward `obs[12]` (the root pitch rate) − 0.1·Σa².
     Flip,
-    /// gymnasium HalfCheetah-v5: 17-d observation qpos[1:] ++ qvel, reward from qpos[0].
+    /// gymnasium HalfCheetah-v5: 17-d observation `qpos[1:] ++ qvel`, reward from `qpos[0]`.
     V5,
 }
 

@@ -15,8 +15,8 @@ pub enum TrueReward {
     Pendulum { repeat: usize },
     /// +1 at the goal, `step_reward` elsewhere.
     MountainCar { repeat: usize, step_reward: f64 },
-    /// obs'[index] − 0.1·Σa²: index 0 (x velocity) for Run, 12 (pitch rate) for Flip, and for
-    /// v5 index 8 (qvel[0], the end-of-step x velocity, standing in for Δqpos[0]/dt).
+    /// `obs'[index] − 0.1·Σa²`: index 0 (x velocity) for Run, 12 (pitch rate) for Flip, and for
+    /// v5 index 8 (`qvel[0]`, the end-of-step x velocity, standing in for `Δqpos[0]/dt`).
     HalfCheetah { repeat: usize, index: usize },
 }
 

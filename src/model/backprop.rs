@@ -150,7 +150,7 @@ impl EnsembleLoss {
     }
 }
 
-/// The reward model's MSE on `x` [M, in], `y` [M]; its gradient is added to `grads`.
+/// The reward model's MSE on `x` `[M, in]`, `y` `[M]`; its gradient is added to `grads`.
 pub fn reward_loss_and_grad(arch: &Architecture, params: &[f32], x: &[f32], y: &[f32], grads: &mut [f32], ws: &mut Workspace, threads: usize) -> f64 {
     let rows = y.len();
     let out = forward(arch, params, x, rows, ws, threads);

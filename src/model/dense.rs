@@ -114,7 +114,7 @@ impl Dense {
 
 /// The layer sizes (fan-in, fan-out) of one MLP and its hidden activation (the last layer is
 /// linear). Its parameters, as a flat buffer: layer after layer, the weights [in, out]
-/// (row-major), then the bias [out].
+/// (row-major), then the bias `[out]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Architecture {
     pub layers: Vec<(usize, usize)>,

@@ -75,7 +75,7 @@ impl Ensemble {
 
     /// Gaussian negative log-likelihood per member (DESIGN.md §2, constants dropped):
     /// mean over batch and dimensions of (μ − y)²/σ² + log σ². `x` [E, B, in], `y` [E, B, out];
-    /// returns [E].
+    /// returns `[E]`.
     pub fn nll_per_member(&self, x: &Tensor, y: &Tensor) -> Result<Tensor> {
         let (mean, logvar) = self.forward(x)?;
         let inv_var = logvar.neg()?.exp()?;

@@ -77,7 +77,7 @@ impl LearnedModel {
     }
 
     /// Every member's predicted delta for each (state, action), normalised units:
-    /// (means, variances), each [E][N][S].
+    /// (means, variances), each `[E][N][S]`.
     pub fn member_predictions(&self, pairs: &[(&[f64], &[f64])]) -> Result<(PerMember, PerMember)> {
         let e = self.ensemble.shape.members;
         let (n, width) = (pairs.len(), self.ensemble.shape.input);

@@ -39,7 +39,7 @@ impl Normalizer {
         &self.mean
     }
 
-    /// Population standard deviation, at least [`MIN_STD`] (and exactly that before any data).
+    /// Population standard deviation, at least `MIN_STD` (and exactly that before any data).
     pub fn std(&self) -> Vec<f64> {
         let n = self.count.max(1) as f64;
         self.m2.iter().map(|m2| (m2 / n).sqrt().max(MIN_STD)).collect()

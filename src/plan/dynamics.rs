@@ -18,7 +18,7 @@ pub trait Dynamics {
     /// member's predicted next state (used only by the true-reward ablation).
     fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String>;
     /// The members' mean reward of (s_t, a_t) for `n` states that every member shares (a tree
-    /// node's): `states` [N, S], `next` [E, N, S] → [N]. By default every member's particle is
+    /// node's): `states` `[N, S]`, `next` `[E, N, S]` → `[N]`. By default every member's particle is
     /// scored and averaged; a model whose reward does not depend on the member scores each state
     /// once (the same number: the mean of E equal values is exact).
     fn shared_reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, String> {
