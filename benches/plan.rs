@@ -11,7 +11,7 @@ mod common;
 use common::{peak_gflops, peak_rss_bytes, randn, reset_peak_rss, write_rows};
 use mcts_cem::experiment::flops_per_eval;
 use mcts_cem::model::{train, ModelConfig, ReplayBuffer, Transition};
-use mcts_cem::plan::{cem_fit, search, DecisionStreams, Dynamics, Marginals, MctsCemConfig, PlannerConfig, Uniform};
+use mcts_cem::plan::{cem_fit, search, DecisionStreams, Dynamics, Marginals, MctsCemConfig, PlannerConfig, SearchSpec, Uniform};
 use mcts_cem::rng::stream;
 use std::time::Instant;
 
@@ -122,7 +122,13 @@ fn main() {
         reset_peak_rss();
         let uniform = Uniform(bounds.clone());
         let (secs, result) = timed(|| {
-            search(&mcts_cem.tree, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap()
+            search(
+                &SearchSpec { config: &mcts_cem.tree, horizon, model, source: &uniform, tree_info_gain: None },
+                &obs,
+                s.action,
+                &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"]),
+            )
+            .unwrap()
         });
         row("mcts-random", &[("tree", secs, result.model_evals)], peak_rss_bytes());
 
@@ -131,18 +137,26 @@ fn main() {
         let rng = &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-cem"]);
         let (cem_secs, root) = timed(|| cem_fit(&cem, model, &obs, s.action, rng).unwrap());
         let source = Marginals(root.gaussian.clone());
-        let (tree_secs, result) = timed(|| search(&mcts_cem.tree, horizon, model, &source, &obs, s.action, None, rng).unwrap());
+        let (tree_secs, result) =
+            timed(|| search(&SearchSpec { config: &mcts_cem.tree, horizon, model, source: &source, tree_info_gain: None }, &obs, s.action, rng).unwrap());
         row("mcts-cem", &[("cem", cem_secs, root.model_evals), ("tree", tree_secs, result.model_evals)], peak_rss_bytes());
 
         // Batched leaf evaluation (`leaf_batch`, off by default): the trees on their own.
         let batched = mcts_cem::plan::TreeConfig { leaf_batch: LEAF_BATCH, ..mcts_cem::plan::TreeConfig::default() };
         reset_peak_rss();
         let (secs, result) = timed(|| {
-            search(&batched, horizon, model, &uniform, &obs, s.action, None, &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"])).unwrap()
+            search(
+                &SearchSpec { config: &batched, horizon, model, source: &uniform, tree_info_gain: None },
+                &obs,
+                s.action,
+                &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"]),
+            )
+            .unwrap()
         });
         row(&format!("mcts-random, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
         reset_peak_rss();
-        let (secs, result) = timed(|| search(&batched, horizon, model, &source, &obs, s.action, None, rng).unwrap());
+        let (secs, result) =
+            timed(|| search(&SearchSpec { config: &batched, horizon, model, source: &source, tree_info_gain: None }, &obs, s.action, rng).unwrap());
         row(&format!("mcts-cem tree, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
     }
     if only.is_none() {

@@ -4,25 +4,30 @@
 //! A planner never knows about the runner or the results files; it gets an observation, the
 //! model as a [`Dynamics`], and the decision's random streams ([`DecisionStreams`]), and returns a [`Decision`].
 
+mod action_source;
 mod cem;
 mod config;
 mod dynamics;
 pub mod info_gain;
-mod mcts;
+mod mcts_cem;
+mod mcts_random;
 mod random;
+mod search;
 mod streams;
 mod tree;
+mod tree_config;
 
+pub use action_source::{ActionSource, Marginals, Uniform};
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
 pub use config::PlannerConfig;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
-pub use mcts::{
-    search, ActionSource, Marginals, MctsCemConfig, MctsCemPlanner, MctsRandomConfig, MctsRandomPlanner, QNormalization, SearchResult, TreeConfig, Uniform,
-    OFF_MEAN,
-};
+pub use mcts_cem::{MctsCemConfig, MctsCemPlanner, OFF_MEAN};
+pub use mcts_random::{MctsRandomConfig, MctsRandomPlanner};
 pub use random::{RandomConfig, RandomPlanner};
+pub use search::{search, SearchResult, SearchSpec};
 pub use streams::{DecisionStreams, PURPOSES};
 pub use tree::{NodeId, Tree, ROOT};
+pub use tree_config::{QNormalization, TreeConfig};
 
 /// What a researcher wants to inspect about one decision.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -1,0 +1,59 @@
+//! The `mcts-random` planner: the tree search with uniform child and rollout actions, no
+//! free-energy term (the paper's baseline).
+
+use serde::{Deserialize, Serialize};
+
+use super::action_source::Uniform;
+use super::dynamics::Dynamics;
+use super::search::{search, tree_stats, SearchSpec};
+use super::streams::DecisionStreams;
+use super::tree_config::TreeConfig;
+use super::{Decision, Planner};
+use crate::env::ActionBounds;
+use crate::settings::{at_least, SettingError};
+
+/// Manifest settings of `mcts-random`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MctsRandomConfig {
+    /// Planning horizon H: rollouts look this many decisions ahead (set it to CEM's).
+    #[serde(default = "MctsRandomConfig::default_horizon")]
+    pub horizon: usize,
+    #[serde(default)]
+    pub tree: TreeConfig,
+}
+
+impl MctsRandomConfig {
+    fn default_horizon() -> usize {
+        15
+    }
+
+    pub fn validate(&self) -> Result<(), SettingError> {
+        at_least("horizon", self.horizon, 1)?;
+        if self.tree.tree_info_gain {
+            return Err(SettingError::new("tree.tree_info_gain", "has no free-energy term in mcts-random (use mcts-cem)"));
+        }
+        self.tree.validate()
+    }
+}
+
+pub struct MctsRandomPlanner {
+    config: MctsRandomConfig,
+    source: Uniform,
+}
+
+impl MctsRandomPlanner {
+    pub fn new(config: MctsRandomConfig, bounds: ActionBounds) -> Self {
+        Self { config, source: Uniform(bounds) }
+    }
+}
+
+impl Planner for MctsRandomPlanner {
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
+        let model = model.ok_or("the mcts-random planner needs a trained model")?;
+        let bounds = &self.source.0;
+        let spec = SearchSpec { config: &self.config.tree, horizon: self.config.horizon, model, source: &self.source, tree_info_gain: None };
+        let result = search(&spec, obs, bounds.dim(), streams)?;
+        Ok(Decision { action: result.tree.action(result.best).to_vec(), stats: tree_stats(&result, 0, bounds, false) })
+    }
+}
