@@ -13,15 +13,14 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::TrialConfig;
-use crate::model::ModelConfig;
+use crate::model::{Architecture, ModelConfig};
 use crate::plan::{CemConfig, PlannerConfig, TreeConfig};
 
 /// FLOPs of one member evaluation: the ensemble member's matmuls (in → H → H → H → 2·out) and,
 /// with a learned reward, the reward model's (in → H → H → 1).
 pub fn flops_per_eval(state: usize, action: usize, hidden: usize, learned_reward: bool) -> f64 {
-    let (i, h, o) = ((state + action) as f64, hidden as f64, state as f64);
-    let ensemble = 2.0 * (i * h + 2.0 * h * h + h * 2.0 * o);
-    let reward = if learned_reward { 2.0 * (i * h + h * h + h) } else { 0.0 };
+    let ensemble = Architecture::ensemble_member(state + action, hidden, state).flops_per_row();
+    let reward = if learned_reward { Architecture::reward_model(state + action, hidden).flops_per_row() } else { 0.0 };
     ensemble + reward
 }
 
@@ -32,12 +31,16 @@ pub fn epoch_flops(n: usize, state: usize, action: usize, model: &ModelConfig) -
     3.0 * (n * model.ensemble_size) as f64 * flops_per_eval(state, action, model.hidden, learned)
 }
 
-/// The benchmark configuration whose rates stand for environment `env`.
-pub fn bench_config(env: &str) -> &'static str {
+/// The benchmark configuration whose rates stand for environment `env`; an environment the
+/// benches do not cover is an error, never a silent stand-in.
+pub fn bench_config(env: &str) -> Result<&'static str, String> {
     match env {
-        "pendulum" => "pendulum",
-        "sparse-mountain-car" => "sparse-mountain-car",
-        _ => "halfcheetah",
+        "pendulum" => Ok("pendulum"),
+        "sparse-mountain-car" => Ok("sparse-mountain-car"),
+        "halfcheetah-run" | "halfcheetah-flip" | "halfcheetah-v5" => Ok("halfcheetah"),
+        other => {
+            Err(format!("no benchmark configuration stands for environment \"{other}\": add one to benches/plan.rs and to experiment::estimate::bench_config"))
+        }
     }
 }
 
@@ -105,7 +108,7 @@ pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, act
     if !trial.planner.needs_model() {
         return Ok(0.0);
     }
-    let config = bench_config(trial.env.name());
+    let config = bench_config(trial.env.name())?;
     let e = model.ensemble_size;
     let per_eval = flops_per_eval(state, action, model.hidden, model.reward == crate::model::RewardSource::Learned);
     let decision = match &trial.planner {
@@ -205,6 +208,15 @@ pub fn human(seconds: f64) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_cost_model_counts_the_networks_own_layers_and_refuses_an_unknown_environment() {
+        // Mountain Car's sizes: in = 3, H = 200, out = 2: 2·(3·200 + 200² + 200² + 200·4) and
+        // the reward model's 2·(3·200 + 200² + 200).
+        assert_eq!(flops_per_eval(2, 1, 200, true), 2.0 * (600.0 + 40_000.0 * 2.0 + 800.0) + 2.0 * (600.0 + 40_000.0 + 200.0));
+        assert_eq!(bench_config("halfcheetah-flip"), Ok("halfcheetah"));
+        assert!(bench_config("ant-maze").unwrap_err().contains("ant-maze"));
+    }
+
     use super::*;
 
     #[test]

@@ -122,6 +122,23 @@ pub struct Architecture {
 }
 
 impl Architecture {
+    /// One member of Tschantz's ensemble (DESIGN.md §2): in → H → H → H → 2·out (delta mean and
+    /// log-variance), swish on the hidden layers. The one definition of the network's shape.
+    pub fn ensemble_member(input: usize, hidden: usize, output: usize) -> Self {
+        Self { layers: vec![(input, hidden), (hidden, hidden), (hidden, hidden), (hidden, 2 * output)], hidden: Activation::Silu }
+    }
+
+    /// The reward model: (s, a) → H → relu → H → relu → 1.
+    pub fn reward_model(input: usize, hidden: usize) -> Self {
+        Self { layers: vec![(input, hidden), (hidden, hidden), (hidden, 1)], hidden: Activation::Relu }
+    }
+
+    /// Matmul FLOPs of one row through the network (2 per multiply-add), what the cost models
+    /// of `experiment::estimate` and the benches count.
+    pub fn flops_per_row(&self) -> f64 {
+        self.layers.iter().map(|&(i, o)| 2.0 * (i * o) as f64).sum()
+    }
+
     /// Parameters of one MLP.
     pub fn len(&self) -> usize {
         self.layers.iter().map(|&(i, o)| i * o + o).sum()

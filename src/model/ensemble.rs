@@ -7,7 +7,7 @@
 use candle_core::{DType, Device, Result, Tensor, Var, D};
 use rand_chacha::ChaCha8Rng;
 
-use super::dense::{Activation, Architecture};
+use super::dense::Architecture;
 use super::init::{xavier_normal, xavier_uniform};
 
 /// Sizes of an ensemble.
@@ -87,8 +87,7 @@ impl Ensemble {
 impl Ensemble {
     /// One member's network.
     pub fn architecture(&self) -> Architecture {
-        let (i, h, o) = (self.shape.input, self.shape.hidden, self.shape.output);
-        Architecture { layers: vec![(i, h), (h, h), (h, h), (h, 2 * o)], hidden: Activation::Silu }
+        Architecture::ensemble_member(self.shape.input, self.shape.hidden, self.shape.output)
     }
 
     /// Every member's parameters as a flat `Architecture` buffer, member after member (the

@@ -15,7 +15,7 @@ impl RewardModel {
     /// PyTorch's default `nn.Linear` initialisation (Tschantz leaves it at the default).
     pub fn new(input: usize, hidden: usize, rng: &mut ChaCha8Rng) -> Result<Self> {
         let mut layers = Vec::with_capacity(3);
-        for (fan_in, fan_out) in [(input, hidden), (hidden, hidden), (hidden, 1)] {
+        for (fan_in, fan_out) in Architecture::reward_model(input, hidden).layers {
             let w = Tensor::from_vec(torch_linear(rng, fan_in, fan_in * fan_out), (fan_in, fan_out), &Device::Cpu)?;
             let b = Tensor::from_vec(torch_linear(rng, fan_in, fan_out), (1, fan_out), &Device::Cpu)?;
             layers.push((Var::from_tensor(&w)?, Var::from_tensor(&b)?));
