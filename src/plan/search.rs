@@ -122,7 +122,7 @@ pub struct SearchSpec<'a> {
 }
 
 /// Run `spec.config.simulations` simulations from `root_state`, `leaf_batch` at a time:
-/// [`select_batch`], [`expand`], [`rollout`], [`backup`]. Child actions come from
+/// `select_batch`, `expand`, `rollout`, `backup`. Child actions come from
 /// `streams.expansion`, rollout actions from `streams.rollout`, the tree's information-gain draws
 /// from `streams.ev_samples`.
 pub fn search(spec: &SearchSpec, root_state: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<SearchResult, String> {
