@@ -175,8 +175,9 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
         let elite_mean = |x: &[f64]| elite.iter().map(|&c| x[c]).sum::<f64>() / k;
         predicted_return = elite_mean(&returns);
         predicted_reward = elite_mean(&rewards);
-        predicted_ev = config.lambda * elite_mean(&gains);
-        info_gain = elite_mean(&gains) / h as f64;
+        let elite_gain = elite_mean(&gains);
+        predicted_ev = config.lambda * elite_gain;
+        info_gain = elite_gain / h as f64;
     }
     Ok(CemFit { gaussian, predicted_return, predicted_reward, predicted_ev, info_gain, model_evals, nan_returns })
 }
