@@ -9,7 +9,8 @@ mod common;
 use candle_core::{Device, Tensor};
 use common::{median_seconds, peak_gflops, randn, write_rows};
 use mcts_cem::experiment::{epoch_flops, flops_per_eval};
-use mcts_cem::model::{train, Ensemble, EnsembleShape, LearnedModel, ModelConfig, ReplayBuffer, Transition};
+use mcts_cem::model::{train, Ensemble, EnsembleShape, LearnedModel, ModelConfig, Parameters, ReplayBuffer, Transition};
+use mcts_cem::plan::Dynamics;
 use mcts_cem::rng::stream;
 
 /// (config, state, action, members, hidden, inputs per member in a planner's step)
@@ -46,7 +47,7 @@ fn main() {
         let ensemble_flops = |n: usize| (members * n) as f64 * flops_per_eval(s, a, hidden, false);
         if config != "pendulum" {
             let shape = EnsembleShape { members, input: s + a, output: s, hidden, min_logvar: -5.0, max_logvar: -1.0 };
-            let ensemble = Ensemble::new(shape, &mut stream(&["bench-init", config])).unwrap();
+            let ensemble = Ensemble::from_parameters(&Parameters::init(shape, false, &mut stream(&["bench-init", config])), &Device::Cpu).unwrap();
             let x = Tensor::from_vec(randn(members * n * (s + a), config), (members, n, s + a), &Device::Cpu).unwrap();
             let seconds = median_seconds(15, || {
                 ensemble.forward(&x).unwrap();
@@ -58,11 +59,11 @@ fn main() {
             train(&buffer(200, s, a, config), &model_config(members, hidden, 1), &mut stream(&["i"]), &mut stream(&["b"])).unwrap();
         let (states, actions) = (randn(members * n * s, "states"), randn(n * a, "actions"));
         let seconds = median_seconds(15, || {
-            model.inference.step(&states, &actions, n);
+            model.step(&states, &actions, n).unwrap();
         });
         row("ensemble step (planners' path)", config, seconds, ensemble_flops(n));
         let seconds = median_seconds(15, || {
-            model.inference.reward(&states, &actions, n);
+            model.reward(&states, &actions, &states, n).unwrap();
         });
         let reward_flops = (members * n) as f64 * (flops_per_eval(s, a, hidden, true) - flops_per_eval(s, a, hidden, false));
         row("reward model (planners' path)", config, seconds, reward_flops);

@@ -113,3 +113,26 @@ fn provenance_names_the_last_commit_that_touched_the_code_not_head() {
     // later commit of results only would not move it).
     assert_eq!(provenance.git.commit, code_commit);
 }
+
+#[test]
+fn the_candle_executor_runs_a_manifest_deterministically_under_its_own_hash() {
+    // The same tiny CEM trial through the fused executor and through candle's: both run, candle's
+    // twice to the same bytes; the trials differ (float rounding) and so do their configuration
+    // hashes, while the fused one's hash is today's (the default is not serialised).
+    let dir = tempfile::tempdir().unwrap();
+    let candle_text = TINY_CEM.replace("batch_size = 8", "batch_size = 8\nexecutor = \"candle\"");
+    let mut runs = Vec::new();
+    for (i, text) in [TINY_CEM, &candle_text, &candle_text].iter().enumerate() {
+        let manifest = write_manifest(dir.path(), &format!("m{i}.toml"), text);
+        let results = dir.path().join(format!("results-{i}"));
+        let out = run(&manifest, &results, &["--threads", "2"], &[]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let json = std::fs::read_to_string(results.join("tiny/pendulum/cem/seed-1.json")).unwrap();
+        let hash = serde_json::from_str::<serde_json::Value>(&json).unwrap()["config_hash"].clone();
+        runs.push((result_csvs(&results), hash));
+    }
+    assert_eq!(runs[0].0.len(), 2);
+    assert_eq!(runs[1], runs[2], "candle executor: run to run");
+    assert_ne!(runs[0].1, runs[1].1, "the executor enters the configuration hash");
+    assert_ne!(runs[0].0, runs[1].0, "two executors, two sets of rounding");
+}

@@ -67,7 +67,7 @@ fn training_is_bit_identical_with_one_and_two_threads_and_differs_across_seeds()
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let model = trained(&data, &cfg, seed);
-            let params = model.ensemble.parameters_flat().unwrap().iter().map(|x| x.to_bits()).collect();
+            let params = model.params.values.iter().map(|x| x.to_bits()).collect();
             let pairs: Vec<(&[f64], &[f64])> = data.transitions().iter().take(50).map(|t| (t.state.as_slice(), t.action.as_slice())).collect();
             let predictions = model.predict_mean_next_state(&pairs).unwrap().concat().iter().map(|x| x.to_bits()).collect();
             (params, predictions)
@@ -126,9 +126,10 @@ fn per_member_propagation_agrees_with_the_ensemble_mean_prediction() {
     let (e, n) = (4, t.len());
     let states: Vec<f32> = (0..e).flat_map(|_| t.iter().flat_map(|x| x.state.iter().map(|&v| v as f32))).collect();
     let actions: Vec<f32> = (0..e).flat_map(|_| t.iter().flat_map(|x| x.action.iter().map(|&v| v as f32))).collect();
-    let (next, var) =
-        model.propagate(&Tensor::from_vec(states, (e, n, 3), &Device::Cpu).unwrap(), &Tensor::from_vec(actions, (e, n, 1), &Device::Cpu).unwrap()).unwrap();
-    let averaged = next.mean(0).unwrap().to_vec2::<f32>().unwrap();
+    let candle = mcts_cem::model::CandleModel::new(&model.params, &model.norm, &Device::Cpu).unwrap();
+    let states = Tensor::from_vec(states, (e, n, 3), &Device::Cpu).unwrap();
+    let (delta, var) = candle.propagate(&states, &Tensor::from_vec(actions, (e, n, 1), &Device::Cpu).unwrap()).unwrap();
+    let averaged = (states + delta).unwrap().mean(0).unwrap().to_vec2::<f32>().unwrap();
     let pairs: Vec<(&[f64], &[f64])> = t.iter().map(|x| (x.state.as_slice(), x.action.as_slice())).collect();
     let expected = model.predict_mean_next_state(&pairs).unwrap();
     for (a, b) in averaged.iter().flatten().zip(expected.iter().flatten()) {
@@ -184,9 +185,10 @@ fn the_planners_forward_pass_agrees_with_candle_and_not_with_the_thread_count() 
         let states: Vec<f32> = (0..e * n * s).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
         let actions: Vec<f32> = (0..n * a).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
         let broadcast: Vec<f32> = (0..e).flat_map(|_| actions.iter().copied()).collect();
-        let (next, var) = model
-            .propagate(&Tensor::from_vec(states.clone(), (e, n, s), &Device::Cpu).unwrap(), &Tensor::from_vec(broadcast, (e, n, a), &Device::Cpu).unwrap())
-            .unwrap();
+        let candle = mcts_cem::model::CandleModel::new(&model.params, &model.norm, &Device::Cpu).unwrap();
+        let states_t = Tensor::from_vec(states.clone(), (e, n, s), &Device::Cpu).unwrap();
+        let (delta, var) = candle.propagate(&states_t, &Tensor::from_vec(broadcast, (e, n, a), &Device::Cpu).unwrap()).unwrap();
+        let next = (states_t + delta).unwrap();
         let values = |t: Tensor| t.flatten_all().unwrap().to_vec1::<f32>().unwrap();
         let (next, var) = (values(next), values(var));
         let mut x = Vec::new();
@@ -196,7 +198,7 @@ fn the_planners_forward_pass_agrees_with_candle_and_not_with_the_thread_count() 
                 x.extend_from_slice(&actions[c * a..(c + 1) * a]);
             }
         }
-        let reward = values(model.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
+        let reward = values(candle.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
         // The fused path's e^x is within 2 ulp of candle's libm one (model::elementwise): the
         // outputs agree to a few f32 ulp, relative; across thread counts they agree bit for bit.
         let close = |fast: &[f32], reference: &[f32], what: &str| {
@@ -226,11 +228,12 @@ fn the_planners_forward_pass_agrees_with_candle_and_not_with_the_thread_count() 
 #[test]
 fn hand_written_gradients_match_candle_autograd() {
     use candle_core::{Device, Tensor};
-    use mcts_cem::model::{reward_loss_and_grad, Ensemble, EnsembleLoss, EnsembleShape, RewardModel, Workspace};
+    use mcts_cem::model::{reward_loss_and_grad, Ensemble, EnsembleLoss, EnsembleShape, Parameters, RewardModel, Workspace};
     let (e, b, s, a, hidden) = (3, 7, 3, 2, 8);
     let shape = EnsembleShape { members: e, input: s + a, output: s, hidden, min_logvar: -5.0, max_logvar: -1.0 };
-    let ensemble = Ensemble::new(shape, &mut stream(&["grad-init"])).unwrap();
-    let reward = RewardModel::new(s + a, hidden, &mut stream(&["grad-init-reward"])).unwrap();
+    let model = Parameters::init(shape, true, &mut stream(&["grad-init"]));
+    let ensemble = Ensemble::from_parameters(&model, &Device::Cpu).unwrap();
+    let reward = RewardModel::from_parameters(&model, &Device::Cpu).unwrap().unwrap();
     let mut rng = stream(&["grad-data"]);
     let mut randn = |n: usize| -> Vec<f32> { (0..n).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect() };
     let (x, y, ry) = (randn(e * b * (s + a)), randn(e * b * s), randn(e * b));
@@ -243,24 +246,25 @@ fn hand_written_gradients_match_candle_autograd() {
     let loss = (per_member.sum_all().unwrap() + &mse).unwrap();
     let grads = loss.backward().unwrap();
     // The autograd gradients in the flat layout, through a model of the same shapes.
-    let holder = Ensemble::new(shape, &mut stream(&["holder"])).unwrap();
+    let holders = Parameters::init(shape, true, &mut stream(&["holder"]));
+    let holder = Ensemble::from_parameters(&holders, &Device::Cpu).unwrap();
     for (var, slot) in ensemble.vars().iter().zip(holder.vars()) {
         slot.set(grads.get(var).unwrap()).unwrap();
     }
-    let reward_holder = RewardModel::new(s + a, hidden, &mut stream(&["holder-reward"])).unwrap();
+    let reward_holder = RewardModel::from_parameters(&holders, &Device::Cpu).unwrap().unwrap();
     for (var, slot) in reward.vars().iter().zip(reward_holder.vars()) {
         slot.set(grads.get(var).unwrap()).unwrap();
     }
     let expected_ensemble = holder.member_major().unwrap();
     let expected_reward = reward_holder.flat().unwrap();
 
-    let ours = EnsembleLoss { arch: ensemble.architecture(), members: e, state: s, min_logvar: -5.0, max_logvar: -1.0 };
-    let params = ensemble.member_major().unwrap();
+    let ours = EnsembleLoss { arch: shape.member(), members: e, state: s, min_logvar: -5.0, max_logvar: -1.0 };
+    let params = model.ensemble().to_vec();
     let mut got_ensemble = vec![0f32; params.len()];
     let mut ws: Vec<Workspace> = (0..e).map(|_| Workspace::default()).collect();
     let losses = ours.loss_and_grad(&params, &x, &y, b, &mut got_ensemble, &mut ws);
     let mut got_reward = vec![0f32; expected_reward.len()];
-    let got_mse = reward_loss_and_grad(&reward.architecture(), &reward.flat().unwrap(), &x, &ry, &mut got_reward, &mut Workspace::default(), 2);
+    let got_mse = reward_loss_and_grad(&shape.reward_model(), model.reward().unwrap(), &x, &ry, &mut got_reward, &mut Workspace::default(), 2);
 
     for (m, (ours, theirs)) in losses.iter().zip(per_member.to_vec1::<f32>().unwrap()).enumerate() {
         assert!((ours - theirs as f64).abs() < 1e-5 * (theirs as f64).abs().max(1.0), "member {m} loss: {ours} vs candle {theirs}");
@@ -290,4 +294,40 @@ fn a_shared_state_is_scored_once_with_the_same_bits_as_every_members_mean() {
     let mean: Vec<f64> = (0..n).map(|c| (0..e).map(|m| per_member[m * n + c] as f64).sum::<f64>() / e as f64).collect();
     let once = model.shared_reward(&states, &actions, &next, n).unwrap();
     assert_eq!(once.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), mean.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+}
+
+#[test]
+fn the_candle_executor_trains_and_plans_the_fused_executors_model_within_rounding() {
+    use mcts_cem::model::Executor;
+    use mcts_cem::plan::Dynamics;
+    let data = pendulum_data(300, "executors");
+    let text = "ensemble_size = 3\nhidden = 16\nepochs = 4\nbatch_size = 25";
+    let (fused, candle) = (config(text), config(&format!("{text}\nexecutor = \"candle\"")));
+    let a = trained(&data, &fused, "executors");
+    let b = trained(&data, &candle, "executors");
+    assert!(matches!(a.executor, Executor::Fused(_)) && matches!(b.executor, Executor::Candle(_)));
+    // The same initial parameters (one definition, one init), then 4 epochs of Adam through two
+    // implementations whose e^x differ by ≤ 2 ulp: the weights agree to rounding, not to the bit.
+    let scale = a.params.values.iter().fold(0f32, |m, v| m.max(v.abs()));
+    let worst = a.params.values.iter().zip(&b.params.values).map(|(x, y)| (x - y).abs()).fold(0f32, f32::max);
+    eprintln!("largest parameter {scale}, worst difference fused vs candle {worst:e}");
+    assert!(worst > 0.0 && worst < 1e-4 * scale, "fused vs candle parameters: worst difference {worst} (largest {scale})");
+    // Planning through each executor: the same step and rewards up to that rounding.
+    let (e, n) = (3, 5);
+    let particles: Vec<f32> = (0..e).flat_map(|_| data.transitions()[..n].iter().flat_map(|t| t.state.iter().map(|&v| v as f32))).collect();
+    let actions: Vec<f32> = data.transitions()[..n].iter().map(|t| t.action[0] as f32).collect();
+    let ((da, va), (db, vb)) = (a.step(&particles, &actions, n).unwrap(), b.step(&particles, &actions, n).unwrap());
+    let (ra, rb) = (a.reward(&particles, &actions, &particles, n).unwrap(), b.reward(&particles, &actions, &particles, n).unwrap());
+    for (what, x, y) in [("deltas", &da, &db), ("variances", &va, &vb), ("rewards", &ra, &rb)] {
+        assert_eq!(x.len(), y.len(), "{what}");
+        for (p, q) in x.iter().zip(y) {
+            assert!((p - q).abs() <= 1e-2 * q.abs().max(1e-2), "{what}: fused {p} vs candle {q}");
+        }
+    }
+    // The candle executor is deterministic too, and the key enters the configuration hash only
+    // when it is not the default.
+    let again = trained(&data, &candle, "executors");
+    assert_eq!(again.params.values.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.params.values.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    assert!(!toml::to_string(&fused).unwrap().contains("executor"));
+    assert!(toml::to_string(&candle).unwrap().contains("executor = \"candle\""));
 }

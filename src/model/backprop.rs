@@ -10,27 +10,8 @@
 
 use rayon::prelude::*;
 
-use super::dense::{matmul, Activation, Architecture, Operand};
-use super::elementwise::{exp, sigmoid, swish, swish_grad};
-
-/// Activations kept by the forward pass for the backward one, reused across steps.
-#[derive(Default)]
-pub struct Workspace {
-    /// Pre-activations z_l and activations a_l of every layer ([rows, out_l] each).
-    pre: Vec<Vec<f32>>,
-    post: Vec<Vec<f32>>,
-    /// The gradient flowing down, and the one below it.
-    grad: Vec<f32>,
-    below: Vec<f32>,
-}
-
-fn activate(activation: Activation, z: f32) -> f32 {
-    match activation {
-        Activation::Silu => swish(z),
-        Activation::Relu => z.max(0.0),
-        Activation::Identity => z,
-    }
-}
+use super::dense::{matmul, Activation, Architecture, Operand, Workspace};
+use super::elementwise::{exp, sigmoid, swish_grad};
 
 /// d activation / dz at z (σ(z)(1 + z(1 − σ(z))) for swish).
 fn derivative(activation: Activation, z: f32) -> f32 {
@@ -47,41 +28,17 @@ fn derivative(activation: Activation, z: f32) -> f32 {
     }
 }
 
-/// The forward pass on `x` [rows, in]; returns the output [rows, out] (kept in `ws`).
-fn forward<'w>(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, ws: &'w mut Workspace, threads: usize) -> &'w [f32] {
-    let n = arch.layers.len();
-    ws.pre.resize_with(n, Vec::new);
-    ws.post.resize_with(n, Vec::new);
-    for (l, &(fan_in, fan_out)) in arch.layers.iter().enumerate() {
-        let (w, b) = arch.offsets(l);
-        let (done, rest) = ws.post.split_at_mut(l);
-        let input: &[f32] = if l == 0 { x } else { &done[l - 1] };
-        let z = &mut ws.pre[l];
-        z.resize(rows * fan_out, 0.0);
-        matmul(z, rows, fan_out, fan_in, Operand::plain(input), Operand::plain(&params[w..b]), false, threads);
-        let bias = &params[b..b + fan_out];
-        for row in z.chunks_exact_mut(fan_out) {
-            row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c);
-        }
-        let activation = if l + 1 < n { arch.hidden } else { Activation::Identity };
-        let a = &mut rest[0];
-        a.clear();
-        a.extend(z.iter().map(|&v| activate(activation, v)));
-    }
-    &ws.post[n - 1]
-}
-
-/// The backward pass after [`forward`] on the same `x`: `d_out` [rows, out] is ∂loss/∂output;
+/// The backward pass after [`Architecture::forward`] (pre-activations kept) on the same `x`: `d_out` [rows, out] is ∂loss/∂output;
 /// the parameter gradients are added to `grads`.
 #[allow(clippy::too_many_arguments)]
 fn backward(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, d_out: &[f32], ws: &mut Workspace, grads: &mut [f32], threads: usize) {
     let n = arch.layers.len();
-    let Workspace { pre, post, grad, below } = ws;
+    let Workspace { pre, post, grad, below, .. } = ws;
     grad.clear();
     grad.extend_from_slice(d_out);
     for l in (0..n).rev() {
         let (fan_in, fan_out) = arch.layers[l];
-        let activation = if l + 1 < n { arch.hidden } else { Activation::Identity };
+        let activation = arch.activation(l);
         // ∂/∂z = ∂/∂a · a'(z)
         if activation != Activation::Identity {
             grad.iter_mut().zip(&pre[l]).for_each(|(g, &z)| *g *= derivative(activation, z));
@@ -126,7 +83,7 @@ impl EnsembleLoss {
             |(m, (params, grads, ws, loss))| {
                 let x = &x[m * batch * width..(m + 1) * batch * width];
                 let y = &y[m * batch * s..(m + 1) * batch * s];
-                let out = forward(&self.arch, params, x, batch, ws, 1);
+                let out = self.arch.forward(params, x, batch, ws, 1, true);
                 let mut d_out = vec![0f32; batch * 2 * s];
                 let mut total = 0.0f64;
                 for (b, (row, d)) in out.chunks_exact(2 * s).zip(d_out.chunks_exact_mut(2 * s)).enumerate() {
@@ -153,7 +110,7 @@ impl EnsembleLoss {
 /// The reward model's MSE on `x` `[M, in]`, `y` `[M]`; its gradient is added to `grads`.
 pub fn reward_loss_and_grad(arch: &Architecture, params: &[f32], x: &[f32], y: &[f32], grads: &mut [f32], ws: &mut Workspace, threads: usize) -> f64 {
     let rows = y.len();
-    let out = forward(arch, params, x, rows, ws, threads);
+    let out = arch.forward(params, x, rows, ws, threads, true);
     let mut total = 0.0f64;
     let d_out: Vec<f32> = out
         .iter()

@@ -24,6 +24,17 @@ pub enum RewardInput {
     NextState,
 }
 
+/// Which executor trains the model and evaluates it for the planners (`model::parameters`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExecutorKind {
+    /// The fused CPU path (`model::inference`, `model::backprop`, `model::adam`): the default.
+    Fused,
+    /// candle tensors end to end (`model::candle_executor`): its own results, within float
+    /// rounding of the fused path's, and the route to a GPU.
+    Candle,
+}
+
 /// Whether each training starts from fresh weights.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -73,6 +84,10 @@ pub struct ModelConfig {
     /// Left out of the configuration hash at its default.
     #[serde(default = "ModelConfig::default_reward_input", skip_serializing_if = "ModelConfig::scores_state")]
     pub reward_input: RewardInput,
+    /// `"fused"` (the default) or `"candle"`: which executor trains and evaluates the model.
+    /// Left out of the configuration hash at its default.
+    #[serde(default = "ModelConfig::default_executor", skip_serializing_if = "ModelConfig::is_fused")]
+    pub executor: ExecutorKind,
 }
 
 impl ModelConfig {
@@ -114,6 +129,12 @@ impl ModelConfig {
     }
     fn scores_state(input: &RewardInput) -> bool {
         *input == RewardInput::State
+    }
+    fn default_executor() -> ExecutorKind {
+        ExecutorKind::Fused
+    }
+    fn is_fused(executor: &ExecutorKind) -> bool {
+        *executor == ExecutorKind::Fused
     }
 
     pub fn from_table(table: toml::Table) -> Result<Self, SettingError> {

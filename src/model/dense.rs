@@ -1,5 +1,7 @@
-//! A dense layer on plain row-major f32 buffers: one gemm call, then one fused pass adding the
-//! bias and applying the activation in place. No tensors, no temporaries.
+//! The fused CPU executor's network: an [`Architecture`] and its flat parameter buffer, evaluated
+//! on plain row-major f32 buffers, per layer one gemm call, then one fused pass adding the bias
+//! and applying the activation in place. No tensors, no temporaries. The one forward pass of
+//! planning and of training (which keeps the pre-activations for `model::backprop`).
 //!
 //! The matmul is candle's `x.matmul(w)?` bit for bit (the same `gemm` with the same strides; for
 //! every k we use, ≤ 512, the whole depth is one panel whatever the row count and thread count);
@@ -81,37 +83,6 @@ pub fn matmul(dst: &mut [f32], m: usize, n: usize, k: usize, lhs: Operand, rhs: 
     }
 }
 
-pub struct Dense {
-    pub input: usize,
-    pub output: usize,
-    /// [input, output], row-major.
-    weight: Vec<f32>,
-    bias: Vec<f32>,
-    activation: Activation,
-}
-
-impl Dense {
-    pub fn new(input: usize, output: usize, weight: Vec<f32>, bias: Vec<f32>, activation: Activation) -> Self {
-        assert_eq!((weight.len(), bias.len()), (input * output, output), "dense layer shapes");
-        Self { input, output, weight, bias, activation }
-    }
-
-    /// `x` [rows, input] → `out` [rows, output] (resized). `threads` > 1 lets gemm split the
-    /// rows and columns over the current rayon pool (same bits either way).
-    pub fn forward(&self, x: &[f32], rows: usize, out: &mut Vec<f32>, threads: usize) {
-        out.resize(rows * self.output, 0.0);
-        matmul(out, rows, self.output, self.input, Operand::plain(x), Operand::plain(&self.weight), false, threads);
-        // One pass: bias and activation, vectorised (the e^x is plain arithmetic).
-        for row in out.chunks_exact_mut(self.output) {
-            match self.activation {
-                Activation::Silu => row.iter_mut().zip(&self.bias).for_each(|(v, &b)| *v = swish(*v + b)),
-                Activation::Relu => row.iter_mut().zip(&self.bias).for_each(|(v, &b)| *v = (*v + b).max(0.0)),
-                Activation::Identity => row.iter_mut().zip(&self.bias).for_each(|(v, &b)| *v += b),
-            }
-        }
-    }
-}
-
 /// The layer sizes (fan-in, fan-out) of one MLP and its hidden activation (the last layer is
 /// linear). Its parameters, as a flat buffer: layer after layer, the weights [in, out]
 /// (row-major), then the bias `[out]`.
@@ -164,48 +135,91 @@ impl Architecture {
     }
 }
 
-/// Dense layers applied in turn.
-pub struct Mlp {
-    pub layers: Vec<Dense>,
+/// The buffers a forward pass (and the backward pass after it) works in, one per layer so that
+/// their sizes stay put; kept by the caller so that repeated calls allocate nothing once grown.
+#[derive(Default)]
+pub struct Workspace {
+    /// The network's input, for callers that build it here ([rows, first input]).
+    pub input: Vec<f32>,
+    /// Pre-activations z_l of every layer, kept only for a backward pass ([rows, out_l] each).
+    pub(super) pre: Vec<Vec<f32>>,
+    /// Activations a_l of every layer ([rows, out_l] each); the last is the output.
+    pub(super) post: Vec<Vec<f32>>,
+    /// The backward pass's gradient flowing down, and the one below it.
+    pub(super) grad: Vec<f32>,
+    pub(super) below: Vec<f32>,
 }
 
-impl Mlp {
-    /// The network `arch` with the parameters of a flat buffer.
-    pub fn from_flat(arch: &Architecture, params: &[f32]) -> Self {
-        assert_eq!(params.len(), arch.len(), "parameters of the architecture");
-        let n = arch.layers.len();
-        let layers = arch
-            .layers
-            .iter()
-            .enumerate()
-            .map(|(l, &(fan_in, fan_out))| {
-                let (w, b) = arch.offsets(l);
-                let activation = if l + 1 < n { arch.hidden } else { Activation::Identity };
-                Dense::new(fan_in, fan_out, params[w..b].to_vec(), params[b..b + fan_out].to_vec(), activation)
-            })
-            .collect();
-        Self { layers }
+/// The activation applied to layer `l`'s pre-activation `z`.
+fn activate(activation: Activation, z: f32) -> f32 {
+    match activation {
+        Activation::Silu => swish(z),
+        Activation::Relu => z.max(0.0),
+        Activation::Identity => z,
     }
 }
 
-/// The buffers one forward pass works in, one per layer so that their sizes stay put; kept by
-/// the caller so that repeated calls allocate nothing once the buffers have grown.
-#[derive(Default)]
-pub struct Scratch {
-    pub input: Vec<f32>,
-    layers: Vec<Vec<f32>>,
-}
-
-impl Mlp {
-    /// `scratch.input` [rows, first input] → the last layer's output [rows, last output].
-    pub fn forward<'s>(&self, rows: usize, scratch: &'s mut Scratch, threads: usize) -> &'s [f32] {
-        let Scratch { input, layers } = scratch;
-        layers.resize_with(self.layers.len(), Vec::new);
-        for (i, layer) in self.layers.iter().enumerate() {
-            let (before, after) = layers.split_at_mut(i);
-            let x: &[f32] = if i == 0 { input } else { &before[i - 1] };
-            layer.forward(x, rows, &mut after[0], threads);
+impl Architecture {
+    /// Layer `l`'s activation: the hidden one, the last layer linear.
+    pub fn activation(&self, l: usize) -> Activation {
+        if l + 1 < self.layers.len() {
+            self.hidden
+        } else {
+            Activation::Identity
         }
-        layers.last().map_or(input.as_slice(), |v| v.as_slice())
+    }
+
+    /// The network with parameters `params` (this architecture's flat buffer) on `x` [rows, in]
+    /// → its output [rows, out], the fused executor's one forward pass: per layer one gemm, then
+    /// one pass adding the bias and applying the activation. With `keep_pre_activations` the
+    /// pre-activations stay in `ws` for `model::backprop`'s backward pass (same bits either
+    /// way). `threads` > 1 lets gemm split the work over the current rayon pool (same bits).
+    pub fn forward<'w>(&self, params: &[f32], x: &[f32], rows: usize, ws: &'w mut Workspace, threads: usize, keep_pre_activations: bool) -> &'w [f32] {
+        let pre = keep_pre_activations.then_some(&mut ws.pre);
+        self.run(params, x, rows, &mut ws.post, pre, threads)
+    }
+
+    /// [`Architecture::forward`] on the input the caller built in `ws.input`.
+    pub fn forward_input<'w>(&self, params: &[f32], rows: usize, ws: &'w mut Workspace, threads: usize) -> &'w [f32] {
+        let Workspace { input, post, .. } = ws;
+        self.run(params, input, rows, post, None, threads)
+    }
+
+    fn run<'w>(&self, params: &[f32], x: &[f32], rows: usize, post: &'w mut Vec<Vec<f32>>, mut pre: Option<&mut Vec<Vec<f32>>>, threads: usize) -> &'w [f32] {
+        debug_assert_eq!(params.len(), self.len(), "parameters of the architecture");
+        let n = self.layers.len();
+        post.resize_with(n, Vec::new);
+        if let Some(pre) = pre.as_deref_mut() {
+            pre.resize_with(n, Vec::new);
+        }
+        for (l, &(fan_in, fan_out)) in self.layers.iter().enumerate() {
+            let (w, b) = self.offsets(l);
+            let (done, rest) = post.split_at_mut(l);
+            let input: &[f32] = if l == 0 { x } else { &done[l - 1] };
+            let activation = self.activation(l);
+            let bias = &params[b..b + fan_out];
+            let out = &mut rest[0];
+            out.resize(rows * fan_out, 0.0);
+            matmul(out, rows, fan_out, fan_in, Operand::plain(input), Operand::plain(&params[w..b]), false, threads);
+            if let Some(pre) = pre.as_deref_mut() {
+                let z = &mut pre[l];
+                z.clear();
+                for row in out.chunks_exact_mut(fan_out) {
+                    row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c);
+                    z.extend_from_slice(row);
+                    row.iter_mut().for_each(|v| *v = activate(activation, *v));
+                }
+            } else {
+                // One pass: bias and activation, vectorised (the e^x is plain arithmetic).
+                for row in out.chunks_exact_mut(fan_out) {
+                    match activation {
+                        Activation::Silu => row.iter_mut().zip(bias).for_each(|(v, &c)| *v = swish(*v + c)),
+                        Activation::Relu => row.iter_mut().zip(bias).for_each(|(v, &c)| *v = (*v + c).max(0.0)),
+                        Activation::Identity => row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c),
+                    }
+                }
+            }
+        }
+        &post[n - 1]
     }
 }

@@ -1,25 +1,13 @@
-//! The probabilistic ensemble (Tschantz et al. 2020; PETS): E members, each
-//! in → H → H → H → 2·out, evaluated together as batched matmuls over the member axis.
+//! The candle executor's ensemble (Tschantz et al. 2020; PETS): the members of a [`Parameters`]
+//! as candle variables, each in → H → H → H → 2·out, evaluated together as batched matmuls over
+//! the member axis, differentiated by candle's autograd.
 //!
 //! Inputs are normalised (state, action); outputs are the normalised state delta's mean and
 //! log-variance, the log-variance squashed into [min, max] by `min + (max − min)·sigmoid(raw)`.
 
-use candle_core::{DType, Device, Result, Tensor, Var, D};
-use rand_chacha::ChaCha8Rng;
+use candle_core::{Device, Result, Tensor, Var, D};
 
-use super::dense::Architecture;
-use super::init::{xavier_normal, xavier_uniform};
-
-/// Sizes of an ensemble.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EnsembleShape {
-    pub members: usize,
-    pub input: usize,
-    pub output: usize,
-    pub hidden: usize,
-    pub min_logvar: f64,
-    pub max_logvar: f64,
-}
+use super::parameters::{EnsembleShape, Parameters};
 
 /// One dense layer per member: weights [E, in, out], biases [E, 1, out].
 struct Layer {
@@ -33,20 +21,18 @@ pub struct Ensemble {
 }
 
 impl Ensemble {
-    /// Xavier-uniform weights for the hidden layers, Xavier-normal for the last, zero biases
-    /// (Tschantz), drawn member after member, layer after layer, from `rng`.
-    pub fn new(shape: EnsembleShape, rng: &mut ChaCha8Rng) -> Result<Self> {
+    /// The ensemble of `params` as candle variables on `device`: per layer the members' weights
+    /// [E, in, out] and biases [E, 1, out].
+    pub fn from_parameters(params: &Parameters, device: &Device) -> Result<Self> {
+        let (shape, arch) = (params.shape, params.shape.member());
         let e = shape.members;
-        let sizes = [(shape.input, shape.hidden), (shape.hidden, shape.hidden), (shape.hidden, shape.hidden), (shape.hidden, 2 * shape.output)];
-        let mut layers = Vec::with_capacity(4);
-        for (i, &(fan_in, fan_out)) in sizes.iter().enumerate() {
-            let mut w = Vec::with_capacity(e * fan_in * fan_out);
-            for _ in 0..e {
-                let n = fan_in * fan_out;
-                w.extend(if i == 3 { xavier_normal(rng, fan_in, fan_out, n) } else { xavier_uniform(rng, fan_in, fan_out, n) });
-            }
-            let weight = Var::from_tensor(&Tensor::from_vec(w, (e, fan_in, fan_out), &Device::Cpu)?)?;
-            let bias = Var::from_tensor(&Tensor::zeros((e, 1, fan_out), DType::F32, &Device::Cpu)?)?;
+        let mut layers = Vec::with_capacity(arch.layers.len());
+        for (l, &(fan_in, fan_out)) in arch.layers.iter().enumerate() {
+            let (w, b) = arch.offsets(l);
+            let weights: Vec<f32> = (0..e).flat_map(|m| params.member(m)[w..b].iter().copied()).collect();
+            let biases: Vec<f32> = (0..e).flat_map(|m| params.member(m)[b..b + fan_out].iter().copied()).collect();
+            let weight = Var::from_tensor(&Tensor::from_vec(weights, (e, fan_in, fan_out), device)?)?;
+            let bias = Var::from_tensor(&Tensor::from_vec(biases, (e, 1, fan_out), device)?)?;
             layers.push(Layer { weight, bias });
         }
         Ok(Self { shape, layers })
@@ -85,13 +71,7 @@ impl Ensemble {
 }
 
 impl Ensemble {
-    /// One member's network.
-    pub fn architecture(&self) -> Architecture {
-        Architecture::ensemble_member(self.shape.input, self.shape.hidden, self.shape.output)
-    }
-
-    /// Every member's parameters as a flat `Architecture` buffer, member after member (the
-    /// layout of `model::backprop` and `model::inference`).
+    /// Every member's parameters as the flat buffer of [`Parameters::ensemble`], member after member.
     pub fn member_major(&self) -> Result<Vec<f32>> {
         let e = self.shape.members;
         let per_layer: Vec<(Vec<f32>, Vec<f32>)> = self
@@ -99,39 +79,13 @@ impl Ensemble {
             .iter()
             .map(|l| Ok((l.weight.as_tensor().flatten_all()?.to_vec1::<f32>()?, l.bias.as_tensor().flatten_all()?.to_vec1::<f32>()?)))
             .collect::<Result<_>>()?;
-        let mut out = Vec::with_capacity(e * self.architecture().len());
+        let mut out = Vec::with_capacity(e * self.shape.member().len());
         for m in 0..e {
             for (w, b) in &per_layer {
                 let (wn, bn) = (w.len() / e, b.len() / e);
                 out.extend_from_slice(&w[m * wn..(m + 1) * wn]);
                 out.extend_from_slice(&b[m * bn..(m + 1) * bn]);
             }
-        }
-        Ok(out)
-    }
-
-    /// The inverse of [`Ensemble::member_major`]: these parameters into this ensemble.
-    pub fn set_member_major(&self, params: &[f32]) -> Result<()> {
-        let (e, arch) = (self.shape.members, self.architecture());
-        let p = arch.len();
-        assert_eq!(params.len(), e * p, "ensemble parameters");
-        for (l, layer) in self.layers.iter().enumerate() {
-            let (w, b) = arch.offsets(l);
-            let fan_out = arch.layers[l].1;
-            let weights: Vec<f32> = (0..e).flat_map(|m| params[m * p + w..m * p + b].iter().copied()).collect();
-            let biases: Vec<f32> = (0..e).flat_map(|m| params[m * p + b..m * p + b + fan_out].iter().copied()).collect();
-            layer.weight.set(&Tensor::from_vec(weights, layer.weight.shape(), &Device::Cpu)?)?;
-            layer.bias.set(&Tensor::from_vec(biases, layer.bias.shape(), &Device::Cpu)?)?;
-        }
-        Ok(())
-    }
-
-    /// Every weight and bias, flattened in layer order (for determinism checks).
-    pub fn parameters_flat(&self) -> Result<Vec<f32>> {
-        let mut out = Vec::new();
-        for l in &self.layers {
-            out.extend(l.weight.as_tensor().flatten_all()?.to_vec1::<f32>()?);
-            out.extend(l.bias.as_tensor().flatten_all()?.to_vec1::<f32>()?);
         }
         Ok(out)
     }

@@ -1,9 +1,11 @@
-//! The model the planners plan through: normalisation, the dynamics ensemble and the reward
-//! model, trained together on the replay buffer (`model::train`).
+//! The model the planners plan through: normalisation and the parameters of the dynamics
+//! ensemble and the reward model, trained together on the replay buffer (`model::train`), held
+//! by the executor the manifest chose.
 
-use candle_core::{Device, Result, Tensor};
+use candle_core::{Device, Result};
 
-use super::{Ensemble, Inference, Normalizer, ReplayBuffer, RewardModel};
+use super::candle_executor::CandleModel;
+use super::{ExecutorKind, Inference, Normalizer, Parameters, ReplayBuffer};
 
 /// Normalisers of the training data, fixed for one trained model.
 pub struct Normalization {
@@ -42,53 +44,58 @@ impl Normalization {
 /// One value per member, pair and state dimension: [E][N][S].
 pub type PerMember = Vec<Vec<Vec<f32>>>;
 
-pub struct LearnedModel {
-    pub norm: Normalization,
-    pub ensemble: Ensemble,
-    /// `None` when the manifest asks for the environment's true reward.
-    pub reward: Option<RewardModel>,
-    /// The same weights as plain buffers: what the planners evaluate (`model::inference`).
-    pub inference: Inference,
+/// Where a trained model runs: the executor the manifest chose, holding the same parameters.
+pub enum Executor {
+    /// The fused CPU executor (`model::inference`): the default.
+    Fused(Inference),
+    /// candle tensors on a device (`[model] executor = "candle"`).
+    Candle(CandleModel),
 }
 
-/// A per-dimension vector as a [1, 1, d] f32 tensor, for broadcasting over [E, N, d].
-fn row(values: &[f64]) -> Result<Tensor> {
-    Tensor::from_vec(values.iter().map(|&v| v as f32).collect::<Vec<f32>>(), (1, 1, values.len()), &Device::Cpu)
+pub struct LearnedModel {
+    pub norm: Normalization,
+    /// The model itself: architectures and one flat parameter buffer.
+    pub params: Parameters,
+    /// What the planners evaluate it with.
+    pub executor: Executor,
 }
 
 impl LearnedModel {
-    pub fn new(norm: Normalization, ensemble: Ensemble, reward: Option<RewardModel>) -> Result<Self> {
-        let inference = Inference::new(&norm, &ensemble, reward.as_ref())?;
-        Ok(Self { norm, ensemble, reward, inference })
+    /// The trained `params` on the executor `kind` (a candle one on `device`).
+    pub fn new(norm: Normalization, params: Parameters, kind: ExecutorKind, device: &Device) -> Result<Self> {
+        let executor = match kind {
+            ExecutorKind::Fused => Executor::Fused(Inference::new(&norm, &params)),
+            ExecutorKind::Candle => Executor::Candle(CandleModel::new(&params, &norm, device)?),
+        };
+        Ok(Self { norm, params, executor })
     }
 
-    /// One step of per-member propagation, in raw units (the CEM rollout's mode): member m
-    /// predicts from its own particle. The candle reference of `Inference::step`. `states` [E, N, S], `actions` [E, N, A] →
-    /// (next-state means, delta variances), each [E, N, S].
-    pub fn propagate(&self, states: &Tensor, actions: &Tensor) -> Result<(Tensor, Tensor)> {
-        let n = &self.norm;
-        let s = states.broadcast_sub(&row(n.state.mean())?)?.broadcast_div(&row(&n.state.std())?)?;
-        let a = actions.broadcast_sub(&row(n.action.mean())?)?.broadcast_div(&row(&n.action.std())?)?;
-        let (mean, logvar) = self.ensemble.forward(&Tensor::cat(&[s, a], 2)?)?;
-        let d_std = row(&n.delta.std())?;
-        let delta = mean.broadcast_mul(&d_std)?.broadcast_add(&row(n.delta.mean())?)?;
-        let var = logvar.exp()?.broadcast_mul(&d_std.sqr()?)?;
-        Ok(((states + delta)?, var))
+    pub fn members(&self) -> usize {
+        self.params.shape.members
     }
 
-    /// Every member's predicted delta for each (state, action), normalised units:
-    /// (means, variances), each `[E][N][S]`.
-    pub fn member_predictions(&self, pairs: &[(&[f64], &[f64])]) -> Result<(PerMember, PerMember)> {
-        let e = self.ensemble.shape.members;
-        let (n, width) = (pairs.len(), self.ensemble.shape.input);
-        let one = self.norm.inputs(pairs);
-        let mut all = Vec::with_capacity(e * one.len());
-        for _ in 0..e {
-            all.extend_from_slice(&one);
+    pub fn state_dim(&self) -> usize {
+        self.params.shape.output
+    }
+
+    pub fn has_reward(&self) -> bool {
+        self.params.has_reward
+    }
+
+    /// `f` on the candle executor of this model: its own, or (for a fused one) one built on the
+    /// CPU from the same parameters — the reference that measures the model's error, whichever
+    /// executor plans.
+    fn with_reference<T>(&self, f: impl FnOnce(&CandleModel) -> Result<T>) -> Result<T> {
+        match &self.executor {
+            Executor::Candle(model) => f(model),
+            Executor::Fused(_) => f(&CandleModel::new(&self.params, &self.norm, &Device::Cpu)?),
         }
-        let x = Tensor::from_vec(all, (e, n, width), &Device::Cpu)?;
-        let (mean, logvar) = self.ensemble.forward(&x)?;
-        Ok((mean.to_vec3::<f32>()?, logvar.exp()?.to_vec3::<f32>()?))
+    }
+
+    /// Every member's predicted delta for each (state, action), normalised units, by the
+    /// reference executor: (means, variances), each `[E][N][S]`.
+    pub fn member_predictions(&self, pairs: &[(&[f64], &[f64])]) -> Result<(PerMember, PerMember)> {
+        self.with_reference(|model| model.member_predictions(&self.norm, pairs))
     }
 
     /// The ensemble-mean prediction of the next state (raw units) for each (state, action):
@@ -118,7 +125,7 @@ impl LearnedModel {
     /// normalised units; one value per (state, action).
     pub fn predictive_variance(&self, pairs: &[(&[f64], &[f64])]) -> Result<Vec<f64>> {
         let (means, vars) = self.member_predictions(pairs)?;
-        let (e, s) = (means.len() as f64, self.ensemble.shape.output);
+        let (e, s) = (means.len() as f64, self.state_dim());
         Ok((0..pairs.len())
             .map(|i| {
                 (0..s)

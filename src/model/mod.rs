@@ -1,10 +1,14 @@
 //! What the agent learns from and plans through: the replay buffer of agent-level
-//! transitions, the probabilistic dynamics ensemble and the reward model (candle), trained
-//! deterministically from our own random streams.
+//! transitions, and the model — the probabilistic dynamics ensemble and the reward model as
+//! architectures plus one flat parameter buffer (`parameters`) — trained deterministically from
+//! our own random streams by one of two executors of those same parameters: the fused CPU path
+//! (`dense`, `inference`, `backprop`, `adam`; the default) or candle tensors on a device
+//! (`candle_executor`, `ensemble`, `reward`; the reference).
 
 mod adam;
 mod backprop;
 mod buffer;
+mod candle_executor;
 mod config;
 mod dense;
 pub mod elementwise;
@@ -13,17 +17,20 @@ mod inference;
 mod init;
 mod learned;
 mod normalizer;
+mod parameters;
 mod reward;
 mod train;
 
 pub use adam::Adam;
-pub use backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
+pub use backprop::{reward_loss_and_grad, EnsembleLoss};
 pub use buffer::{ReplayBuffer, Transition};
-pub use config::{ModelConfig, Retrain, RewardInput, RewardSource};
-pub use dense::{matmul, Activation, Architecture, Dense, Mlp, Operand, Scratch};
-pub use ensemble::{Ensemble, EnsembleShape};
+pub use candle_executor::{CandleAdam, CandleModel};
+pub use config::{ExecutorKind, ModelConfig, Retrain, RewardInput, RewardSource};
+pub use dense::{matmul, Activation, Architecture, Operand, Workspace};
+pub use ensemble::Ensemble;
 pub use inference::Inference;
-pub use learned::{LearnedModel, Normalization};
+pub use learned::{Executor, LearnedModel, Normalization};
 pub use normalizer::Normalizer;
+pub use parameters::{EnsembleShape, Parameters};
 pub use reward::RewardModel;
-pub use train::{train, TrainError, TrainReport};
+pub use train::{train, train_on, TrainError, TrainReport};

@@ -2,15 +2,20 @@
 //! fresh weights, `epochs` passes over the whole buffer, `batch_size` transitions per member per
 //! step, each member its own permutation every epoch, one Adam over both models on the summed
 //! loss (ensemble NLL summed over members + reward MSE), global gradient-norm clipping
-//! (fused into the Adam step, `model::adam`). The gradients are hand-written for this
-//! architecture (`model::backprop`, checked against candle's autograd).
+//! (fused into the Adam step, `model::adam`). The fused executor's gradients are hand-written for
+//! this architecture (`model::backprop`, checked against candle's autograd); the candle
+//! executor's come from candle's autograd. One loop gathers the batches for both.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
+use candle_core::Device;
+
 use super::adam::Adam;
-use super::backprop::{reward_loss_and_grad, EnsembleLoss, Workspace};
-use super::{Ensemble, EnsembleShape, LearnedModel, ModelConfig, Normalization, ReplayBuffer, RewardModel, RewardSource};
+use super::backprop::{reward_loss_and_grad, EnsembleLoss};
+use super::candle_executor::{CandleAdam, CandleModel};
+use super::dense::Workspace;
+use super::{EnsembleShape, ExecutorKind, LearnedModel, ModelConfig, Normalization, Parameters, ReplayBuffer, RewardSource};
 
 /// How training went, for the results row.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,8 +49,85 @@ fn permutation(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
     p
 }
 
-/// Train a fresh model on `buffer`. `init` draws the weights, `batches` the permutations.
+/// One executor's gradient step on one batch (the shared loop of [`train_on`] gathers it).
+trait Step {
+    /// `x` [E, B, in] and `y` [E, B, S] for the ensemble (normalised), `rx` [E·B, in] raw and `ry`
+    /// [E·B] for the reward model → (each member's NLL, the reward MSE), before the update.
+    fn step(&mut self, x: &[f32], y: &[f32], rx: &[f32], ry: &[f32], batch: usize) -> Result<(Vec<f64>, Option<f64>), TrainError>;
+    fn into_parameters(self: Box<Self>) -> Result<Parameters, TrainError>;
+}
+
+/// The fused CPU executor: hand-written gradients (`model::backprop`), the fused Adam.
+struct Fused {
+    params: Parameters,
+    grads: Vec<f32>,
+    adam: Adam,
+    loss: EnsembleLoss,
+    member_ws: Vec<Workspace>,
+    reward_ws: Workspace,
+    grad_clip: f64,
+    threads: usize,
+}
+
+impl Step for Fused {
+    fn step(&mut self, x: &[f32], y: &[f32], rx: &[f32], ry: &[f32], batch: usize) -> Result<(Vec<f64>, Option<f64>), TrainError> {
+        self.grads.fill(0.0);
+        let split = self.params.split();
+        let (ensemble_params, reward_params) = self.params.values.split_at(split);
+        let (ensemble_grads, reward_grads) = self.grads.split_at_mut(split);
+        let member_losses = self.loss.loss_and_grad(ensemble_params, x, y, batch, ensemble_grads, &mut self.member_ws);
+        let mut mse = None;
+        if self.params.has_reward {
+            let arch = self.params.shape.reward_model();
+            mse = Some(reward_loss_and_grad(&arch, reward_params, rx, ry, reward_grads, &mut self.reward_ws, self.threads));
+        }
+        if member_losses.iter().chain(&mse).all(|l| l.is_finite()) {
+            self.adam.step_clipped(&mut self.params.values, &self.grads, self.grad_clip);
+        }
+        Ok((member_losses, mse))
+    }
+
+    fn into_parameters(self: Box<Self>) -> Result<Parameters, TrainError> {
+        Ok(self.params)
+    }
+}
+
+/// The candle executor: candle's autograd and Adam as tensor operations on its device.
+struct Candle {
+    model: CandleModel,
+    adam: CandleAdam,
+    grad_clip: f64,
+}
+
+impl Step for Candle {
+    fn step(&mut self, x: &[f32], y: &[f32], rx: &[f32], ry: &[f32], batch: usize) -> Result<(Vec<f64>, Option<f64>), TrainError> {
+        let (loss, member_losses, mse) = self.model.loss(x, y, rx, ry, batch)?;
+        if member_losses.iter().chain(&mse).all(|l| l.is_finite()) {
+            let grads = loss.backward()?;
+            self.adam.step_clipped(&grads, self.grad_clip)?;
+        }
+        Ok((member_losses, mse))
+    }
+
+    fn into_parameters(self: Box<Self>) -> Result<Parameters, TrainError> {
+        Ok(self.model.parameters()?)
+    }
+}
+
+/// Train a fresh model on `buffer` on the CPU. `init` draws the weights, `batches` the permutations.
 pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng, batches: &mut ChaCha8Rng) -> Result<(LearnedModel, TrainReport), TrainError> {
+    train_on(buffer, config, init, batches, &Device::Cpu)
+}
+
+/// [`train`] with the candle executor (`config.executor = "candle"`) on `device`; the fused
+/// executor always runs on the CPU.
+pub fn train_on(
+    buffer: &ReplayBuffer,
+    config: &ModelConfig,
+    init: &mut ChaCha8Rng,
+    batches: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<(LearnedModel, TrainReport), TrainError> {
     if buffer.is_empty() {
         return Err(TrainError::Empty);
     }
@@ -54,11 +136,7 @@ pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng,
     let (n, s, a) = (transitions.len(), transitions[0].state.len(), transitions[0].action.len());
     let e = config.ensemble_size;
     let shape = EnsembleShape { members: e, input: s + a, output: s, hidden: config.hidden, min_logvar: config.min_logvar, max_logvar: config.max_logvar };
-    let ensemble = Ensemble::new(shape, init)?;
-    let reward = match config.reward {
-        RewardSource::Learned => Some(RewardModel::new(s + a, config.hidden, init)?),
-        RewardSource::True => None,
-    };
+    let params = Parameters::init(shape, config.reward == RewardSource::Learned, init);
 
     // Everything the batches are gathered from, prepared once.
     let pairs: Vec<(&[f64], &[f64])> = transitions.iter().map(|t| (t.state.as_slice(), t.action.as_slice())).collect();
@@ -72,21 +150,24 @@ pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng,
     let raw_inputs: Vec<f32> = transitions.iter().flat_map(|t| t.state.iter().chain(&t.action).map(|&x| x as f32)).collect();
     let rewards: Vec<f32> = transitions.iter().map(|t| t.reward as f32).collect();
 
-    // One flat buffer for both models (the ensemble member-major, then the reward model),
-    // trained with the hand-written gradients of `model::backprop`.
-    let ensemble_loss =
-        EnsembleLoss { arch: ensemble.architecture(), members: e, state: s, min_logvar: config.min_logvar as f32, max_logvar: config.max_logvar as f32 };
-    let mut params = ensemble.member_major()?;
-    let split = params.len();
-    let reward_arch = reward.as_ref().map(|r| r.architecture());
-    if let Some(r) = &reward {
-        params.extend(r.flat()?);
-    }
-    let mut grads = vec![0f32; params.len()];
-    let mut adam = Adam::new(params.len(), config.learning_rate, config.adam_eps);
-    let mut member_ws: Vec<Workspace> = (0..e).map(|_| Workspace::default()).collect();
-    let mut reward_ws = Workspace::default();
-    let threads = rayon::current_num_threads();
+    // One optimiser over both models, on their summed loss.
+    let mut executor: Box<dyn Step> = match config.executor {
+        ExecutorKind::Fused => Box::new(Fused {
+            grads: vec![0f32; params.values.len()],
+            adam: Adam::new(params.values.len(), config.learning_rate, config.adam_eps),
+            loss: EnsembleLoss { arch: shape.member(), members: e, state: s, min_logvar: config.min_logvar as f32, max_logvar: config.max_logvar as f32 },
+            member_ws: (0..e).map(|_| Workspace::default()).collect(),
+            reward_ws: Workspace::default(),
+            grad_clip: config.grad_clip,
+            threads: rayon::current_num_threads(),
+            params,
+        }),
+        ExecutorKind::Candle => {
+            let model = CandleModel::new(&params, &norm, device)?;
+            let adam = CandleAdam::new(model.vars(), config.learning_rate, config.adam_eps)?;
+            Box::new(Candle { model, adam, grad_clip: config.grad_clip })
+        }
+    };
 
     let width = s + a;
     let mut report = TrainReport { final_nll: f64::NAN, final_reward_mse: None };
@@ -118,15 +199,11 @@ pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng,
                     ry.push(rewards[i]);
                 }
             }
-            grads.fill(0.0);
-            let (ensemble_params, reward_params) = params.split_at(split);
-            let (ensemble_grads, reward_grads) = grads.split_at_mut(split);
-            let member_losses = ensemble_loss.loss_and_grad(ensemble_params, &x, &y, b, ensemble_grads, &mut member_ws);
+            let (member_losses, mse) = executor.step(&x, &y, &rx, &ry, b)?;
             if let Some((m, &loss)) = member_losses.iter().enumerate().find(|(_, l)| !l.is_finite()) {
                 return Err(TrainError::Diverged { epoch, which: format!("ensemble member {m}"), loss });
             }
-            if let Some(arch) = &reward_arch {
-                let mse = reward_loss_and_grad(arch, reward_params, &rx, &ry, reward_grads, &mut reward_ws, threads);
+            if let Some(mse) = mse {
                 if !mse.is_finite() {
                     return Err(TrainError::Diverged { epoch, which: "the reward model".into(), loss: mse });
                 }
@@ -134,15 +211,11 @@ pub fn train(buffer: &ReplayBuffer, config: &ModelConfig, init: &mut ChaCha8Rng,
             }
             nll_sum += member_losses.iter().sum::<f64>() / e as f64;
             steps += 1;
-            adam.step_clipped(&mut params, &grads, config.grad_clip);
             start = end;
         }
         report.final_nll = nll_sum / steps as f64;
-        report.final_reward_mse = reward.as_ref().map(|_| mse_sum / steps as f64);
+        report.final_reward_mse = config.reward.eq(&RewardSource::Learned).then(|| mse_sum / steps as f64);
     }
-    ensemble.set_member_major(&params[..split])?;
-    if let Some(r) = &reward {
-        r.set_flat(&params[split..])?;
-    }
-    Ok((LearnedModel::new(norm, ensemble, reward)?, report))
+    let params = executor.into_parameters()?;
+    Ok((LearnedModel::new(norm, params, config.executor, device)?, report))
 }

@@ -3,7 +3,7 @@
 
 use super::info_gain::DeltaNormalizer;
 use crate::env::TrueReward;
-use crate::model::LearnedModel;
+use crate::model::{Executor, LearnedModel};
 
 /// A model of the environment, as the planners see it. E members, each with its own particle.
 pub trait Dynamics {
@@ -40,26 +40,42 @@ pub fn next_states(states: &[f32], deltas: &[f32]) -> Vec<f32> {
     states.iter().zip(deltas).map(|(s, d)| s + d).collect()
 }
 
+const NO_REWARD_MODEL: &str = "the model has no reward model (reward = \"true\"): plan with WithTrueReward";
+
+impl LearnedModel {
+    /// The reward model on `states` [R, S] with `actions` [N, A] repeated over the rows, by this
+    /// model's executor → [R].
+    fn learned_reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        let rewards = match &self.executor {
+            Executor::Fused(fused) => fused.reward(states, actions, n),
+            Executor::Candle(candle) => candle.reward(states, actions, n).map_err(|e| format!("candle: {e}"))?,
+        };
+        rewards.ok_or_else(|| NO_REWARD_MODEL.into())
+    }
+}
+
 impl Dynamics for LearnedModel {
     fn members(&self) -> usize {
-        self.ensemble.shape.members
+        LearnedModel::members(self)
     }
 
     fn state_dim(&self) -> usize {
-        self.ensemble.shape.output
+        LearnedModel::state_dim(self)
     }
 
     fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
-        Ok(self.inference.step(states, actions, n))
+        match &self.executor {
+            Executor::Fused(fused) => Ok(fused.step(states, actions, n)),
+            Executor::Candle(candle) => candle.step(states, actions, n).map_err(|e| format!("candle: {e}")),
+        }
     }
 
     fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
-        self.inference.reward(states, actions, n).ok_or_else(|| "the model has no reward model (reward = \"true\"): plan with WithTrueReward".into())
+        self.learned_reward(states, actions, n)
     }
 
     fn shared_reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f64>, String> {
-        let rewards = self.inference.reward(states, actions, n).ok_or("the model has no reward model (reward = \"true\"): plan with WithTrueReward")?;
-        Ok(rewards.into_iter().map(f64::from).collect())
+        Ok(self.learned_reward(states, actions, n)?.into_iter().map(f64::from).collect())
     }
 
     fn delta_normalizer(&self) -> DeltaNormalizer {
