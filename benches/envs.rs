@@ -10,7 +10,7 @@ fn main() {
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut rows = Vec::new();
     println!("{:<22} {:>10} {:>12}", "env", "steps/run", "µs per step");
-    for name in EnvConfig::NAMES {
+    for name in EnvConfig::names() {
         let config = EnvConfig::from_table(name, toml::Table::new()).unwrap();
         let mut env = config.build();
         let bounds = env.action_bounds().clone();

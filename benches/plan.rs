@@ -83,10 +83,8 @@ fn main() {
         let bounds = mcts_cem::env::ActionBounds { low: vec![-1.0; s.action], high: vec![1.0; s.action] };
         let cem_table: toml::Table = toml::from_str(s.cem).unwrap();
         let horizon = cem_table["horizon"].as_integer().unwrap() as usize;
-        let mcts_cem: MctsCemConfig = match PlannerConfig::from_table("mcts-cem", toml::from_str(&format!("[cem]\n{}", s.cem)).unwrap()).unwrap() {
-            PlannerConfig::MctsCem(c) => c,
-            _ => unreachable!(),
-        };
+        let config = PlannerConfig::from_table("mcts-cem", toml::from_str(&format!("[cem]\n{}", s.cem)).unwrap()).unwrap();
+        let mcts_cem: MctsCemConfig = config.get::<MctsCemConfig>().unwrap().clone();
         let simulations = mcts_cem.tree.simulations as f64;
 
         let mut row = |planner: &str, parts: &[(&str, f64, u64)], rss: Option<u64>| {

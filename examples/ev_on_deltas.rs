@@ -11,14 +11,14 @@ use mcts_cem::experiment::records::Phase;
 use mcts_cem::experiment::{run_episode, EpisodeStreams, Manifest};
 use mcts_cem::model::{train, ReplayBuffer};
 use mcts_cem::plan::info_gain::{DeltaNormalizer, InfoGain};
-use mcts_cem::plan::{cem_fit, next_states, Dynamics, PlannerConfig, RandomPlanner};
+use mcts_cem::plan::{cem_fit, next_states, CemConfig, Dynamics, RandomPlanner};
 use mcts_cem::rng::{fill_standard_normals, stream};
 
 fn main() {
     let path = std::path::Path::new("experiments/paper/sparse_mountain_car.toml");
     let trials = Manifest::load(path).expect("the paper manifest").trials().unwrap();
     let trial = trials.iter().find(|t| t.planner_label == "cem" && t.seed == 0).unwrap();
-    let PlannerConfig::Cem(cem) = &trial.planner else { unreachable!() };
+    let cem: &CemConfig = trial.planner.get().expect("a cem trial");
     let mut env = trial.env.build_agent_env();
     let mut buffer = ReplayBuffer::default();
     let seed_policy = RandomPlanner::new(env.action_bounds().clone());

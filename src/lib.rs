@@ -11,5 +11,6 @@ pub mod faults;
 pub mod interrupt;
 pub mod model;
 pub mod plan;
+pub mod registry;
 pub mod rng;
 pub mod settings;

@@ -27,12 +27,12 @@ fn experiments_readme_documents_every_manifest_key() {
     let top = Manifest::parse(std::path::Path::new("x.toml"), "zz_not_a_key = 1").unwrap_err().message;
     let top_keys = expected_fields(&top);
     assert!(top_keys.contains(&"planned_episodes".to_string()), "{top}");
-    for name in EnvConfig::NAMES {
+    for name in EnvConfig::names() {
         assert!(readme.contains(&format!("`name = \"{name}\"`")), "section for env {name}");
         let err = EnvConfig::from_table(name, bogus_table()).unwrap_err();
         missing.extend(expected_fields(&err.message).into_iter().filter(|k| !documented(k)));
     }
-    for kind in PlannerConfig::KINDS {
+    for kind in mcts_cem::plan::BUILT_IN.iter().map(|k| k.name()) {
         assert!(readme.contains(&format!("`kind = \"{kind}\"`")), "section for planner {kind}");
         let err = PlannerConfig::from_table(kind, bogus_table()).unwrap_err();
         missing.extend(expected_fields(&err.message).into_iter().filter(|k| !documented(k)));

@@ -8,7 +8,7 @@ fn every_environment_is_listed_and_passes_its_sanity_checks() {
     let out = bin().arg("envs").output().unwrap();
     assert!(out.status.success());
     let listing = String::from_utf8(out.stdout).unwrap();
-    for name in EnvConfig::NAMES {
+    for name in EnvConfig::names() {
         assert!(listing.lines().any(|l| l.starts_with(&format!("{name} "))), "{name} in {listing}");
         let out = bin().args(["check-env", name, "--steps", "300"]).output().unwrap();
         let text = String::from_utf8_lossy(&out.stdout);

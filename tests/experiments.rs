@@ -2,7 +2,7 @@
 //! on equal terms (paper §5: the same horizon and simulation budget within an environment).
 
 use mcts_cem::experiment::Manifest;
-use mcts_cem::plan::PlannerConfig;
+use mcts_cem::plan::{CemConfig, MctsCemConfig, MctsRandomConfig};
 
 fn manifests(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     let mut out = Vec::new();
@@ -37,23 +37,22 @@ fn the_paper_manifests_compare_three_planners_with_one_horizon_and_budget() {
         assert_eq!(kinds, ["cem", "mcts-random", "mcts-cem"], "{name}");
         let (mut horizons, mut simulations) = (Vec::new(), Vec::new());
         for p in &manifest.planners {
-            match &p.config {
-                PlannerConfig::Cem(c) => horizons.push(c.horizon),
-                PlannerConfig::MctsRandom(c) => {
-                    horizons.push(c.horizon);
-                    simulations.push(c.tree.simulations);
-                }
-                PlannerConfig::MctsCem(c) => {
-                    horizons.push(c.cem.horizon);
-                    simulations.push(c.tree.simulations);
-                }
-                PlannerConfig::Random(_) => unreachable!(),
+            if let Some(c) = p.config.get::<CemConfig>() {
+                horizons.push(c.horizon);
+            } else if let Some(c) = p.config.get::<MctsRandomConfig>() {
+                horizons.push(c.horizon);
+                simulations.push(c.tree.simulations);
+            } else if let Some(c) = p.config.get::<MctsCemConfig>() {
+                horizons.push(c.cem.horizon);
+                simulations.push(c.tree.simulations);
+            } else {
+                unreachable!("{name}: planner {}", p.config.kind());
             }
         }
         assert!(horizons.windows(2).all(|w| w[0] == w[1]), "{name}: horizons {horizons:?}");
         assert!(simulations.windows(2).all(|w| w[0] == w[1]), "{name}: simulations {simulations:?}");
-        let cem = manifest.planners.iter().find_map(|p| if let PlannerConfig::Cem(c) = &p.config { Some(c.clone()) } else { None }).unwrap();
-        let root = manifest.planners.iter().find_map(|p| if let PlannerConfig::MctsCem(c) = &p.config { Some(c.cem.clone()) } else { None }).unwrap();
+        let cem = manifest.planners.iter().find_map(|p| p.config.get::<CemConfig>().cloned()).unwrap();
+        let root = manifest.planners.iter().find_map(|p| p.config.get::<MctsCemConfig>().map(|c| c.cem.clone())).unwrap();
         assert_eq!(cem, root, "{name}: MCTS-CEM's root fit is the CEM baseline");
     }
 }
@@ -80,8 +79,6 @@ fn every_ablation_has_a_pendulum_version() {
         assert!(manifest.trials().unwrap().len() >= 5, "{name}: five seeds at least");
     }
     let negative = Manifest::load(&dir.join("sparse_mountain_car_negative_step_reward.toml")).unwrap();
-    match &negative.envs[0].config {
-        mcts_cem::env::EnvConfig::SparseMountainCar(c) => assert!(c.step_reward < 0.0),
-        other => panic!("{other:?}"),
-    }
+    let car = negative.envs[0].config.get::<mcts_cem::env::MountainCarConfig>().expect("a Sparse Mountain Car manifest");
+    assert!(car.step_reward < 0.0);
 }

@@ -18,5 +18,6 @@ mod mountain_car_oracle;
 mod pendulum_oracle;
 mod planners;
 mod resume;
+mod toy_planner;
 mod trajectory;
 mod verify;

@@ -21,7 +21,7 @@ pub fn default_config(name: &str) -> Result<EnvConfig, InputError> {
 
 pub fn list() -> anyhow::Result<i32> {
     println!("{:<22} {:>4} {:>7}  {:<22} {:>13} {:>7}", "name", "obs", "action", "action bounds", "episode steps", "repeat");
-    for name in EnvConfig::NAMES {
+    for name in EnvConfig::names() {
         let config = default_config(name)?;
         let env = config.build();
         let b = env.action_bounds();

@@ -9,8 +9,11 @@ use mujoco_rs::wrappers::mj_model::MjModel;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{ActionBounds, Env, Step};
+use super::registry::{validate_timing, EnvSettings, Envs};
+use super::{ActionBounds, Env, Step, TrueReward};
+use crate::registry::{Kind, Settings, Typed};
 use crate::rng::{standard_normal, uniform};
+use crate::settings::{deserialize_table, SettingError};
 
 /// gymnasium 1.4.0's `half_cheetah.xml` (timestep 0.01), copied from the pinned wheel by
 /// `make mujoco`.
@@ -23,9 +26,10 @@ const RESET_NOISE: f64 = 0.1;
 const CTRL_COST: f64 = 0.1;
 
 /// Which reward and observation (DESIGN.md §4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Task {
     /// Tschantz's HalfCheetah-Run: reward `obs[0] − 0.1·Σa²`, 19-d observation.
+    #[default]
     Run,
     /// Tschantz's HalfCheetah-Flip: reward `obs[12]` (the root pitch rate) − 0.1·Σa².
     Flip,
@@ -43,6 +47,9 @@ pub struct HalfCheetahConfig {
     /// Raw steps per agent decision, rewards summed (Tschantz: 2).
     #[serde(default = "HalfCheetahConfig::default_action_repeat")]
     pub action_repeat: usize,
+    /// Run or Flip: set by the registry entry, never written (the name says it).
+    #[serde(skip)]
+    pub task: Task,
 }
 
 impl HalfCheetahConfig {
@@ -72,6 +79,82 @@ impl HalfCheetahV5Config {
     }
     fn default_action_repeat() -> usize {
         1
+    }
+}
+
+/// `halfcheetah-run`, `halfcheetah-flip` and `halfcheetah-v5` in the environment registry.
+pub static RUN: TaskKind = TaskKind { name: "halfcheetah-run", task: Task::Run };
+pub static FLIP: TaskKind = TaskKind { name: "halfcheetah-flip", task: Task::Flip };
+pub static V5: Typed<Envs, HalfCheetahV5Config> = Typed::new("halfcheetah-v5");
+
+/// A registry entry for Tschantz's tasks: the same settings, the task from the name.
+pub struct TaskKind {
+    name: &'static str,
+    task: Task,
+}
+
+impl Kind<Envs> for TaskKind {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn read_table(&self, table: toml::Table) -> Result<Box<dyn EnvSettings>, SettingError> {
+        Ok(Box::new(HalfCheetahConfig { task: self.task, ..deserialize_table(table)? }))
+    }
+    fn read_json(&self, value: serde_json::Value) -> Result<Box<dyn EnvSettings>, serde_json::Error> {
+        Ok(Box::new(HalfCheetahConfig { task: self.task, ..serde_json::from_value(value)? }))
+    }
+    fn clone_settings(&self, settings: &dyn EnvSettings) -> Box<dyn EnvSettings> {
+        Box::new(crate::registry::AsAny::as_any(settings).downcast_ref::<HalfCheetahConfig>().expect("settings made by this kind").clone())
+    }
+}
+
+impl Settings for HalfCheetahConfig {
+    fn validate(&self) -> Result<(), SettingError> {
+        validate_timing(self.episode_steps, self.action_repeat)
+    }
+}
+
+impl EnvSettings for HalfCheetahConfig {
+    fn episode_steps(&self) -> usize {
+        self.episode_steps
+    }
+    fn action_repeat(&self) -> usize {
+        self.action_repeat
+    }
+    fn build(&self) -> Box<dyn Env> {
+        Box::new(HalfCheetah::new(self.task))
+    }
+    fn true_reward(&self) -> TrueReward {
+        // The reward's observation index: x velocity (Run), pitch rate (Flip).
+        let index = if self.task == Task::Flip { 12 } else { 0 };
+        TrueReward::HalfCheetah { repeat: self.action_repeat, index }
+    }
+    fn bench_config(&self) -> &'static str {
+        "halfcheetah"
+    }
+}
+
+impl Settings for HalfCheetahV5Config {
+    fn validate(&self) -> Result<(), SettingError> {
+        validate_timing(self.episode_steps, self.action_repeat)
+    }
+}
+
+impl EnvSettings for HalfCheetahV5Config {
+    fn episode_steps(&self) -> usize {
+        self.episode_steps
+    }
+    fn action_repeat(&self) -> usize {
+        self.action_repeat
+    }
+    fn build(&self) -> Box<dyn Env> {
+        Box::new(HalfCheetah::new(Task::V5))
+    }
+    fn true_reward(&self) -> TrueReward {
+        TrueReward::HalfCheetah { repeat: self.action_repeat, index: 8 }
+    }
+    fn bench_config(&self) -> &'static str {
+        "halfcheetah"
     }
 }
 

@@ -6,18 +6,18 @@
 
 mod action_repeat;
 mod check;
-mod config;
 mod half_cheetah;
 mod mountain_car;
 mod pendulum;
+mod registry;
 mod true_reward;
 
 pub use action_repeat::{AgentEnv, AgentStep};
 pub use check::{check_env, Check};
-pub use config::EnvConfig;
 pub use half_cheetah::{HalfCheetah, HalfCheetahConfig, HalfCheetahV5Config, Task};
 pub use mountain_car::{MountainCar, MountainCarConfig};
 pub use pendulum::{Pendulum, PendulumConfig};
+pub use registry::{validate_timing, EnvConfig, EnvSettings, Envs, BUILT_IN};
 pub use true_reward::TrueReward;
 
 use rand_chacha::ChaCha8Rng;

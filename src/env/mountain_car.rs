@@ -9,8 +9,11 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{clip, ActionBounds, Env, Step};
+use super::registry::{validate_timing, EnvSettings, Envs};
+use super::{clip, ActionBounds, Env, Step, TrueReward};
+use crate::registry::{Settings, Typed};
 use crate::rng::uniform;
+use crate::settings::SettingError;
 
 const MIN_POSITION: f64 = -1.2;
 const MAX_POSITION: f64 = 0.6;
@@ -41,6 +44,37 @@ impl MountainCarConfig {
     }
     fn default_action_repeat() -> usize {
         3
+    }
+}
+
+/// `sparse-mountain-car` in the environment registry.
+pub static KIND: Typed<Envs, MountainCarConfig> = Typed::new("sparse-mountain-car");
+
+impl Settings for MountainCarConfig {
+    fn validate(&self) -> Result<(), SettingError> {
+        validate_timing(self.episode_steps, self.action_repeat)?;
+        if !self.step_reward.is_finite() {
+            return Err(SettingError::new("step_reward", format!("= {} must be a finite number", self.step_reward)));
+        }
+        Ok(())
+    }
+}
+
+impl EnvSettings for MountainCarConfig {
+    fn episode_steps(&self) -> usize {
+        self.episode_steps
+    }
+    fn action_repeat(&self) -> usize {
+        self.action_repeat
+    }
+    fn build(&self) -> Box<dyn Env> {
+        Box::new(MountainCar::new(self.step_reward))
+    }
+    fn true_reward(&self) -> TrueReward {
+        TrueReward::MountainCar { repeat: self.action_repeat, step_reward: self.step_reward }
+    }
+    fn bench_config(&self) -> &'static str {
+        "sparse-mountain-car"
     }
 }
 

@@ -4,8 +4,11 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use super::{clip, ActionBounds, Env, Step};
+use super::registry::{validate_timing, EnvSettings, Envs};
+use super::{clip, ActionBounds, Env, Step, TrueReward};
+use crate::registry::{Settings, Typed};
 use crate::rng::uniform;
+use crate::settings::SettingError;
 
 const G: f64 = 10.0;
 const M: f64 = 1.0;
@@ -32,6 +35,33 @@ impl PendulumConfig {
     }
     fn default_action_repeat() -> usize {
         3
+    }
+}
+
+/// `pendulum` in the environment registry.
+pub static KIND: Typed<Envs, PendulumConfig> = Typed::new("pendulum");
+
+impl Settings for PendulumConfig {
+    fn validate(&self) -> Result<(), SettingError> {
+        validate_timing(self.episode_steps, self.action_repeat)
+    }
+}
+
+impl EnvSettings for PendulumConfig {
+    fn episode_steps(&self) -> usize {
+        self.episode_steps
+    }
+    fn action_repeat(&self) -> usize {
+        self.action_repeat
+    }
+    fn build(&self) -> Box<dyn Env> {
+        Box::new(Pendulum::new())
+    }
+    fn true_reward(&self) -> TrueReward {
+        TrueReward::Pendulum { repeat: self.action_repeat }
+    }
+    fn bench_config(&self) -> &'static str {
+        "pendulum"
     }
 }
 

@@ -7,7 +7,7 @@
 //! reward of the first raw step (Pendulum's depends on the pre-step state, HalfCheetah's on the
 //! end velocity); Mountain Car pays +1 if s' is at the goal, else k·step_reward.
 
-use super::{EnvConfig, MountainCar};
+use super::MountainCar;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum TrueReward {
@@ -18,19 +18,6 @@ pub enum TrueReward {
     /// `obs'[index] − 0.1·Σa²`: index 0 (x velocity) for Run, 12 (pitch rate) for Flip, and for
     /// v5 index 8 (`qvel[0]`, the end-of-step x velocity, standing in for `Δqpos[0]/dt`).
     HalfCheetah { repeat: usize, index: usize },
-}
-
-impl EnvConfig {
-    pub fn true_reward(&self) -> TrueReward {
-        let repeat = self.action_repeat();
-        match self {
-            EnvConfig::Pendulum(_) => TrueReward::Pendulum { repeat },
-            EnvConfig::SparseMountainCar(c) => TrueReward::MountainCar { repeat, step_reward: c.step_reward },
-            EnvConfig::HalfCheetahRun(_) => TrueReward::HalfCheetah { repeat, index: 0 },
-            EnvConfig::HalfCheetahFlip(_) => TrueReward::HalfCheetah { repeat, index: 12 },
-            EnvConfig::HalfCheetahV5(_) => TrueReward::HalfCheetah { repeat, index: 8 },
-        }
-    }
 }
 
 impl TrueReward {
@@ -55,7 +42,7 @@ impl TrueReward {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use crate::env::EnvConfig;
 
     fn config(name: &str, table: &str) -> EnvConfig {
         EnvConfig::from_table(name, toml::from_str(table).unwrap()).unwrap()
@@ -66,7 +53,7 @@ mod tests {
         let mut rng = crate::rng::stream(&["true-reward"]);
         // halfcheetah-v5's reward needs Δqpos[0], which its observation lacks: approximate by
         // construction, so not compared here.
-        for name in EnvConfig::NAMES.iter().filter(|n| **n != "halfcheetah-v5") {
+        for name in EnvConfig::names().iter().filter(|n| **n != "halfcheetah-v5") {
             let cfg = config(name, "action_repeat = 1");
             let reward = cfg.true_reward();
             let mut env = cfg.build();

@@ -14,7 +14,6 @@ use std::path::Path;
 
 use super::TrialConfig;
 use crate::model::{Architecture, ModelConfig};
-use crate::plan::{CemConfig, PlannerConfig, TreeConfig};
 
 /// FLOPs of one member evaluation: the ensemble member's matmuls (in → H → H → H → 2·out) and,
 /// with a learned reward, the reward model's (in → H → H → 1).
@@ -29,19 +28,6 @@ pub fn flops_per_eval(state: usize, action: usize, hidden: usize, learned_reward
 pub fn epoch_flops(n: usize, state: usize, action: usize, model: &ModelConfig) -> f64 {
     let learned = model.reward == crate::model::RewardSource::Learned;
     3.0 * (n * model.ensemble_size) as f64 * flops_per_eval(state, action, model.hidden, learned)
-}
-
-/// The benchmark configuration whose rates stand for environment `env`; an environment the
-/// benches do not cover is an error, never a silent stand-in.
-pub fn bench_config(env: &str) -> Result<&'static str, String> {
-    match env {
-        "pendulum" => Ok("pendulum"),
-        "sparse-mountain-car" => Ok("sparse-mountain-car"),
-        "halfcheetah-run" | "halfcheetah-flip" | "halfcheetah-v5" => Ok("halfcheetah"),
-        other => {
-            Err(format!("no benchmark configuration stands for environment \"{other}\": add one to benches/plan.rs and to experiment::estimate::bench_config"))
-        }
-    }
 }
 
 /// Sustained GFLOP/s by (benchmark configuration, work): `"cem"` fits, `"tree"` search,
@@ -93,14 +79,6 @@ impl Rates {
     }
 }
 
-fn cem_flops(c: &CemConfig, members: usize, per_eval: f64) -> f64 {
-    (c.iterations * c.candidates * c.horizon * members) as f64 * per_eval
-}
-
-fn tree_flops(t: &TreeConfig, horizon: usize, members: usize, per_eval: f64) -> f64 {
-    (t.simulations * horizon * members) as f64 * per_eval
-}
-
 /// Projected seconds of one trial from episode `from_episode` (0: from scratch) to its end.
 /// `state`, `action`: the environment's sizes.
 pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, action: usize, rates: &Rates) -> Result<f64, String> {
@@ -108,17 +86,13 @@ pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, act
     if !trial.planner.needs_model() {
         return Ok(0.0);
     }
-    let config = bench_config(trial.env.name())?;
+    let config = trial.env.settings().bench_config();
     let e = model.ensemble_size;
     let per_eval = flops_per_eval(state, action, model.hidden, model.reward == crate::model::RewardSource::Learned);
-    let decision = match &trial.planner {
-        PlannerConfig::Cem(c) => rates.seconds(config, "cem", cem_flops(c, e, per_eval))?,
-        PlannerConfig::MctsRandom(m) => rates.seconds(config, "tree", tree_flops(&m.tree, m.horizon, e, per_eval))?,
-        PlannerConfig::MctsCem(m) => {
-            rates.seconds(config, "cem", cem_flops(&m.cem, e, per_eval))? + rates.seconds(config, "tree", tree_flops(&m.tree, m.cem.horizon, e, per_eval))?
-        }
-        PlannerConfig::Random(_) => 0.0,
-    };
+    let mut decision = 0.0;
+    for (work, flops) in trial.planner.settings().decision_flops(e, per_eval) {
+        decision += rates.seconds(config, work, flops)?;
+    }
     let decisions = trial.env.episode_steps().div_ceil(trial.env.action_repeat());
     let mut seconds = 0.0;
     for episode in trial.seed_episodes.max(from_episode).min(trial.episodes())..trial.episodes() {
@@ -209,12 +183,15 @@ pub fn human(seconds: f64) -> String {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn the_cost_model_counts_the_networks_own_layers_and_refuses_an_unknown_environment() {
+    fn the_cost_model_counts_the_networks_own_layers_and_names_a_configuration_without_rates() {
         // Mountain Car's sizes: in = 3, H = 200, out = 2: 2·(3·200 + 200² + 200² + 200·4) and
         // the reward model's 2·(3·200 + 200² + 200).
         assert_eq!(flops_per_eval(2, 1, 200, true), 2.0 * (600.0 + 40_000.0 * 2.0 + 800.0) + 2.0 * (600.0 + 40_000.0 + 200.0));
-        assert_eq!(bench_config("halfcheetah-flip"), Ok("halfcheetah"));
-        assert!(bench_config("ant-maze").unwrap_err().contains("ant-maze"));
+        // Each environment names the benchmark configuration that stands for it; rates missing
+        // for one are an error naming it, never a silent stand-in.
+        let flip = crate::env::EnvConfig::from_table("halfcheetah-flip", toml::Table::new()).unwrap();
+        assert_eq!(flip.settings().bench_config(), "halfcheetah");
+        assert!(Rates::default().seconds("halfcheetah", "cem", 1.0).unwrap_err().contains("halfcheetah"));
     }
 
     use super::*;

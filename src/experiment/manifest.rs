@@ -276,7 +276,7 @@ impl Ctx<'_> {
         let mut names = BTreeSet::new();
         let mut out = Vec::new();
         for (line, mut table) in self.tables(entries, "envs")? {
-            let name = take_string(&mut table, "name", EnvConfig::NAMES).map_err(|e| self.error_at_line(line, "[[envs]]", e))?;
+            let name = take_string(&mut table, "name", &EnvConfig::names()).map_err(|e| self.error_at_line(line, "[[envs]]", e))?;
             let what = format!("env \"{name}\"");
             let config = EnvConfig::from_table(&name, table.clone()).map_err(|e| self.error_at_line(line, &what, e))?;
             if !names.insert(name.clone()) {
@@ -291,7 +291,7 @@ impl Ctx<'_> {
         let mut labels = BTreeSet::new();
         let mut out = Vec::new();
         for (line, mut table) in self.tables(entries, "planners")? {
-            let kind = take_string(&mut table, "kind", PlannerConfig::KINDS).map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
+            let kind = take_string(&mut table, "kind", &PlannerConfig::kinds()).map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
             let label = match table.remove("label") {
                 None => kind.clone(),
                 Some(toml::Value::String(s)) => s,

@@ -13,8 +13,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::dynamics::{member_mean, next_states, Dynamics};
-use super::info_gain::{Estimator, InfoGain};
+use super::info_gain::{Estimator, InfoGain, K};
 use super::streams::DecisionStreams;
+use crate::model::ModelConfig;
 use crate::rng::fill_standard_normals;
 use crate::settings::{at_least, SettingError};
 
@@ -86,6 +87,23 @@ impl CemConfig {
             return Err(SettingError::new("lambda", format!("= {} must be a finite number ≥ 0", self.lambda)));
         }
         Ok(())
+    }
+
+    /// With λ > 0 the information gain needs more samples than the k-NN estimator's k.
+    pub fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
+        if self.lambda > 0.0 && model.ensemble_size * self.samples_per_member <= K {
+            let why = format!(
+                "with lambda > 0 the information gain needs more than {K} samples: ensemble_size ({}) × samples_per_member ({}) must exceed {K}",
+                model.ensemble_size, self.samples_per_member
+            );
+            return Err(SettingError::new("samples_per_member", why));
+        }
+        Ok(())
+    }
+
+    /// Matmul FLOPs of one fit: every candidate's rollout through every member.
+    pub fn flops(&self, members: usize, flops_per_eval: f64) -> f64 {
+        (self.iterations * self.candidates * self.horizon * members) as f64 * flops_per_eval
     }
 }
 

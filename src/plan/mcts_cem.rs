@@ -6,12 +6,18 @@ use serde::{Deserialize, Serialize};
 use super::action_source::Marginals;
 use super::cem::{fit, CemConfig};
 use super::dynamics::Dynamics;
+use super::registry::{PlannerSettings, Planners};
 use super::search::{search, tree_stats, SearchSpec};
 use super::streams::DecisionStreams;
 use super::tree_config::TreeConfig;
 use super::{Decision, DecisionStats, Planner};
 use crate::env::ActionBounds;
+use crate::model::ModelConfig;
+use crate::registry::{Settings, Typed};
 use crate::settings::SettingError;
+
+/// The `mcts-cem` kind in the planner registry.
+pub static KIND: Typed<Planners, MctsCemConfig> = Typed::new("mcts-cem");
 
 /// Manifest settings of `mcts-cem`: the root CEM fit (`[planners.cem]`) and the tree.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,10 +29,22 @@ pub struct MctsCemConfig {
     pub tree: TreeConfig,
 }
 
-impl MctsCemConfig {
-    pub fn validate(&self) -> Result<(), SettingError> {
+impl Settings for MctsCemConfig {
+    fn validate(&self) -> Result<(), SettingError> {
         self.cem.validate().map_err(|e| SettingError::new(format!("cem.{}", e.key), e.message))?;
         self.tree.validate()
+    }
+}
+
+impl PlannerSettings for MctsCemConfig {
+    fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
+        self.cem.validate_with_model(model)
+    }
+    fn build(&self, bounds: &ActionBounds) -> Box<dyn Planner> {
+        Box::new(MctsCemPlanner::new(self.clone(), bounds.clone()))
+    }
+    fn decision_flops(&self, members: usize, flops_per_eval: f64) -> Vec<(&'static str, f64)> {
+        vec![("cem", self.cem.flops(members, flops_per_eval)), ("tree", self.tree.flops(self.cem.horizon, members, flops_per_eval))]
     }
 }
 

@@ -5,12 +5,17 @@ use serde::{Deserialize, Serialize};
 
 use super::action_source::Uniform;
 use super::dynamics::Dynamics;
+use super::registry::{PlannerSettings, Planners};
 use super::search::{search, tree_stats, SearchSpec};
 use super::streams::DecisionStreams;
 use super::tree_config::TreeConfig;
 use super::{Decision, Planner};
 use crate::env::ActionBounds;
+use crate::registry::{Settings, Typed};
 use crate::settings::{at_least, SettingError};
+
+/// The `mcts-random` kind in the planner registry.
+pub static KIND: Typed<Planners, MctsRandomConfig> = Typed::new("mcts-random");
 
 /// Manifest settings of `mcts-random`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,13 +32,24 @@ impl MctsRandomConfig {
     fn default_horizon() -> usize {
         15
     }
+}
 
-    pub fn validate(&self) -> Result<(), SettingError> {
+impl Settings for MctsRandomConfig {
+    fn validate(&self) -> Result<(), SettingError> {
         at_least("horizon", self.horizon, 1)?;
         if self.tree.tree_info_gain {
             return Err(SettingError::new("tree.tree_info_gain", "has no free-energy term in mcts-random (use mcts-cem)"));
         }
         self.tree.validate()
+    }
+}
+
+impl PlannerSettings for MctsRandomConfig {
+    fn build(&self, bounds: &ActionBounds) -> Box<dyn Planner> {
+        Box::new(MctsRandomPlanner::new(self.clone(), bounds.clone()))
+    }
+    fn decision_flops(&self, members: usize, flops_per_eval: f64) -> Vec<(&'static str, f64)> {
+        vec![("tree", self.tree.flops(self.horizon, members, flops_per_eval))]
     }
 }
 

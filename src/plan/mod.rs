@@ -6,12 +6,13 @@
 
 mod action_source;
 mod cem;
-mod config;
+mod cem_planner;
 mod dynamics;
 pub mod info_gain;
 mod mcts_cem;
 mod mcts_random;
 mod random;
+mod registry;
 mod search;
 mod streams;
 mod tree;
@@ -19,11 +20,12 @@ mod tree_config;
 
 pub use action_source::{ActionSource, Marginals, Uniform};
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
-pub use config::PlannerConfig;
+pub use cem_planner::CemPlanner;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
 pub use mcts_cem::{MctsCemConfig, MctsCemPlanner, OFF_MEAN};
 pub use mcts_random::{MctsRandomConfig, MctsRandomPlanner};
 pub use random::{RandomConfig, RandomPlanner};
+pub use registry::{PlannerConfig, PlannerSettings, Planners, BUILT_IN};
 pub use search::{search, SearchResult, SearchSpec};
 pub use streams::{DecisionStreams, PURPOSES};
 pub use tree::{NodeId, Tree, ROOT};
@@ -73,37 +75,4 @@ pub struct Decision {
 pub trait Planner: Send + Sync {
     /// Choose an action for `obs`. Model-based planners fail without a `model`.
     fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String>;
-}
-
-/// The `cem` planner: a CEM fit per decision, the first action of its mean.
-pub struct CemPlanner {
-    config: CemConfig,
-    action_dim: usize,
-}
-
-impl CemPlanner {
-    pub fn new(config: CemConfig, action_dim: usize) -> Self {
-        Self { config, action_dim }
-    }
-}
-
-impl Planner for CemPlanner {
-    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
-        let model = model.ok_or("the cem planner needs a trained model")?;
-        let fit = cem_fit(&self.config, model, obs, self.action_dim, streams)?;
-        let informed = self.config.lambda > 0.0;
-        Ok(Decision {
-            action: fit.gaussian.mean[..self.action_dim].to_vec(),
-            stats: DecisionStats {
-                predicted_return: Some(fit.predicted_return),
-                predicted_reward: Some(fit.predicted_reward),
-                predicted_ev: informed.then_some(fit.predicted_ev),
-                info_gain: informed.then_some(fit.info_gain),
-                sigma0: Some(fit.gaussian.first_step_std()),
-                model_evals: fit.model_evals,
-                nan_returns: fit.nan_returns,
-                ..DecisionStats::default()
-            },
-        })
-    }
 }

@@ -77,6 +77,11 @@ impl TreeConfig {
         *n == 1
     }
 
+    /// Matmul FLOPs of one search: every simulation's rollout of `horizon` steps through every member.
+    pub fn flops(&self, horizon: usize, members: usize, flops_per_eval: f64) -> f64 {
+        (self.simulations * horizon * members) as f64 * flops_per_eval
+    }
+
     pub fn validate(&self) -> Result<(), SettingError> {
         at_least("tree.simulations", self.simulations, 1)?;
         at_least("tree.children", self.children, 1)?;

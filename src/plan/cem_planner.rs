@@ -1,0 +1,66 @@
+//! The `cem` planner (Tschantz et al. 2020's planner, the paper's baseline): a CEM fit per
+//! decision (reward + λ·EV), the first action of its mean.
+
+use super::cem::{fit as cem_fit, CemConfig};
+use super::dynamics::Dynamics;
+use super::registry::{PlannerSettings, Planners};
+use super::streams::DecisionStreams;
+use super::{Decision, DecisionStats, Planner};
+use crate::env::ActionBounds;
+use crate::model::ModelConfig;
+use crate::registry::{Settings, Typed};
+use crate::settings::SettingError;
+
+/// The `cem` kind in the planner registry.
+pub static KIND: Typed<Planners, CemConfig> = Typed::new("cem");
+
+impl Settings for CemConfig {
+    fn validate(&self) -> Result<(), SettingError> {
+        CemConfig::validate(self)
+    }
+}
+
+impl PlannerSettings for CemConfig {
+    fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
+        CemConfig::validate_with_model(self, model)
+    }
+    fn build(&self, bounds: &ActionBounds) -> Box<dyn Planner> {
+        Box::new(CemPlanner::new(self.clone(), bounds.dim()))
+    }
+    fn decision_flops(&self, members: usize, flops_per_eval: f64) -> Vec<(&'static str, f64)> {
+        vec![("cem", self.flops(members, flops_per_eval))]
+    }
+}
+
+/// The `cem` planner: a CEM fit per decision, the first action of its mean.
+pub struct CemPlanner {
+    config: CemConfig,
+    action_dim: usize,
+}
+
+impl CemPlanner {
+    pub fn new(config: CemConfig, action_dim: usize) -> Self {
+        Self { config, action_dim }
+    }
+}
+
+impl Planner for CemPlanner {
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
+        let model = model.ok_or("the cem planner needs a trained model")?;
+        let fit = cem_fit(&self.config, model, obs, self.action_dim, streams)?;
+        let informed = self.config.lambda > 0.0;
+        Ok(Decision {
+            action: fit.gaussian.mean[..self.action_dim].to_vec(),
+            stats: DecisionStats {
+                predicted_return: Some(fit.predicted_return),
+                predicted_reward: Some(fit.predicted_reward),
+                predicted_ev: informed.then_some(fit.predicted_ev),
+                info_gain: informed.then_some(fit.info_gain),
+                sigma0: Some(fit.gaussian.first_step_std()),
+                model_evals: fit.model_evals,
+                nan_returns: fit.nan_returns,
+                ..DecisionStats::default()
+            },
+        })
+    }
+}
