@@ -1,6 +1,6 @@
 //! Stamps the binary with the last git commit that touched its code (`src/`, `build.rs`,
 //! `Cargo.*`, `benches/`; not HEAD, so committing a finished trial is no "code change" for the
-//! next resume) and whether that code was dirty, for every trial's provenance (DESIGN.md §5); finds MuJoCo 3.17.0 in `.cache/mujoco` (put
+//! next resume) and whether that code was dirty, for every trial's provenance (DESIGN.md §5); with the `mujoco` feature (the default), finds MuJoCo 3.17.0 in `.cache/mujoco` (put
 //! there by `make mujoco`), sets the rpath so the binary runs with no extra environment, and
 //! points the build at `half_cheetah.xml`, which is embedded in the binary.
 
@@ -33,7 +33,10 @@ fn mujoco() {
 }
 
 fn main() {
-    mujoco();
+    // The `mujoco` feature (on by default) links MuJoCo; without it nothing here needs it.
+    if std::env::var_os("CARGO_FEATURE_MUJOCO").is_some() {
+        mujoco();
+    }
     let code = ["src", "build.rs", "Cargo.toml", "Cargo.lock", "benches"];
     let mut log_args = vec!["log", "-1", "--format=%H", "--"];
     log_args.extend(code);

@@ -25,6 +25,11 @@ pub trait Family: 'static {
     fn built_in() -> &'static [&'static dyn Kind<Self>];
     /// Kinds registered at run time ([`register`]).
     fn extra() -> &'static RwLock<Vec<&'static dyn Kind<Self>>>;
+    /// Why a name is unknown, when there is more to say than the list of known ones (a kind left
+    /// out of this build).
+    fn unknown_hint(_name: &str) -> Option<&'static str> {
+        None
+    }
 }
 
 /// What every kind's settings can do, whatever the family.
@@ -126,7 +131,13 @@ pub struct Tagged<F: Family> {
 impl<F: Family> Tagged<F> {
     /// The settings of kind `name` from its manifest table (the tag removed), validated.
     pub fn from_table(name: &str, table: toml::Table) -> Result<Self, SettingError> {
-        let kind = lookup::<F>(name).ok_or_else(|| SettingError::unknown_variant(F::TAG, name, &names::<F>()))?;
+        let kind = lookup::<F>(name).ok_or_else(|| {
+            let err = SettingError::unknown_variant(F::TAG, name, &names::<F>());
+            match F::unknown_hint(name) {
+                Some(hint) => SettingError::new(err.key, format!("{}; {hint}", err.message)),
+                None => err,
+            }
+        })?;
         let settings = kind.read_table(table)?;
         settings.validate()?;
         Ok(Self { kind, settings })

@@ -6,6 +6,7 @@
 
 mod action_repeat;
 mod check;
+#[cfg(feature = "mujoco")]
 mod half_cheetah;
 mod mountain_car;
 mod pendulum;
@@ -14,6 +15,7 @@ mod true_reward;
 
 pub use action_repeat::{AgentEnv, AgentStep};
 pub use check::{check_env, Check};
+#[cfg(feature = "mujoco")]
 pub use half_cheetah::{HalfCheetah, HalfCheetahConfig, HalfCheetahV5Config, Task};
 pub use mountain_car::{MountainCar, MountainCarConfig};
 pub use pendulum::{Pendulum, PendulumConfig};

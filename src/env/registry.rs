@@ -4,7 +4,9 @@
 
 use std::sync::RwLock;
 
-use super::{half_cheetah, mountain_car, pendulum, AgentEnv, Env, TrueReward};
+#[cfg(feature = "mujoco")]
+use super::half_cheetah;
+use super::{mountain_car, pendulum, AgentEnv, Env, TrueReward};
 use crate::registry::{Boxes, Family, Kind, Settings, Tagged};
 use crate::settings::{at_least, SettingError};
 
@@ -33,7 +35,11 @@ pub fn validate_timing(episode_steps: usize, action_repeat: usize) -> Result<(),
 pub struct Envs;
 
 /// The environments this crate ships, in the order messages list them.
+#[cfg(feature = "mujoco")]
 pub static BUILT_IN: [&'static dyn Kind<Envs>; 5] = [&pendulum::KIND, &mountain_car::KIND, &half_cheetah::RUN, &half_cheetah::FLIP, &half_cheetah::V5];
+/// The environments this crate ships (built without the `mujoco` feature: no HalfCheetah).
+#[cfg(not(feature = "mujoco"))]
+pub static BUILT_IN: [&'static dyn Kind<Envs>; 2] = [&pendulum::KIND, &mountain_car::KIND];
 
 static EXTRA: RwLock<Vec<&'static dyn Kind<Envs>>> = RwLock::new(Vec::new());
 
@@ -45,6 +51,10 @@ impl Family for Envs {
     }
     fn extra() -> &'static RwLock<Vec<&'static dyn Kind<Self>>> {
         &EXTRA
+    }
+    fn unknown_hint(name: &str) -> Option<&'static str> {
+        (cfg!(not(feature = "mujoco")) && name.starts_with("halfcheetah"))
+            .then_some("HalfCheetah needs MuJoCo: this binary was built without the `mujoco` feature (build with default features, `make build`)")
     }
 }
 
