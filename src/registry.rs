@@ -112,11 +112,19 @@ fn lookup<F: Family>(name: &str) -> Option<&'static dyn Kind<F>> {
     kinds::<F>().into_iter().find(|k| k.name() == name)
 }
 
+/// A second kind under a name already taken.
+#[derive(Debug, thiserror::Error)]
+#[error("{tag} \"{name}\" is already registered")]
+pub struct AlreadyRegistered {
+    pub tag: &'static str,
+    pub name: &'static str,
+}
+
 /// Add a kind to family `F` at run time (a planner or environment defined outside this crate,
 /// as the registry test does). A name already taken is refused.
-pub fn register<F: Family>(kind: &'static dyn Kind<F>) -> Result<(), String> {
+pub fn register<F: Family>(kind: &'static dyn Kind<F>) -> Result<(), AlreadyRegistered> {
     if lookup::<F>(kind.name()).is_some() {
-        return Err(format!("{} \"{}\" is already registered", F::TAG, kind.name()));
+        return Err(AlreadyRegistered { tag: F::TAG, name: kind.name() });
     }
     F::extra().write().expect("registry lock").push(kind);
     Ok(())

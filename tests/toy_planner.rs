@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use mcts_cem::env::ActionBounds;
 use mcts_cem::experiment::{run, Manifest, RunOptions};
-use mcts_cem::plan::{Decision, DecisionStats, DecisionStreams, Dynamics, Planner, PlannerConfig, PlannerSettings, Planners};
+use mcts_cem::plan::{Decision, DecisionStats, DecisionStreams, Dynamics, PlanError, Planner, PlannerConfig, PlannerSettings, Planners};
 use mcts_cem::registry::{register, Settings, Typed};
 use mcts_cem::settings::SettingError;
 
@@ -21,7 +21,7 @@ struct ConstantConfig {
 struct ConstantPlanner(Vec<f64>);
 
 impl Planner for ConstantPlanner {
-    fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, _streams: &mut DecisionStreams) -> Result<Decision, String> {
+    fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, _streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
         Ok(Decision { action: self.0.clone(), stats: DecisionStats::default() })
     }
 }
@@ -66,7 +66,7 @@ fraction = 0.75
 fn a_planner_in_one_file_and_one_registry_line_runs_through_a_manifest() {
     let _ = register(&CONSTANT); // the registry line (idempotent across tests in one binary)
     assert!(PlannerConfig::kinds().contains(&"constant"));
-    assert!(register(&CONSTANT).unwrap_err().contains("already registered"));
+    assert!(register(&CONSTANT).unwrap_err().to_string().contains("already registered"));
 
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("toy.toml");

@@ -1,7 +1,6 @@
 //! From results files to the report: reads files only (never the runner's memory), so a
 //! report can be regenerated from a results tree copied from anywhere.
 
-mod bench;
 mod claims;
 mod curves;
 mod figure;
@@ -12,7 +11,6 @@ pub mod stats;
 mod success;
 mod summary;
 
-pub use bench::bench_report;
 pub use curves::{episode_curves, Curve};
 pub use load::{load_results, Results};
 pub use metrics::{comparisons, planner_rows, seed_metrics, Comparison, PlannerRow, SeedMetrics};

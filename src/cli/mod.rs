@@ -271,7 +271,7 @@ fn verify_command(args: VerifyArgs) -> anyhow::Result<i32> {
 }
 
 fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
-    let written = crate::analysis::bench_report(&args.bench, &args.results, &args.manifests, args.threads, &args.out)?;
+    let written = crate::experiment::bench_report(&args.bench, &args.results, &args.manifests, args.threads, &args.out)?;
     println!("wrote {}", written.display());
     Ok(0)
 }

@@ -5,6 +5,7 @@
 //! on the episode index (`crate::rng`), so the index *is* the RNG state. A SHA-256 of the body
 //! guards against truncated or garbled files.
 
+use super::error::CheckpointError;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -71,14 +72,14 @@ impl TrialState {
     }
 
     /// Load and verify a checkpoint; the error says what is wrong with the file.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-        let (header, body) = text.split_once('\n').ok_or("no header line")?;
-        let digest = header.strip_prefix(MAGIC).ok_or("not a checkpoint (bad header)")?;
+    pub fn load(path: &Path) -> Result<Self, CheckpointError> {
+        let text = std::fs::read_to_string(path)?;
+        let (header, body) = text.split_once('\n').ok_or(CheckpointError::NoHeader)?;
+        let digest = header.strip_prefix(MAGIC).ok_or(CheckpointError::BadHeader)?;
         if hex(&Sha256::digest(body.as_bytes())) != digest {
-            return Err("checksum mismatch (truncated or garbled)".into());
+            return Err(CheckpointError::Checksum);
         }
-        serde_json::from_str(body).map_err(|e| format!("unreadable body: {e}"))
+        serde_json::from_str(body).map_err(CheckpointError::Body)
     }
 }
 
@@ -102,9 +103,9 @@ mod tests {
 
         let text = std::fs::read_to_string(&path).unwrap();
         std::fs::write(&path, &text[..text.len() - 7]).unwrap();
-        assert!(TrialState::load(&path).unwrap_err().contains("checksum"));
+        assert!(TrialState::load(&path).unwrap_err().to_string().contains("checksum"));
         std::fs::write(&path, text.replace("0.1", "0.2")).unwrap();
-        assert!(TrialState::load(&path).unwrap_err().contains("checksum"));
+        assert!(TrialState::load(&path).unwrap_err().to_string().contains("checksum"));
         std::fs::write(&path, "garbage").unwrap();
         assert!(TrialState::load(&path).is_err());
     }

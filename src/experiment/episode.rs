@@ -1,5 +1,6 @@
 //! One episode: reset, then decide and step until the environment says stop.
 
+use super::error::EpisodeError;
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
@@ -59,18 +60,18 @@ pub fn run_episode(
     reset_rng: &mut ChaCha8Rng,
     streams: &dyn Fn(usize) -> DecisionStreams,
     buffer: &mut ReplayBuffer,
-) -> Result<EpisodeOutcome, String> {
+) -> Result<EpisodeOutcome, EpisodeError> {
     let mut obs = env.reset(reset_rng);
     let (mut ret, mut plan_seconds) = (0.0, 0.0);
     let mut stats = Vec::new();
     let mut trajectory = Vec::new();
     let terminated = loop {
         if crate::interrupt::requested() {
-            return Err(crate::interrupt::INTERRUPTED.into());
+            return Err(EpisodeError::Interrupted);
         }
         let started = Instant::now();
         let step_index = stats.len();
-        let decision = planner.plan(&obs, model, &mut streams(step_index)).map_err(|e| format!("decision {step_index}: {e}"))?;
+        let decision = planner.plan(&obs, model, &mut streams(step_index)).map_err(|source| EpisodeError::Decision { step: step_index, source })?;
         plan_seconds += started.elapsed().as_secs_f64();
         stats.push(decision.stats);
         let state = env.state();

@@ -10,7 +10,7 @@
 //! sharing the cores with the others.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::TrialConfig;
 use crate::model::{Architecture, ModelConfig};
@@ -30,6 +30,17 @@ pub fn epoch_flops(n: usize, state: usize, action: usize, model: &ModelConfig) -
     3.0 * (n * model.ensemble_size) as f64 * flops_per_eval(state, action, model.hidden, learned)
 }
 
+/// Why a projection cannot be made: the benchmark figures are missing or unreadable.
+#[derive(Debug, thiserror::Error)]
+pub enum EstimateError {
+    #[error("{}: {source} (run `make bench` first)", path.display())]
+    Missing { path: PathBuf, source: std::io::Error },
+    #[error("{}: {why}", path.display())]
+    Unreadable { path: PathBuf, why: String },
+    #[error("no benchmark figure for {work} at the {config} configuration (rerun `make bench`)")]
+    NoFigure { work: String, config: String },
+}
+
 /// Sustained GFLOP/s by (benchmark configuration, work): `"cem"` fits, `"tree"` search,
 /// `"training"` epochs.
 #[derive(Debug, Clone, Default)]
@@ -38,12 +49,13 @@ pub struct Rates(BTreeMap<(String, String), f64>);
 impl Rates {
     /// From `dir`/plan.json (the `cem` rows for fits, the `mcts-random` rows for tree search)
     /// and `dir`/model.json (the `training epoch` kernels).
-    pub fn load(dir: &Path) -> Result<Self, String> {
-        let read = |name: &str| -> Result<Vec<serde_json::Value>, String> {
+    pub fn load(dir: &Path) -> Result<Self, EstimateError> {
+        let read = |name: &str| -> Result<Vec<serde_json::Value>, EstimateError> {
             let path = dir.join(name);
-            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e} (run `make bench` first)", path.display()))?;
-            let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            value.as_array().cloned().ok_or_else(|| format!("{}: expected a JSON array of rows (rerun `make bench`)", path.display()))
+            let text = std::fs::read_to_string(&path).map_err(|source| EstimateError::Missing { path: path.clone(), source })?;
+            let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| EstimateError::Unreadable { path: path.clone(), why: e.to_string() })?;
+            let why = "expected a JSON array of rows (rerun `make bench`)".to_string();
+            value.as_array().cloned().ok_or(EstimateError::Unreadable { path, why })
         };
         let mut rates = BTreeMap::new();
         let field = |row: &serde_json::Value, key: &str| row.get(key).and_then(|v| v.as_str()).unwrap_or_default().to_string();
@@ -67,21 +79,21 @@ impl Rates {
         Ok(Self(rates))
     }
 
-    fn seconds(&self, config: &str, work: &str, flops: f64) -> Result<f64, String> {
+    fn seconds(&self, config: &str, work: &str, flops: f64) -> Result<f64, EstimateError> {
         if flops == 0.0 {
             return Ok(0.0);
         }
         let rate = self
             .0
             .get(&(config.to_string(), work.to_string()))
-            .ok_or_else(|| format!("no benchmark figure for {work} at the {config} configuration (rerun `make bench`)"))?;
+            .ok_or_else(|| EstimateError::NoFigure { work: work.to_string(), config: config.to_string() })?;
         Ok(flops / (rate * 1e9))
     }
 }
 
 /// Projected seconds of one trial from episode `from_episode` (0: from scratch) to its end.
 /// `state`, `action`: the environment's sizes.
-pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, action: usize, rates: &Rates) -> Result<f64, String> {
+pub fn trial_seconds(trial: &TrialConfig, from_episode: usize, state: usize, action: usize, rates: &Rates) -> Result<f64, EstimateError> {
     let Some(model) = &trial.model else { return Ok(0.0) };
     if !trial.planner.needs_model() {
         return Ok(0.0);
@@ -133,7 +145,8 @@ pub fn project(manifest: &super::Manifest, results: Option<&Path>, rates: &Rates
     let mut projection = Projection::default();
     for (trial, from) in trials {
         let env = trial.env.build();
-        let seconds = trial_seconds(&trial, from, env.observation_size(), env.action_bounds().dim(), rates).map_err(crate::error::InputError::new)?;
+        let seconds =
+            trial_seconds(&trial, from, env.observation_size(), env.action_bounds().dim(), rates).map_err(|e| crate::error::InputError::new(e.to_string()))?;
         projection.trials.push(seconds);
         let key = format!("{} / {}", trial.env.name(), trial.planner_label);
         match projection.groups.iter_mut().find(|g| g.0 == key) {
@@ -191,7 +204,7 @@ mod tests {
         // for one are an error naming it, never a silent stand-in.
         let flip = crate::env::EnvConfig::from_table("halfcheetah-flip", toml::Table::new()).unwrap();
         assert_eq!(flip.settings().bench_config(), "halfcheetah");
-        assert!(Rates::default().seconds("halfcheetah", "cem", 1.0).unwrap_err().contains("halfcheetah"));
+        assert!(Rates::default().seconds("halfcheetah", "cem", 1.0).unwrap_err().to_string().contains("halfcheetah"));
     }
 
     use super::*;
@@ -233,6 +246,6 @@ mod tests {
         // Resuming after episode 2: only the last episode is left.
         let rest = trial_seconds(trial, 2, 3, 1, &rates).unwrap();
         assert!((rest - (5.0 * decision + 3.0 * epoch_flops(10, 3, 1, model) / 2e9)).abs() < 1e-15);
-        assert!(trial_seconds(trial, 0, 3, 1, &Rates::default()).unwrap_err().contains("make bench"));
+        assert!(trial_seconds(trial, 0, 3, 1, &Rates::default()).unwrap_err().to_string().contains("make bench"));
     }
 }

@@ -144,7 +144,7 @@ impl Manifest {
         let raw = ctx.parse_top_level()?;
 
         let name = raw.name.get_ref().clone();
-        check_safe_name(&name).map_err(|why| ctx.error(raw.name.span().start, "", SettingError::new("name", why)))?;
+        check_safe_name("name", &name).map_err(|e| ctx.error(raw.name.span().start, "", e))?;
 
         let seeds = ctx.seeds(&raw.seeds)?;
         if let Some(old) = &raw.episodes {
@@ -301,7 +301,7 @@ impl Ctx<'_> {
                 }
             };
             let what = format!("planner \"{label}\"");
-            check_safe_name(&label).map_err(|why| self.error_at_line(line, &what, SettingError::new("label", why)))?;
+            check_safe_name("label", &label).map_err(|e| self.error_at_line(line, &what, e))?;
             let config = PlannerConfig::from_table(&kind, table.clone()).map_err(|e| self.error_at_line(line, &what, e))?;
             if !labels.insert(label.clone()) {
                 let err = SettingError::new("label", "is used by two planners; labels name results directories and must be unique");
@@ -383,12 +383,13 @@ fn take_string(table: &mut toml::Table, key: &str, expected: &[&str]) -> Result<
 }
 
 /// Names that become directory names: ASCII letters, digits, `-`, `_`, `.`; not `.`/`..`.
-pub fn check_safe_name(name: &str) -> Result<(), String> {
+/// The error names `key`, the setting that holds the name.
+pub fn check_safe_name(key: &str, name: &str) -> Result<(), SettingError> {
     let ok = !name.is_empty() && name != "." && name != ".." && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
     if ok {
         Ok(())
     } else {
-        Err(format!("= \"{name}\" must be a non-empty name of ASCII letters, digits, '-', '_' or '.' (it names a directory)"))
+        Err(SettingError::new(key, format!("= \"{name}\" must be a non-empty name of ASCII letters, digits, '-', '_' or '.' (it names a directory)")))
     }
 }
 

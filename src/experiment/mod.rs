@@ -2,8 +2,10 @@
 //! results store with its checkpoints and provenance.
 
 mod atomic;
+mod bench_report;
 mod checkpoint;
 mod episode;
+mod error;
 pub mod estimate;
 pub mod manifest;
 mod merge;
@@ -16,8 +18,10 @@ mod trial;
 mod trial_run;
 mod verify;
 
+pub use bench_report::bench_report;
 pub use checkpoint::{CodeChange, TrialState};
 pub use episode::{run_episode, EpisodeOutcome};
+pub use error::{CheckpointError, EpisodeError, TrialError};
 pub use estimate::{epoch_flops, flops_per_eval, Rates};
 pub use manifest::Manifest;
 pub use merge::merge;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::checkpoint::TrialState;
+use super::error::TrialError;
 use super::manifest::Manifest;
 use super::provenance::{git_commit, kernels};
 use super::store::{archive_stale, trial_status, TrialPaths, TrialStatus};
@@ -166,7 +167,7 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     // `par_iter` would split the list in halves.)
     let queue = seed_major(&todo, &manifest.seeds);
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<TrialEnd, String>>>> = queue.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let slots: Vec<std::sync::Mutex<Option<Result<TrialEnd, TrialError>>>> = queue.iter().map(|_| std::sync::Mutex::new(None)).collect();
     pool.scope(|scope| {
         for _ in 0..opts.threads.min(queue.len()) {
             scope.spawn(|_| loop {
@@ -176,7 +177,7 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let Some(p) = queue.get(i) else { break };
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_trial(&p.config, &ctx)))
-                    .unwrap_or_else(|panic| Err(format!("panicked: {}", panic_message(&panic))));
+                    .unwrap_or_else(|panic| Err(TrialError::Panicked(panic_message(&panic))));
                 *slots[i].lock().expect("a result slot") = Some(result);
             });
         }
@@ -189,7 +190,7 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
         match result {
             Ok(TrialEnd::Complete) => summary.completed.push(id),
             Ok(TrialEnd::Interrupted) => summary.interrupted.push(id),
-            Err(why) => summary.failed.push((id, why)),
+            Err(why) => summary.failed.push((id, why.to_string())),
         }
     }
     summary.seconds = started.elapsed().as_secs_f64();

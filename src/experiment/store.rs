@@ -107,7 +107,7 @@ pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
         return match TrialState::load(&paths.checkpoint) {
             Ok(state) if state.config_hash != config_hash => TrialStatus::Stale { found: state.config_hash },
             Ok(state) => TrialStatus::Partial { episodes_done: state.episodes_done() },
-            Err(why) => TrialStatus::Corrupt { path: paths.checkpoint.clone(), why },
+            Err(why) => TrialStatus::Corrupt { path: paths.checkpoint.clone(), why: why.to_string() },
         };
     }
     match provenance {

@@ -12,6 +12,7 @@ use sha2::{Digest, Sha256};
 use super::atomic::write_atomic;
 use super::checkpoint::{CodeChange, TrialState};
 use super::episode::run_episode;
+use super::error::TrialError;
 use super::provenance::{cpu_features, git_commit, git_dirty, kernels, Git, Machine, Provenance, TrialStatusTag};
 use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecord};
 use super::store::{trial_status, TrialPaths, TrialStatus};
@@ -78,12 +79,12 @@ pub enum TrialEnd {
 }
 
 /// Run (or resume) `trial` to completion. The error is a message for the run's summary.
-pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, String> {
+pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, TrialError> {
     let paths = TrialPaths::new(ctx.results, trial);
     let hash = trial.hash();
     let commit = git_commit();
-    std::fs::create_dir_all(&paths.dir).map_err(|e| format!("cannot create {}: {e}", paths.dir.display()))?;
-    paths.remove_leftovers(false).map_err(|e| format!("{}: {e}", paths.dir.display()))?;
+    std::fs::create_dir_all(&paths.dir).map_err(|source| TrialError::CreateDir { path: paths.dir.clone(), source })?;
+    paths.remove_leftovers(false).map_err(TrialError::io(&paths.dir))?;
 
     let mut state = match trial_status(&paths, &hash) {
         TrialStatus::Done => return Ok(TrialEnd::Complete),
@@ -128,7 +129,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, St
     };
     let write_provenance = |p: &Provenance| {
         let json = serde_json::to_string_pretty(p).expect("provenance serializes") + "\n";
-        write_atomic(&paths.provenance, json.as_bytes()).map_err(|e| format!("{}: {e}", paths.provenance.display()))
+        write_atomic(&paths.provenance, json.as_bytes()).map_err(TrialError::io(&paths.provenance))
     };
     write_provenance(&provenance(TrialStatusTag::Running, &state, None))?;
 
@@ -136,28 +137,28 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, St
     match result {
         Ok(()) => {
             write_provenance(&provenance(TrialStatusTag::Complete, &state, None))?;
-            std::fs::remove_file(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;
+            std::fs::remove_file(&paths.checkpoint).map_err(TrialError::io(&paths.checkpoint))?;
             Ok(TrialEnd::Complete)
         }
         Err(_) if crate::interrupt::requested() => Ok(TrialEnd::Interrupted),
         Err(why) => {
             // Best effort: the failure itself may be that nothing can be written.
-            let _ = write_provenance(&provenance(TrialStatusTag::Failed, &state, Some(why.clone())));
+            let _ = write_provenance(&provenance(TrialStatusTag::Failed, &state, Some(why.to_string())));
             Err(why)
         }
     }
 }
 
-fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState, ctx: &TrialContext) -> Result<(), String> {
+fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState, ctx: &TrialContext) -> Result<(), TrialError> {
     let mut env = trial.env.build_agent_env();
     let seed_policy = RandomPlanner::new(env.action_bounds().clone());
     let planner = trial.planner.build(env.action_bounds());
     let true_reward = trial.env.true_reward();
-    let write = |path: &Path, text: String| write_atomic(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()));
+    let write = |path: &Path, text: String| write_atomic(path, text.as_bytes()).map_err(TrialError::io(path));
 
     for episode in state.episodes_done()..trial.episodes() {
         if crate::interrupt::requested() {
-            return Err(crate::interrupt::INTERRUPTED.into());
+            return Err(TrialError::Interrupted);
         }
         let started = Instant::now();
         let phase = if episode < trial.seed_episodes { Phase::Seed } else { Phase::Plan };
@@ -167,7 +168,7 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             (Some(config), Phase::Plan) if !state.buffer.is_empty() => {
                 let t = Instant::now();
                 let (mut init, mut batches) = (EpisodeStreams::model_init(trial, episode), EpisodeStreams::minibatches(trial, episode));
-                let (model, report) = train(&state.buffer, config, &mut init, &mut batches).map_err(|e| format!("episode {episode}: {e}"))?;
+                let (model, report) = train(&state.buffer, config, &mut init, &mut batches).map_err(|source| TrialError::Train { episode, source })?;
                 Some((model, report, t.elapsed().as_secs_f64()))
             }
             _ => None,
@@ -191,17 +192,18 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             _ => learned,
         };
         if phase == Phase::Plan && trial.planner.needs_model() && model.is_none() {
-            return Err(format!("episode {episode}: the {} planner needs a trained model", trial.planner.kind()));
+            return Err(TrialError::NeedsModel { episode, planner: trial.planner.kind() });
         }
-        let outcome = run_episode(&mut env, policy, model, &mut reset_rng, &streams, &mut state.buffer).map_err(|e| format!("episode {episode}: {e}"))?;
+        let outcome =
+            run_episode(&mut env, policy, model, &mut reset_rng, &streams, &mut state.buffer).map_err(|source| TrialError::Episode { episode, source })?;
         if !outcome.ret.is_finite() {
-            return Err(format!("episode {episode}: return is {} (not finite)", outcome.ret));
+            return Err(TrialError::NotFinite { episode, what: "return", value: outcome.ret });
         }
         let model_error = match &trained {
             Some((model, _, _)) => {
-                let error = model.one_step_error(&state.buffer.transitions()[first_new..]).map_err(|e| format!("episode {episode}: {e}"))?;
+                let error = model.one_step_error(&state.buffer.transitions()[first_new..]).map_err(|source| TrialError::Model { episode, source })?;
                 if !error.is_finite() {
-                    return Err(format!("episode {episode}: the model's one-step error is {error} (not finite)"));
+                    return Err(TrialError::NotFinite { episode, what: "the model's one-step error", value: error });
                 }
                 Some(error)
             }
@@ -230,18 +232,14 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
             train_seconds: trained.as_ref().map_or(0.0, |(_, _, seconds)| *seconds),
         });
 
-        state.save(&paths.checkpoint).map_err(|e| format!("{}: {e}", paths.checkpoint.display()))?;
+        state.save(&paths.checkpoint).map_err(TrialError::io(&paths.checkpoint))?;
         crate::faults::after_checkpoint();
         write(&paths.episodes, episodes_csv(&state.records))?;
         write(&paths.timing, timing_csv(&state.timings))?;
         write(&paths.trajectory, trajectory_csv(&state.trajectories))?;
         (ctx.on_episode)(&trial.id(), episode, outcome.ret);
         if outcome.planner.nan_returns > 0 {
-            return Err(format!(
-                "episode {episode}: the planner saw {} NaN candidate returns (counted and set to 0, as Tschantz does, but a \
-                 NaN is a bug: the trial stops here, its finished episodes kept)",
-                outcome.planner.nan_returns
-            ));
+            return Err(TrialError::NanReturns { episode, count: outcome.planner.nan_returns });
         }
     }
     // A run killed after its last checkpoint but before the CSVs: render them again.

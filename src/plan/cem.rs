@@ -10,6 +10,7 @@
 //! would *avoid* information. Its text, active inference's expected free energy and Tschantz's
 //! code all seek information, so we maximise Σ_t r + λ·EV (DESIGN.md §1).
 
+use super::error::PlanError;
 use serde::{Deserialize, Serialize};
 
 use super::dynamics::{member_mean, next_states, Dynamics};
@@ -157,7 +158,7 @@ struct Scores {
 /// Fit the sequence Gaussian from `obs` (seed paper §4.1.1). Candidates come from
 /// `streams.candidates`, sampled particles from `streams.particles`, the information gain's
 /// draws from `streams.ev_samples`: changing λ or the estimator moves no other draw.
-pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<CemFit, String> {
+pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<CemFit, PlanError> {
     let (h, a, n) = (config.horizon, action_dim, config.candidates);
     let mut gaussian = SequenceGaussian { horizon: h, action_dim: a, mean: vec![0.0; h * a], std: vec![1.0; h * a] };
     let (mut model_evals, mut nan_returns) = (0u64, 0u64);
@@ -210,7 +211,7 @@ fn rollout(
     h: usize,
     a: usize,
     streams: &mut DecisionStreams,
-) -> Result<Scores, String> {
+) -> Result<Scores, PlanError> {
     let (e, s, n) = (model.members(), model.state_dim(), candidates.len() / (h * a));
     let norm = model.delta_normalizer();
     let mut states: Vec<f32> = (0..e * n).flat_map(|_| obs.iter().map(|&x| x as f32)).collect();
@@ -274,12 +275,12 @@ mod tests {
         fn state_dim(&self) -> usize {
             1
         }
-        fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+        fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
             let _ = states;
             let delta = (0..self.members * n).map(|i| (self.spread)(actions[i % n] as f64) as f32 * (i / n) as f32).collect();
             Ok((delta, vec![0.01; self.members * n]))
         }
-        fn reward(&self, _states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        fn reward(&self, _states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
             Ok((0..self.members * n).map(|i| (self.reward)(actions[i % n] as f64) as f32).collect())
         }
         fn delta_normalizer(&self) -> DeltaNormalizer {

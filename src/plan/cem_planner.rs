@@ -3,6 +3,7 @@
 
 use super::cem::{fit as cem_fit, CemConfig};
 use super::dynamics::Dynamics;
+use super::error::PlanError;
 use super::registry::{PlannerSettings, Planners};
 use super::streams::DecisionStreams;
 use super::{Decision, DecisionStats, Planner};
@@ -45,8 +46,8 @@ impl CemPlanner {
 }
 
 impl Planner for CemPlanner {
-    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
-        let model = model.ok_or("the cem planner needs a trained model")?;
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
+        let model = model.ok_or(PlanError::NeedsModel("cem"))?;
         let fit = cem_fit(&self.config, model, obs, self.action_dim, streams)?;
         let informed = self.config.lambda > 0.0;
         Ok(Decision {

@@ -1,6 +1,7 @@
 //! What a planner asks of a model: per-member one-step predictions and rewards, on flat f32
 //! buffers so that a hand-made model (in tests) is as easy to plug in as the learned one.
 
+use super::error::PlanError;
 use super::info_gain::DeltaNormalizer;
 use crate::env::TrueReward;
 use crate::model::{Executor, LearnedModel};
@@ -13,15 +14,15 @@ pub trait Dynamics {
     /// [N, A] (the same for every member) → the predicted state *changes*: delta means and delta
     /// variances, [E, N, S] each, raw units. Callers add the state (`next_states`), so the delta
     /// the information gain sees is exactly the model's, not `next − state` in f32.
-    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String>;
+    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError>;
     /// Reward of (s_t, a_t) for each member's particle, [E, N]; `next` [E, N, S] is the
     /// member's predicted next state (used only by the true-reward ablation).
-    fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String>;
+    fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, PlanError>;
     /// The members' mean reward of (s_t, a_t) for `n` states that every member shares (a tree
     /// node's): `states` `[N, S]`, `next` `[E, N, S]` → `[N]`. By default every member's particle is
     /// scored and averaged; a model whose reward does not depend on the member scores each state
     /// once (the same number: the mean of E equal values is exact).
-    fn shared_reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, String> {
+    fn shared_reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, PlanError> {
         let particles: Vec<f32> = (0..self.members()).flat_map(|_| states.iter().copied()).collect();
         Ok(member_mean(&self.reward(&particles, actions, next, n)?, self.members(), n))
     }
@@ -40,17 +41,15 @@ pub fn next_states(states: &[f32], deltas: &[f32]) -> Vec<f32> {
     states.iter().zip(deltas).map(|(s, d)| s + d).collect()
 }
 
-const NO_REWARD_MODEL: &str = "the model has no reward model (reward = \"true\"): plan with WithTrueReward";
-
 impl LearnedModel {
     /// The reward model on `states` [R, S] with `actions` [N, A] repeated over the rows, by this
     /// model's executor → [R].
-    fn learned_reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, String> {
+    fn learned_reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
         let rewards = match &self.executor {
             Executor::Fused(fused) => fused.reward(states, actions, n),
-            Executor::Candle(candle) => candle.reward(states, actions, n).map_err(|e| format!("candle: {e}"))?,
+            Executor::Candle(candle) => candle.reward(states, actions, n)?,
         };
-        rewards.ok_or_else(|| NO_REWARD_MODEL.into())
+        rewards.ok_or(PlanError::NoRewardModel)
     }
 }
 
@@ -63,18 +62,18 @@ impl Dynamics for LearnedModel {
         LearnedModel::state_dim(self)
     }
 
-    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
         match &self.executor {
             Executor::Fused(fused) => Ok(fused.step(states, actions, n)),
-            Executor::Candle(candle) => candle.step(states, actions, n).map_err(|e| format!("candle: {e}")),
+            Executor::Candle(candle) => Ok(candle.step(states, actions, n)?),
         }
     }
 
-    fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+    fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
         self.learned_reward(states, actions, n)
     }
 
-    fn shared_reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f64>, String> {
+    fn shared_reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f64>, PlanError> {
         Ok(self.learned_reward(states, actions, n)?.into_iter().map(f64::from).collect())
     }
 
@@ -98,11 +97,11 @@ impl Dynamics for WithTrueReward<'_> {
         self.model.state_dim()
     }
 
-    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
         self.model.step(states, actions, n)
     }
 
-    fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+    fn reward(&self, states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
         let (s, a) = (self.state_dim(), actions.len() / n);
         let f = |x: &[f32]| x.iter().map(|&v| v as f64).collect::<Vec<f64>>();
         Ok((0..self.members() * n)
@@ -134,15 +133,15 @@ impl Dynamics for RewardOnNextState<'_> {
         self.0.state_dim()
     }
 
-    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+    fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
         self.0.step(states, actions, n)
     }
 
-    fn reward(&self, _states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+    fn reward(&self, _states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
         self.0.reward(next, actions, next, n)
     }
 
-    fn shared_reward(&self, _states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, String> {
+    fn shared_reward(&self, _states: &[f32], actions: &[f32], next: &[f32], n: usize) -> Result<Vec<f64>, PlanError> {
         Ok(member_mean(&self.0.reward(next, actions, next, n)?, self.members(), n))
     }
 

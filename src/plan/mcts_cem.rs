@@ -1,6 +1,7 @@
 //! The `mcts-cem` planner, the paper's method: the root Gaussian fitted by CEM (reward + λ·EV),
 //! kept fixed, and the tree search drawing child and rollout actions from its marginals.
 
+use super::error::PlanError;
 use serde::{Deserialize, Serialize};
 
 use super::action_source::Marginals;
@@ -65,8 +66,8 @@ pub const OFF_MEAN: f64 = 0.1;
 
 impl Planner for MctsCemPlanner {
     /// Fit the root Gaussian with CEM (reward + λ·EV), keep it fixed, search with its marginals.
-    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
-        let model = model.ok_or("the mcts-cem planner needs a trained model")?;
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
+        let model = model.ok_or(PlanError::NeedsModel("mcts-cem"))?;
         let (cem, tree) = (&self.config.cem, &self.config.tree);
         let dim = self.bounds.dim();
         let root = fit(cem, model, obs, dim, streams)?;
@@ -109,10 +110,10 @@ mod tests {
         fn state_dim(&self) -> usize {
             1
         }
-        fn step(&self, _states: &[f32], _actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+        fn step(&self, _states: &[f32], _actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
             Ok(((0..5 * n).map(|i| 0.1 * (i / n) as f32 - 0.2).collect(), vec![self.var; 5 * n]))
         }
-        fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
             Ok((0..5 * n).map(|i| -(states[i] + actions[i % n] - 0.3).powi(2)).collect())
         }
         fn delta_normalizer(&self) -> DeltaNormalizer {

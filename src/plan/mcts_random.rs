@@ -1,6 +1,7 @@
 //! The `mcts-random` planner: the tree search with uniform child and rollout actions, no
 //! free-energy term (the paper's baseline).
 
+use super::error::PlanError;
 use serde::{Deserialize, Serialize};
 
 use super::action_source::Uniform;
@@ -65,8 +66,8 @@ impl MctsRandomPlanner {
 }
 
 impl Planner for MctsRandomPlanner {
-    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
-        let model = model.ok_or("the mcts-random planner needs a trained model")?;
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
+        let model = model.ok_or(PlanError::NeedsModel("mcts-random"))?;
         let bounds = &self.source.0;
         let spec = SearchSpec { config: &self.config.tree, horizon: self.config.horizon, model, source: &self.source, tree_info_gain: None };
         let result = search(&spec, obs, bounds.dim(), streams)?;

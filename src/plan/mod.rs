@@ -8,6 +8,7 @@ mod action_source;
 mod cem;
 mod cem_planner;
 mod dynamics;
+mod error;
 pub mod info_gain;
 mod mcts_cem;
 mod mcts_random;
@@ -22,6 +23,7 @@ pub use action_source::{ActionSource, Marginals, Uniform};
 pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
 pub use cem_planner::CemPlanner;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
+pub use error::PlanError;
 pub use mcts_cem::{MctsCemConfig, MctsCemPlanner, OFF_MEAN};
 pub use mcts_random::{MctsRandomConfig, MctsRandomPlanner};
 pub use random::{RandomConfig, RandomPlanner};
@@ -74,5 +76,5 @@ pub struct Decision {
 /// observation, the model and its streams, so any one decision can be re-run alone.
 pub trait Planner: Send + Sync {
     /// Choose an action for `obs`. Model-based planners fail without a `model`.
-    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String>;
+    fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError>;
 }

@@ -1,6 +1,7 @@
 //! The `random` planner: uniform actions in the bounds. A baseline and the harness's
 //! exercise planner; it also chooses the actions of seed episodes.
 
+use super::error::PlanError;
 use serde::{Deserialize, Serialize};
 
 use super::registry::{PlannerSettings, Planners};
@@ -28,7 +29,7 @@ impl RandomPlanner {
 }
 
 impl Planner for RandomPlanner {
-    fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, String> {
+    fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
         Ok(Decision { action: self.bounds.sample(&mut streams.action), stats: DecisionStats::default() })
     }
 }

@@ -9,6 +9,7 @@
 //! its edge: v = r_edge + γ·v_below (v_below = G at the leaf), Q = mean of what it received.
 //! The action taken is the root child with the most visits.
 
+use super::error::PlanError;
 use rand_chacha::ChaCha8Rng;
 
 use super::action_source::ActionSource;
@@ -47,7 +48,7 @@ fn mean_steps(
     n: usize,
     info_gain: Option<(f64, &CemConfig)>,
     ev_samples: &mut ChaCha8Rng,
-) -> Result<MeanSteps, String> {
+) -> Result<MeanSteps, PlanError> {
     let (e, s) = (model.members(), model.state_dim());
     let shared: Vec<f32> = states.iter().map(|&x| x as f32).collect();
     let particles: Vec<f32> = (0..e).flat_map(|_| shared.iter().copied()).collect();
@@ -125,7 +126,7 @@ pub struct SearchSpec<'a> {
 /// `select_batch`, `expand`, `rollout`, `backup`. Child actions come from
 /// `streams.expansion`, rollout actions from `streams.rollout`, the tree's information-gain draws
 /// from `streams.ev_samples`.
-pub fn search(spec: &SearchSpec, root_state: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<SearchResult, String> {
+pub fn search(spec: &SearchSpec, root_state: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<SearchResult, PlanError> {
     let config = spec.config;
     let mut tree = Tree::new(root_state, action_dim, config.children);
     let mut model_evals = 0u64;
@@ -176,7 +177,7 @@ fn select_batch(spec: &SearchSpec, tree: &mut Tree, batch: usize, streams: &mut 
 /// Expansion: the new children's states (the ensemble-mean prediction from the parent) and edge
 /// rewards (the reward model on (parent state, action), + λ·EV with tree information gain), all
 /// in one model call. Returns the member evaluations spent.
-fn expand(spec: &SearchSpec, tree: &mut Tree, expansions: &[(NodeId, NodeId)], streams: &mut DecisionStreams) -> Result<u64, String> {
+fn expand(spec: &SearchSpec, tree: &mut Tree, expansions: &[(NodeId, NodeId)], streams: &mut DecisionStreams) -> Result<u64, PlanError> {
     if expansions.is_empty() {
         return Ok(0);
     }
@@ -196,7 +197,7 @@ fn expand(spec: &SearchSpec, tree: &mut Tree, expansions: &[(NodeId, NodeId)], s
 /// Rollouts from the paths' leaves to the horizon along ensemble means, stepped together:
 /// G = Σ_i γ^i r_i per path (Algorithm 1), actions from the source for each step's depth. Returns
 /// the returns and the member evaluations spent.
-fn rollout(spec: &SearchSpec, tree: &Tree, paths: &[Vec<NodeId>], streams: &mut DecisionStreams) -> Result<(Vec<f64>, u64), String> {
+fn rollout(spec: &SearchSpec, tree: &Tree, paths: &[Vec<NodeId>], streams: &mut DecisionStreams) -> Result<(Vec<f64>, u64), PlanError> {
     let (config, dim, e) = (spec.config, tree.state_dim, spec.model.members() as u64);
     let leaves: Vec<NodeId> = paths.iter().map(|p| *p.last().expect("a path has the root")).collect();
     let depth = |l: NodeId| tree.depth[l.0 as usize] as usize;
@@ -300,11 +301,11 @@ mod tests {
         fn state_dim(&self) -> usize {
             1
         }
-        fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), String> {
+        fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
             let _ = states;
             Ok(((0..2 * n).map(|i| actions[i % n]).collect(), vec![1e-4; 2 * n]))
         }
-        fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, String> {
+        fn reward(&self, states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
             Ok((0..2 * n).map(|i| (self.reward)(states[i] as f64, actions[i % n] as f64) as f32).collect())
         }
         fn delta_normalizer(&self) -> DeltaNormalizer {

@@ -8,8 +8,8 @@ use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::experiment::estimate::{human, project, trial_seconds, wall_seconds};
-use crate::experiment::{Manifest, Rates, TrialPaths};
+use super::estimate::{human, project, trial_seconds, wall_seconds};
+use super::{Manifest, Rates, TrialPaths};
 
 fn read(path: &Path) -> Option<Value> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
@@ -143,7 +143,7 @@ pub fn bench_report(bench: &Path, results: &Path, manifests: &[PathBuf], threads
     targets(&mut md, rows, kernels, peak)?;
 
     writeln!(md, "\n## Projected wall time of the paper manifests\n")?;
-    let rates = Rates::load(bench).map_err(anyhow::Error::msg)?;
+    let rates = Rates::load(bench)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     writeln!(md, "From these figures (`mcts-cem estimate`, which `make replicate` prints before it starts), {threads} trials at once, from scratch; an upper bound (every rollout to the full horizon, every episode to its time limit).\n")?;
     writeln!(md, "| manifest | trials | projected wall time | measured so far |")?;
