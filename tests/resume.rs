@@ -284,3 +284,55 @@ fn ctrl_c_abandons_the_episodes_in_flight_keeps_the_finished_ones_and_a_rerun_re
     };
     assert_eq!(deterministic(tree(&interrupted)), deterministic(tree(&whole)), "resumed = uninterrupted, byte for byte");
 }
+
+#[test]
+fn an_intact_checkpoint_this_binary_cannot_read_stops_the_run_and_nothing_is_redone() {
+    use sha2::{Digest, Sha256};
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    halted_run(&manifest, &results, 3, "1");
+    // As another version would write it: a field renamed, the checksum recomputed so the file is
+    // intact as far as its header can tell.
+    let ckpt = results.join("small/pendulum/random__action_repeat-1/seed-3.ckpt");
+    let text = std::fs::read_to_string(&ckpt).unwrap();
+    let (header, body) = text.split_once('\n').unwrap();
+    let body = body.replacen("\"records\"", "\"records_v9\"", 1);
+    let digest: String = Sha256::digest(body.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    let magic = header.rsplit_once('=').unwrap().0;
+    std::fs::write(&ckpt, format!("{magic}={digest}\n{body}")).unwrap();
+    let before = tree(&results);
+
+    let out = run(&manifest, &results, &[], &[]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("seed-3.ckpt") && err.contains("cannot read it") && err.contains("another version"), "{err}");
+    assert_eq!(tree(&results), before, "nothing written, nothing redone");
+}
+
+#[test]
+fn a_checkpoint_written_by_the_previous_binary_resumes_under_this_one_to_the_same_bytes() {
+    // tests/fixtures/checkpoint: a tiny MCTS-CEM trial halted after 2 of its 3 episodes by the
+    // binary of an earlier commit (make_fixture.sh), and the same trial run to its end by it.
+    let fixture = repo().join("tests/fixtures/checkpoint");
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    let trial = results.join("checkpoint-fixture/pendulum/mcts-cem");
+    std::fs::create_dir_all(&trial).unwrap();
+    for entry in std::fs::read_dir(fixture.join("partial")).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, trial.join(path.file_name().unwrap())).unwrap();
+    }
+    let manifest = fixture.join("tiny.toml");
+    let refused = run(&manifest, &results, &[], &[]);
+    assert_eq!(refused.status.code(), Some(2), "another commit's checkpoint needs --allow-code-change: {}", stderr(&refused));
+    let out = run(&manifest, &results, &["--allow-code-change"], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("(1 resumed)"), "{}", String::from_utf8_lossy(&out.stdout));
+    for file in ["seed-0.csv", "trajectory-0.csv"] {
+        let expected = std::fs::read(fixture.join("expected").join(file)).unwrap();
+        assert_eq!(std::fs::read(trial.join(file)).unwrap(), expected, "{file}: resumed under this binary vs the earlier binary's whole run");
+    }
+    let provenance: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(trial.join("seed-0.json")).unwrap()).unwrap();
+    assert_eq!(provenance["code_changes"][0]["from_commit"], "6621e6e96cac0b5cf8179a017298287708fb22d4", "the change is recorded");
+}

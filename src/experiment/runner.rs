@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::checkpoint::TrialState;
-use super::error::TrialError;
+use super::error::{CheckpointError, TrialError};
 use super::manifest::Manifest;
 use super::provenance::{git_commit, kernels};
 use super::store::{archive_stale, trial_status, TrialPaths, TrialStatus};
@@ -89,6 +89,23 @@ fn preflight(manifest: &Manifest, planned: &[PlannedTrial], opts: &RunOptions) -
             list.join(", "),
             if stale.len() > 5 { ", …" } else { "" }
         )));
+    }
+    // A checkpoint whose checksum holds but whose body this binary cannot read was written by
+    // another version: redoing its trial would throw away finished episodes (hours, for Sparse
+    // Mountain Car), so the run stops instead. (A checksum that fails means a damaged file: that
+    // trial is redone, with a warning.)
+    for p in planned.iter().filter(|p| matches!(p.status, TrialStatus::Corrupt { .. })) {
+        let paths = TrialPaths::new(&opts.results, &p.config);
+        if let Err(CheckpointError::Body(why)) = TrialState::load(&paths.checkpoint) {
+            return Err(InputError::new(format!(
+                "{}: trial {}: the checkpoint is intact (its checksum matches) but this binary cannot read it ({why}); \
+                 it was written by another version of mcts-cem. Resume the trial with the binary that wrote it \
+                 (its commit is in {}), or delete the checkpoint to redo the trial from its first episode",
+                paths.checkpoint.display(),
+                p.config.id(),
+                paths.provenance.display()
+            )));
+        }
     }
     if !opts.allow_code_change {
         let commit = git_commit();
