@@ -1,7 +1,14 @@
-//! One SVG per environment: return per episode, mean line and ±1 std band per planner
-//! (the paper's Figs. 5, 7, 9, 11).
+//! One SVG per environment and quantity: a per-episode column's mean line and ±1 std band per
+//! planner across seeds (the paper's Figs. 5, 7, 9, 11).
+//!
+//! Drawn to be printed: one colour per planner and one marker shape per planner (so curves that
+//! coincide, as CEM and MCTS-CEM do on Pendulum, stay visible, their markers dodged sideways), a
+//! dash per sweep variant, the seed episodes — the same data for every planner — drawn once in
+//! grey, the legend beside the plot, no minor grid, tick labels with the decimals the range
+//! needs, and notes under the plot (budget, code, planners missing or short of seeds).
 
 use anyhow::anyhow;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -21,121 +28,281 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(110, 40, 140),
     RGBColor(140, 90, 40),
 ];
+const GREY: RGBColor = RGBColor(120, 120, 120);
 
-/// One distinct colour per curve: the paper's planners keep theirs (cem blue, mcts-random
-/// orange, mcts-cem green) when they appear under exactly those labels; every other label takes
-/// the next palette colour not yet used.
-fn colours(curves: &[&Curve]) -> Vec<RGBColor> {
-    let fixed = |label: &str| match label {
+/// A planner label's base planner (before a sweep suffix `__key-value`) and its variant.
+pub fn split_label(label: &str) -> (&str, &str) {
+    label.split_once("__").unwrap_or((label, ""))
+}
+
+/// The paper's planners keep their colours (cem blue, mcts-random orange, mcts-cem green).
+fn fixed_colour(planner: &str) -> Option<usize> {
+    match planner {
         "cem" => Some(0),
         "mcts-random" => Some(1),
         "mcts-cem" => Some(2),
         _ => None,
-    };
-    let mut used: Vec<usize> = curves.iter().filter_map(|c| fixed(&c.planner)).collect();
+    }
+}
+
+/// Marker shapes, one per base planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    Circle,
+    Triangle,
+    Square,
+    Diamond,
+    Cross,
+}
+
+const MARKERS: [Marker; 5] = [Marker::Circle, Marker::Triangle, Marker::Square, Marker::Diamond, Marker::Cross];
+
+/// How one curve is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Style {
+    pub colour: RGBColor,
+    pub marker: Marker,
+    /// 0: solid; 1, 2, …: dashes of decreasing length (sweep variants after the first).
+    pub dash: usize,
+}
+
+/// One style per curve: colour and marker per base planner (the paper's planners keep their
+/// colours), dash per sweep variant in order of appearance.
+pub fn styles(curves: &[&Curve]) -> Vec<Style> {
+    let mut bases: Vec<&str> = Vec::new();
+    let mut variants: Vec<(&str, Vec<&str>)> = Vec::new();
+    for c in curves {
+        let (base, variant) = split_label(&c.planner);
+        if !bases.contains(&base) {
+            bases.push(base);
+            variants.push((base, Vec::new()));
+        }
+        let list = &mut variants.iter_mut().find(|(b, _)| *b == base).expect("pushed above").1;
+        if !list.contains(&variant) {
+            list.push(variant);
+        }
+    }
+    let mut used: Vec<usize> = bases.iter().filter_map(|b| fixed_colour(b)).collect();
+    let mut colour_of = Vec::new();
     let mut next = 0;
+    for b in &bases {
+        let i = fixed_colour(b).unwrap_or_else(|| {
+            while used.contains(&(next % PALETTE.len())) && used.len() < PALETTE.len() {
+                next += 1;
+            }
+            let i = next % PALETTE.len();
+            used.push(i);
+            next += 1;
+            i
+        });
+        colour_of.push(i);
+    }
     curves
         .iter()
         .map(|c| {
-            let i = fixed(&c.planner).unwrap_or_else(|| {
-                while used.contains(&(next % PALETTE.len())) && used.len() < PALETTE.len() {
-                    next += 1;
-                }
-                let i = next % PALETTE.len();
-                used.push(i);
-                next += 1;
-                i
-            });
-            PALETTE[i]
+            let (base, variant) = split_label(&c.planner);
+            let b = bases.iter().position(|x| *x == base).expect("collected above");
+            let dash = variants[b].1.iter().position(|v| *v == variant).expect("collected above");
+            Style { colour: PALETTE[colour_of[b]], marker: MARKERS[b % MARKERS.len()], dash }
         })
         .collect()
 }
 
 /// What a figure plots: its title's quantity and its y-axis label.
 pub struct Quantity {
-    pub title: &'static str,
-    pub axis: &'static str,
+    pub title: String,
+    pub axis: String,
 }
 
-pub const RETURN: Quantity = Quantity { title: "return per episode", axis: "return (mean ± std across seeds)" };
-pub const RUNNING_MAX: Quantity = Quantity { title: "best return so far", axis: "running max of the return (mean ± std across seeds)" };
+impl Quantity {
+    pub fn new(title: &str, axis: &str) -> Self {
+        Self { title: title.into(), axis: axis.into() }
+    }
+    pub fn ret() -> Self {
+        Self::new("return per episode", "return (mean ± std across seeds)")
+    }
+    pub fn running_max() -> Self {
+        Self::new("best return so far (planned episodes)", "running max of the return (mean ± std across seeds)")
+    }
+}
 
-pub fn write_figure(path: &Path, manifest: &str, env: &str, quantity: &Quantity, curves: &[&Curve]) -> anyhow::Result<()> {
-    let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
-    let finite = |v: f64| v.is_finite();
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let (mut x_lo, mut x_hi) = (i64::MAX, i64::MIN);
-    for c in curves {
-        for i in 0..c.episodes.len() {
-            let s = if finite(c.std[i]) { c.std[i] } else { 0.0 };
-            lo = lo.min(c.mean[i] - s);
-            hi = hi.max(c.mean[i] + s);
-            x_lo = x_lo.min(c.episodes[i]);
-            x_hi = x_hi.max(c.episodes[i]);
+/// Decimals for tick labels `step` apart: none for steps of 1 or more, else enough to tell
+/// neighbouring ticks apart.
+pub fn decimals(step: f64) -> usize {
+    if !(step.is_finite() && step > 0.0) || step >= 1.0 {
+        0
+    } else {
+        ((-step.log10()).ceil() as usize).min(6)
+    }
+}
+
+/// A figure: its title, what it plots, its curves and the notes printed under it.
+pub struct Figure<'a> {
+    pub env: &'a str,
+    pub quantity: Quantity,
+    pub curves: &'a [&'a Curve],
+    pub notes: Vec<String>,
+}
+
+const WIDTH: u32 = 1000;
+const LEGEND: u32 = 230;
+
+fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    marker: Marker,
+    (x, y): (i32, i32),
+    colour: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let style = colour.filled();
+    match marker {
+        Marker::Circle => area.draw(&Circle::new((x, y), 4, style)),
+        Marker::Triangle => area.draw(&TriangleMarker::new((x, y), 5, style)),
+        Marker::Square => area.draw(&Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], style)),
+        Marker::Diamond => area.draw(&Polygon::new(vec![(x, y - 5), (x + 5, y), (x, y + 5), (x - 5, y)], style)),
+        Marker::Cross => area.draw(&Cross::new((x, y), 4, colour.stroke_width(2))),
+    }
+}
+
+impl Figure<'_> {
+    pub fn write(&self, path: &Path) -> anyhow::Result<()> {
+        let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+        let curves = self.curves;
+        let finite = |v: f64| v.is_finite();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut x_lo, mut x_hi) = (i64::MAX, i64::MIN);
+        for c in curves {
+            for i in 0..c.episodes.len() {
+                let s = if finite(c.std[i]) { c.std[i] } else { 0.0 };
+                if finite(c.mean[i]) {
+                    lo = lo.min(c.mean[i] - s);
+                    hi = hi.max(c.mean[i] + s);
+                }
+                x_lo = x_lo.min(c.episodes[i]);
+                x_hi = x_hi.max(c.episodes[i]);
+            }
         }
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-6);
-    let (lo, hi) = (lo - pad, hi + pad);
+        if !(lo.is_finite() && hi.is_finite()) {
+            (lo, hi, x_lo, x_hi) = (0.0, 1.0, 0, 1);
+        }
+        let pad = ((hi - lo) * 0.05).max(1e-6);
+        let (lo, hi) = (lo - pad, hi + pad);
+        let y_labels = 8;
+        let digits = decimals((hi - lo) / y_labels as f64);
 
-    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot_err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{env} — {} ({manifest})", quantity.title), ("sans-serif", 24))
-        .margin(16)
-        .x_label_area_size(48)
-        .y_label_area_size(72)
-        .build_cartesian_2d(x_lo as f64 - 0.5..x_hi as f64 + 0.5, lo..hi)
-        .map_err(|e| plot_err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("episode")
-        .x_labels(((x_hi - x_lo + 1) as usize).min(12))
-        .x_label_formatter(&|x| if x.fract() == 0.0 { format!("{x:.0}") } else { String::new() })
-        .y_label_formatter(&|y| format!("{y:.0}"))
-        .y_desc(quantity.axis)
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .draw()
-        .map_err(|e| plot_err(&e))?;
+        let note_height = 22 * self.notes.len() as u32 + 10;
+        let root = SVGBackend::new(path, (WIDTH, 560 + note_height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(&e))?;
+        let (body, notes) = root.split_vertically(560);
+        let (plot, legend) = body.split_horizontally(WIDTH - LEGEND);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(format!("{}: {}", self.env, self.quantity.title), ("sans-serif", 24))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_lo as f64 - 0.5..x_hi as f64 + 0.5, lo..hi)
+            .map_err(|e| plot_err(&e))?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(RGBColor(225, 225, 225))
+            .x_desc("episode")
+            .x_labels(((x_hi - x_lo + 1) as usize).min(12))
+            .x_label_formatter(&|x| if x.fract() == 0.0 { format!("{x:.0}") } else { String::new() })
+            .y_labels(y_labels)
+            .y_label_formatter(&|y| format!("{y:.digits$}"))
+            .y_desc(self.quantity.axis.as_str())
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .draw()
+            .map_err(|e| plot_err(&e))?;
 
-    // Seed episodes (uniform random actions) on a grey ground: the planners start after them.
-    if let Some(last_seed) = curves.first().and_then(|c| c.episodes.iter().zip(&c.seed_phase).filter(|(_, &s)| s).map(|(&e, _)| e).max()) {
-        let grey = RGBColor(120, 120, 120);
-        chart
-            .draw_series(std::iter::once(Rectangle::new([(x_lo as f64 - 0.5, lo), (last_seed as f64 + 0.5, hi)], grey.mix(0.12).filled())))
-            .map_err(|e| plot_err(&e))?
-            .label("seed episodes (random actions)")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], grey.mix(0.3).filled()));
+        // Seed episodes act uniformly at random on the same data for every planner: one grey
+        // ground, one grey curve (the first curve's), and the planners from their first planned
+        // episode on.
+        let seed_end = curves.first().and_then(|c| c.episodes.iter().zip(&c.seed_phase).filter(|(_, &s)| s).map(|(&e, _)| e).max());
+        if let (Some(last_seed), Some(first)) = (seed_end, curves.first()) {
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(x_lo as f64 - 0.5, lo), (last_seed as f64 + 0.5, hi)], GREY.mix(0.08).filled())))
+                .map_err(|e| plot_err(&e))?;
+            let seeds: Vec<usize> = (0..first.episodes.len()).filter(|&i| first.seed_phase[i]).collect();
+            let spread = |i: usize| if finite(first.std[i]) { first.std[i] } else { 0.0 };
+            let band: Vec<(f64, f64)> = seeds
+                .iter()
+                .map(|&i| (first.episodes[i] as f64, first.mean[i] + spread(i)))
+                .chain(seeds.iter().rev().map(|&i| (first.episodes[i] as f64, first.mean[i] - spread(i))))
+                .collect();
+            chart.draw_series(std::iter::once(Polygon::new(band, GREY.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
+            let seed_points: Vec<(f64, f64)> = seeds.iter().map(|&i| (first.episodes[i] as f64, first.mean[i])).collect();
+            chart.draw_series(LineSeries::new(seed_points.clone(), GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
+            chart.draw_series(seed_points.iter().map(|&p| Circle::new(p, 3, GREY.filled()))).map_err(|e| plot_err(&e))?;
+        }
+        let styles = styles(curves);
+        let n = curves.len() as f64;
+        for (k, (c, style)) in curves.iter().zip(&styles).enumerate() {
+            let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && finite(c.mean[i])).collect();
+            let col = style.colour;
+            let std = |i: usize| if finite(c.std[i]) { c.std[i] } else { 0.0 };
+            let band: Vec<(f64, f64)> = planned
+                .iter()
+                .map(|&i| (c.episodes[i] as f64, c.mean[i] + std(i)))
+                .chain(planned.iter().rev().map(|&i| (c.episodes[i] as f64, c.mean[i] - std(i))))
+                .collect();
+            chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.10).filled()))).map_err(|e| plot_err(&e))?;
+            let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, c.mean[i])).collect();
+            let line = col.stroke_width(2);
+            match style.dash {
+                0 => chart.draw_series(LineSeries::new(points.clone(), line)).map(|_| ()),
+                d => chart.draw_series(DashedLineSeries::new(points.clone(), (14 / d as i32).max(3), 5, line)).map(|_| ()),
+            }
+            .map_err(|e| plot_err(&e))?;
+            // Markers dodged sideways, so that coinciding curves show every planner.
+            let dodge = if n > 1.0 { 0.24 * (k as f64 / (n - 1.0) - 0.5) } else { 0.0 };
+            let dodged: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x + dodge, y)).collect();
+            let area = chart.plotting_area();
+            for p in dodged {
+                let (fill, at) = (col.filled(), EmptyElement::at(p));
+                match style.marker {
+                    Marker::Circle => area.draw(&(at + Circle::new((0, 0), 4, fill))),
+                    Marker::Triangle => area.draw(&(at + TriangleMarker::new((0, 0), 5, fill))),
+                    Marker::Square => area.draw(&(at + Rectangle::new([(-4, -4), (4, 4)], fill))),
+                    Marker::Diamond => area.draw(&(at + Polygon::new(vec![(0, -5), (5, 0), (0, 5), (-5, 0)], fill))),
+                    Marker::Cross => area.draw(&(at + Cross::new((0, 0), 4, col.stroke_width(2)))),
+                }
+                .map_err(|e| plot_err(&e))?;
+            }
+        }
+
+        // The legend, beside the plot.
+        let entry = |i: usize| 60 + 26 * i as i32;
+        let mut i = 0;
+        if seed_end.is_some() {
+            legend.draw(&PathElement::new(vec![(10, entry(0)), (40, entry(0))], GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
+            legend.draw(&Text::new("seed episodes (random)", (48, entry(0) - 8), ("sans-serif", 15))).map_err(|e| plot_err(&e))?;
+            i += 1;
+        }
+        for (c, style) in curves.iter().zip(&styles) {
+            let y = entry(i);
+            let seeds = c.seeds.iter().max().copied().unwrap_or(0);
+            let sample = vec![(10, y), (40, y)];
+            match style.dash {
+                0 => legend.draw(&PathElement::new(sample, style.colour.stroke_width(2))),
+                _ => legend
+                    .draw(&PathElement::new(vec![(10, y), (20, y)], style.colour.stroke_width(2)))
+                    .and_then(|_| legend.draw(&PathElement::new(vec![(28, y), (40, y)], style.colour.stroke_width(2)))),
+            }
+            .map_err(|e| plot_err(&e))?;
+            draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
+            legend.draw(&Text::new(format!("{} (n = {seeds})", c.planner), (48, y - 8), ("sans-serif", 15))).map_err(|e| plot_err(&e))?;
+            i += 1;
+        }
+        for (j, note) in self.notes.iter().enumerate() {
+            notes
+                .draw(&Text::new(note.clone(), (20, 4 + 22 * j as i32), ("sans-serif", 15).into_font().color(&RGBColor(60, 60, 60))))
+                .map_err(|e| plot_err(&e))?;
+        }
+        root.present().map_err(|e| plot_err(&e))?;
+        Ok(())
     }
-    let palette = colours(curves);
-    for (c, &col) in curves.iter().zip(&palette) {
-        let band: Vec<(f64, f64)> = c
-            .episodes
-            .iter()
-            .zip(c.mean.iter().zip(&c.std))
-            .map(|(&e, (&m, &s))| (e as f64, m + if finite(s) { s } else { 0.0 }))
-            .chain(c.episodes.iter().zip(c.mean.iter().zip(&c.std)).rev().map(|(&e, (&m, &s))| (e as f64, m - if finite(s) { s } else { 0.0 })))
-            .collect();
-        chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
-        let seeds = c.seeds.iter().max().copied().unwrap_or(0);
-        let points: Vec<(f64, f64)> = c.episodes.iter().zip(&c.mean).map(|(&e, &m)| (e as f64, m)).collect();
-        chart
-            .draw_series(LineSeries::new(points.clone(), col.stroke_width(2)))
-            .map_err(|e| plot_err(&e))?
-            .label(format!("{} (n = {seeds})", c.planner))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3)));
-        chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, col.filled()))).map_err(|e| plot_err(&e))?;
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(|e| plot_err(&e))?;
-    root.present().map_err(|e| plot_err(&e))?;
-    Ok(())
 }
 
 #[cfg(test)]
@@ -147,16 +314,30 @@ mod tests {
     }
 
     #[test]
-    fn every_curve_gets_its_own_colour_and_the_papers_planners_keep_theirs() {
-        let labels = ["cem", "cem__x-1", "mcts-cem", "mcts-random__x-1", "mcts-random", "random", "a", "b", "c", "d"];
+    fn each_planner_has_one_colour_and_marker_and_each_sweep_variant_its_dash() {
+        let labels = ["cem__c-0.1", "cem__c-1", "mcts-cem__c-0.1", "mcts-cem__c-1", "mcts-random", "random", "a"];
         let curves: Vec<Curve> = labels.iter().map(|l| curve(l)).collect();
         let refs: Vec<&Curve> = curves.iter().collect();
-        let cols = colours(&refs);
-        for i in 0..cols.len() {
+        let s = styles(&refs);
+        assert_eq!((s[0].colour, s[0].dash), (PALETTE[0], 0));
+        assert_eq!((s[1].colour, s[1].dash), (PALETTE[0], 1), "a second variant: same colour, dashed");
+        assert_eq!((s[2].colour, s[3].dash), (PALETTE[2], 1));
+        assert_eq!(s[4].colour, PALETTE[1]);
+        assert_ne!(s[0].marker, s[2].marker, "planners are told apart by marker as well as colour");
+        let colours: Vec<RGBColor> = [0, 2, 4, 5, 6].iter().map(|&i| s[i].colour).collect();
+        for i in 0..colours.len() {
             for j in 0..i {
-                assert_ne!(cols[i], cols[j], "{} and {}", labels[i], labels[j]);
+                assert_ne!(colours[i], colours[j], "planners {} and {}", labels[i], labels[j]);
             }
         }
-        assert_eq!((cols[0], cols[4], cols[2]), (PALETTE[0], PALETTE[1], PALETTE[2]));
+    }
+
+    #[test]
+    fn tick_labels_have_the_decimals_their_step_needs() {
+        assert_eq!(decimals(50.0), 0);
+        assert_eq!(decimals(1.0), 0);
+        assert_eq!(decimals(0.1), 1);
+        assert_eq!(decimals(0.125), 1);
+        assert_eq!(decimals(0.03), 2);
     }
 }

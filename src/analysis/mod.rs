@@ -47,10 +47,11 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     // Per environment the paper's figure (return per episode) and the running-max view
     // PETS-style papers plot.
     for env in envs {
-        for (suffix, quantity, set) in [("", &figure::RETURN, &curves), ("-running-max", &figure::RUNNING_MAX, &best_so_far)] {
+        for (suffix, quantity, set) in [("", figure::Quantity::ret(), &curves), ("-running-max", figure::Quantity::running_max(), &best_so_far)] {
             let path = out.join(format!("{env}{suffix}.svg"));
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
-            figure::write_figure(&path, manifest, env, quantity, &env_curves)?;
+            let notes = figure_notes(env, &results, &env_curves);
+            figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
             written.push(path);
         }
     }
@@ -74,6 +75,51 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     std::fs::write(&index, report_index(report)?).with_context(|| format!("writing {}", index.display()))?;
     written.push(index);
     Ok(written)
+}
+
+/// The seeds a manifest asks for (its `seeds`: a count or a list), read from the manifest file a
+/// trial's provenance names; `None` when that file is not readable from here.
+fn expected_seeds(provenance: &[provenance::TrialRecord]) -> Option<usize> {
+    let text = std::fs::read_to_string(&provenance.first()?.manifest_file).ok()?;
+    match toml::from_str::<toml::Table>(&text).ok()?.get("seeds")? {
+        toml::Value::Integer(n) => usize::try_from(*n).ok(),
+        toml::Value::Array(list) => Some(list.len()),
+        _ => None,
+    }
+}
+
+/// The lines under a figure: the budget and code behind it, and every planner of `env` that is
+/// missing (trials there, none complete) or has fewer complete seeds than the manifest asks.
+fn figure_notes(env: &str, results: &Results, curves: &[&Curve]) -> Vec<String> {
+    let mut notes = vec![summary::budget_line(&results.provenance)];
+    let expected = expected_seeds(&results.provenance);
+    let mut partial: Vec<String> = Vec::new();
+    for (path, _) in &results.incomplete {
+        let planner_dir = path.parent();
+        let env_of = planner_dir.and_then(Path::parent).and_then(|p| p.file_name()).and_then(|n| n.to_str());
+        let planner = planner_dir.and_then(|p| p.file_name()).and_then(|n| n.to_str());
+        if let (Some(e), Some(p)) = (env_of, planner) {
+            if e == env && !partial.iter().any(|x| x == p) {
+                partial.push(p.to_string());
+            }
+        }
+    }
+    let mut short = Vec::new();
+    for c in curves {
+        let seeds = c.seeds.iter().max().copied().unwrap_or(0) as usize;
+        if let Some(n) = expected.filter(|&n| seeds < n) {
+            short.push(format!("{} {seeds} of {n} seeds", c.planner));
+        }
+    }
+    let missing: Vec<&String> = partial.iter().filter(|p| !curves.iter().any(|c| &c.planner == *p)).collect();
+    if !missing.is_empty() {
+        let names: Vec<&str> = missing.iter().map(|s| s.as_str()).collect();
+        notes.push(format!("Not shown, no complete trial yet: {}.", names.join(", ")));
+    }
+    if !short.is_empty() {
+        notes.push(format!("Fewer seeds than the manifest asks: {} (bands are ±1 std across the seeds shown; none with one seed).", short.join(", ")));
+    }
+    notes
 }
 
 /// `report/README.md`: every analysed manifest with its figures embedded, the budget and code

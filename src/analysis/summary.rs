@@ -52,6 +52,17 @@ pub fn produced_by(provenance: &[TrialRecord]) -> String {
     )
 }
 
+/// The budget and code of the trials in one line, for a figure's notes.
+pub fn budget_line(provenance: &[TrialRecord]) -> String {
+    format!(
+        "{}: {} seed + {} planned episodes per trial; code {}.",
+        distinct(provenance.iter().map(|p| p.manifest_file.clone())),
+        distinct(provenance.iter().map(|p| p.config.seed_episodes.to_string())),
+        distinct(provenance.iter().map(|p| p.config.planned_episodes.to_string())),
+        distinct(provenance.iter().map(|p| p.git.commit[..p.git.commit.len().min(12)].to_string())),
+    )
+}
+
 /// The main table: one row per (env, planner), each metric as mean ± std and its interval.
 fn main_table(rows: &[PlannerRow]) -> (Vec<String>, Vec<Vec<String>>) {
     let mut header = vec!["env".to_string(), "planner".into(), "seeds".into()];
