@@ -73,3 +73,15 @@ pub fn at_least(key: &str, value: usize, min: usize) -> Result<(), SettingError>
     }
     Ok(())
 }
+
+/// The label suffix of a sweep variant, `__<key>-<value>` (the value's characters outside
+/// `[A-Za-z0-9._-]` as `_`): what the runner appends to a planner's label, and how the report
+/// finds a variant's trials.
+pub fn sweep_suffix(key: &str, value: &toml::Value) -> String {
+    let text = match value {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    let safe: String = text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' }).collect();
+    format!("__{key}-{safe}")
+}

@@ -3,6 +3,18 @@
 
 use crate::common::*;
 
+/// Run `text` as `small.toml` and analyze it: (temp dir, results root, report root).
+fn run_and_analyze(text: &str) -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", text);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let report = dir.path().join("report");
+    let out = bin().arg("analyze").arg(results.join("small")).arg("--report").arg(&report).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    (dir, results, report)
+}
+
 fn mean_std(xs: &[f64]) -> (f64, f64) {
     let n = xs.len() as f64;
     let mean = xs.iter().sum::<f64>() / n;
@@ -12,14 +24,7 @@ fn mean_std(xs: &[f64]) -> (f64, f64) {
 
 #[test]
 fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
-    let results = dir.path().join("results");
-    assert!(run(&manifest, &results, &[], &[]).status.success());
-    let report = dir.path().join("report");
-    let out = bin().arg("analyze").arg(results.join("small")).arg("--report").arg(&report).output().unwrap();
-    assert!(out.status.success(), "{}", stderr(&out));
-
+    let (_dir, results, report) = run_and_analyze(SMALL);
     let svg = std::fs::read_to_string(report.join("small/pendulum.svg")).unwrap();
     assert!(svg.starts_with("<svg"));
     for label in ["random__action_repeat-1 (n = 2)", "random__action_repeat-2 (n = 2)", "episode"] {
@@ -120,4 +125,30 @@ fn metrics_intervals_and_paired_differences_of_a_hand_made_results_set() {
     assert_eq!(diff.interval.n, 3);
     assert!((diff.interval.mean - m).abs() < 1e-12 && (diff.interval.std - s).abs() < 1e-12, "{diff:?}");
     assert!(diff.interval.low < 0.0 && diff.interval.high > 0.0, "three seeds cannot resolve this difference: {diff:?}");
+}
+
+#[test]
+fn a_sweep_is_compared_variant_by_variant_against_its_first_value_and_claims_stay_with_the_paper() {
+    // The sweep's values in the order [2, 1]: the reference is action_repeat = 2, as the
+    // manifest lists it first (not the labels' sorted order).
+    let (_dir, results, report) = run_and_analyze(&SMALL.replace("values = [1, 2]", "values = [2, 1]"));
+    let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
+    assert!(summary.contains("## Ablation: each variant against the reference"), "{summary}");
+    let final_return = |label: &str, seed: u64| -> f64 {
+        let csv = std::fs::read_to_string(results.join(format!("small/pendulum/{label}/seed-{seed}.csv"))).unwrap();
+        csv.lines().last().unwrap().split(',').nth(2).unwrap().parse().unwrap()
+    };
+    let diff = |seed| final_return("random__action_repeat-1", seed) - final_return("random__action_repeat-2", seed);
+    let mean = (diff(3) + diff(7)) / 2.0;
+    let row = summary
+        .lines()
+        .find(|l| l.starts_with("| pendulum | random__action_repeat-1 | random__action_repeat-2 | final return | 2 |"))
+        .unwrap_or_else(|| panic!("the variant against the first value, paired over both seeds: {summary}"));
+    assert!(row.contains(&format!("| {mean:.3} |")), "{row} vs mean {mean:.3}");
+    let figure = std::fs::read_to_string(report.join("small/ablation-pendulum-random.svg")).unwrap();
+    assert!(figure.contains("action_repeat-2") && figure.contains("action_repeat-1") && figure.contains("last-20% mean return"));
+    // Not a manifest of experiments/paper/: no claims section, and no "(yet)".
+    assert!(!summary.contains("The paper's claims") && !summary.contains("yet"), "{summary}");
+    let csv = std::fs::read_to_string(report.join("small/summary.csv")).unwrap();
+    assert!(csv.lines().any(|l| l.starts_with("variant,pendulum,random__action_repeat-1 − random__action_repeat-2,final return,2,")), "{csv}");
 }

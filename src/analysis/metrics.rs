@@ -94,6 +94,24 @@ fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec
         .collect()
 }
 
+/// The paired comparisons of [`PAIRS`] (and CEM against MCTS-CEM) on Sparse Mountain Car's
+/// success figures ([`super::success::SUCCESS_METRICS`], one trial's per [`SeedMetrics`]).
+pub fn success_comparisons(success: &[SeedMetrics]) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for (a, b) in PAIRS.into_iter().chain([("cem", "mcts-cem")]) {
+        for (k, metric) in super::success::SUCCESS_METRICS.iter().enumerate() {
+            if a == "cem" && k != 0 {
+                continue; // CEM against MCTS-CEM: the early success only (the paper's "initially")
+            }
+            let d = paired(success, super::success::ENV, a, b, k);
+            if !d.is_empty() {
+                out.push(Comparison { env: super::success::ENV.into(), a: a.into(), b: b.into(), metric, interval: t_interval(&d), method: PAIRED_T });
+            }
+        }
+    }
+    out
+}
+
 pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
     let mut envs: Vec<&str> = metrics.iter().map(|m| m.env.as_str()).collect();
     envs.dedup();

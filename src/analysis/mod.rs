@@ -1,6 +1,7 @@
 //! From results files to the report: reads files only (never the runner's memory), so a
 //! report can be regenerated from a results tree copied from anywhere.
 
+mod ablation;
 mod claims;
 mod curves;
 mod figure;
@@ -10,6 +11,7 @@ pub mod provenance;
 pub mod stats;
 mod success;
 mod summary;
+mod variant_figure;
 
 pub use curves::{episode_curves, Curve};
 pub use load::{load_results, Results};
@@ -39,8 +41,11 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     // The running max counts planned episodes only (seed episodes have none).
     let best_so_far = episode_curves(&curves::planned_only(&results.frame)?, "running_max")?;
     let metrics = seed_metrics(&results.frame)?;
-    let (rows, comparisons) = (planner_rows(&metrics), comparisons(&metrics));
+    let (rows, mut comparisons) = (planner_rows(&metrics), comparisons(&metrics));
+    comparisons.extend(metrics::success_comparisons(&success::seed_success(&results.frame)?));
     let success = success::success_rows(&results.frame)?;
+    let groups = ablation::groups(&metrics, &results.provenance);
+    let ablations: Vec<ablation::VariantComparison> = groups.iter().flat_map(|g| g.comparisons(&metrics)).collect();
     let mut written = Vec::new();
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
@@ -55,8 +60,20 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
             written.push(path);
         }
     }
+    for group in &groups {
+        let path = out.join(format!("ablation-{}-{}.svg", group.env, group.planner));
+        let mut notes = vec![summary::budget_line(&results.provenance)];
+        if !group.from_manifest {
+            notes.push("The manifest was not readable here: variants in label order, the first as reference.".into());
+        }
+        variant_figure::write_variant_figure(&path, group, &group.values(&metrics, 1), &notes)?;
+        written.push(path);
+    }
     let summary = summary::Summary {
         manifest,
+        paper: is_paper_manifest(&results.provenance),
+        groups: &groups,
+        ablations: &ablations,
         rows: &rows,
         comparisons: &comparisons,
         success: &success,
@@ -75,6 +92,15 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     std::fs::write(&index, report_index(report)?).with_context(|| format!("writing {}", index.display()))?;
     written.push(index);
     Ok(written)
+}
+
+/// Whether the trials ran from a manifest of `experiments/paper/` or `experiments/paper-2core/`
+/// (known by the directory): only those are tested against the paper's claims.
+fn is_paper_manifest(provenance: &[provenance::TrialRecord]) -> bool {
+    provenance.first().is_some_and(|p| {
+        let dir = Path::new(&p.manifest_file).parent().and_then(|d| d.file_name()).and_then(|n| n.to_str());
+        matches!(dir, Some("paper" | "paper-2core"))
+    })
 }
 
 /// The seeds a manifest asks for (its `seeds`: a count or a list), read from the manifest file a

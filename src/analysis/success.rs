@@ -48,6 +48,37 @@ pub fn success_rows(results: &DataFrame) -> PolarsResult<Vec<SuccessRow>> {
         .collect())
 }
 
+/// The success figures of merit, per trial, over its planned episodes split in halves: the
+/// *early* half (the first ⌈P/2⌉) and the *late* one.
+pub const SUCCESS_METRICS: [&str; 3] = ["early success rate", "late success rate", "late mean steps (500 when missed)"];
+
+/// Per Sparse Mountain Car trial: [early success rate, late success rate, late mean raw steps].
+pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
+    if results.column("reached_goal").is_err() {
+        return Ok(Vec::new());
+    }
+    let planned = super::curves::planned_only(results)?;
+    let (envs, planners) = (strings(&planned, "env")?, strings(&planned, "planner")?);
+    let (seeds, episodes) = (ints(&planned, "seed")?, ints(&planned, "episode")?);
+    let (reached, steps) = (floats(&planned, "reached_goal")?, floats(&planned, "steps")?);
+    /// A planned episode: (episode, reached the goal, raw steps).
+    type Row = (i64, f64, f64);
+    let mut trials: BTreeMap<(String, i64), Vec<Row>> = BTreeMap::new();
+    for i in (0..envs.len()).filter(|&i| envs[i] == ENV && !reached[i].is_nan()) {
+        trials.entry((planners[i].clone(), seeds[i])).or_default().push((episodes[i], reached[i], steps[i]));
+    }
+    Ok(trials
+        .into_iter()
+        .map(|((planner, seed), mut rows)| {
+            rows.sort_by_key(|r| r.0);
+            let (early, late) = rows.split_at(rows.len().div_ceil(2));
+            let rate = |half: &[Row]| half.iter().map(|r| r.1).sum::<f64>() / half.len().max(1) as f64;
+            let mean_steps = late.iter().map(|r| r.2).sum::<f64>() / late.len().max(1) as f64;
+            super::metrics::SeedMetrics { env: ENV.into(), planner, seed, values: [rate(early), rate(late), mean_steps] }
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

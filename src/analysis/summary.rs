@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use super::ablation::{Group, VariantComparison};
 use super::claims::claims_markdown;
 use super::metrics::{Comparison, PlannerRow};
 use super::provenance::TrialRecord;
@@ -98,6 +99,11 @@ fn markdown_table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
 
 pub struct Summary<'a> {
     pub manifest: &'a str,
+    /// A manifest of `experiments/paper/` or `experiments/paper-2core/`: its claims are tested.
+    pub paper: bool,
+    /// Sweep variants against their reference (manifests with `[[sweeps]]`).
+    pub groups: &'a [Group],
+    pub ablations: &'a [VariantComparison],
     pub rows: &'a [PlannerRow],
     pub comparisons: &'a [Comparison],
     pub success: &'a [SuccessRow],
@@ -123,7 +129,7 @@ impl Summary<'_> {
         if !self.comparisons.is_empty() {
             writeln!(
                 out,
-                "\n## Comparisons\n\nMCTS-CEM minus each baseline. Per environment: the paired difference per seed (planners meet the \
+                "\n## Comparisons\n\nMCTS-CEM minus each baseline (on Sparse Mountain Car also CEM minus MCTS-CEM, for the early success the paper gives CEM). Per environment: the paired difference per seed (planners meet the \
                  same initial states and seed-episode data, DESIGN.md §5), its mean and 95% t interval. *Pooled*: each \
                  environment's differences divided by that environment's range of the metric (all planners and seeds), \
                  averaged over environments; 95% percentile bootstrap, 10,000 resamples of the seeds within each environment, \
@@ -139,7 +145,31 @@ impl Summary<'_> {
         }
         let mut envs: Vec<&str> = self.rows.iter().map(|r| r.env.as_str()).collect();
         envs.dedup();
-        let claims = claims_markdown(&envs, self.comparisons);
+        if !self.groups.is_empty() {
+            writeln!(
+                out,
+                "\n## Ablation: each variant against the reference\n\nThe reference is each planner's variant with every sweep at its \
+                 first value in the manifest. Per seed the variant's figure minus the reference's (same seeds, same initial states), \
+                 the mean difference and its 95% t interval. Figures: `ablation-<env>-<planner>.svg` (the last-20% mean return by \
+                 variant).\n"
+            )
+            .unwrap();
+            writeln!(out, "| env | variant | reference | metric | paired seeds | mean difference | 95% CI |").unwrap();
+            writeln!(out, "|---|---|---|---|---:|---:|---:|").unwrap();
+            for c in self.ablations {
+                let i = c.interval;
+                writeln!(out, "| {} | {} | {} | {} | {} | {:.3} | {} |", c.env, c.variant, c.reference, c.metric, i.n, i.mean, ci(i.low, i.high)).unwrap();
+            }
+            for g in self.groups.iter().filter(|g| !g.from_manifest) {
+                writeln!(
+                    out,
+                    "\n{} / {}: the manifest was not readable here, so the variants are in label order and the first is the reference.",
+                    g.env, g.planner
+                )
+                .unwrap();
+            }
+        }
+        let claims = if self.paper { claims_markdown(&envs, self.comparisons) } else { String::new() };
         if !claims.is_empty() {
             writeln!(out, "\n## The paper's claims\n\n{claims}").unwrap();
         }
@@ -176,6 +206,11 @@ impl Summary<'_> {
             let i = r.interval;
             writeln!(out, "planner,{},{},{},{},{},{},{},{},mean over seeds; 95% t interval", r.env, r.planner, r.metric, i.n, i.mean, i.std, i.low, i.high)
                 .unwrap();
+        }
+        for c in self.ablations {
+            let i = c.interval;
+            let method = "paired difference per seed against the reference variant; 95% t interval";
+            writeln!(out, "variant,{},{} − {},{},{},{},{},{},{},{method}", c.env, c.variant, c.reference, c.metric, i.n, i.mean, i.std, i.low, i.high).unwrap();
         }
         for c in self.comparisons {
             let i = c.interval;

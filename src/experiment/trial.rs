@@ -75,7 +75,7 @@ impl Manifest {
                         };
                         set_path(table, &path, (*value).clone())
                             .map_err(|e| self.error_at_line(sweep.line, &format!("sweep over \"{}\" on planner \"{}\"", sweep.key, planner.label), e))?;
-                        label.push_str(&suffix(path.last().expect("a sweep key has a path"), value));
+                        label.push_str(&crate::settings::sweep_suffix(path.last().expect("a sweep key has a path"), value));
                     }
                     // The entries were valid on their own, so an error now comes from the sweeps.
                     let (line, what) = match sweeps.first() {
@@ -163,15 +163,6 @@ pub(super) fn set_path(table: &mut toml::Table, path: &[&str], value: toml::Valu
 }
 
 /// `__<key>-<value>`, filesystem-safe.
-fn suffix(key: &str, value: &toml::Value) -> String {
-    let text = match value {
-        toml::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    };
-    let safe: String = text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' }).collect();
-    format!("__{key}-{safe}")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

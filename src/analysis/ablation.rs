@@ -1,0 +1,188 @@
+//! Ablations compared: in a manifest with `[[sweeps]]`, each planner's variants against its
+//! reference variant (every sweep at its first value), paired per seed — the mean difference of
+//! each figure of merit with its 95% t interval — and per variant the metric's mean with its
+//! interval, for a figure of the metric against the swept value.
+//!
+//! The variants' order (and so the reference) comes from the manifest file the trials'
+//! provenance names, read tolerantly; when it cannot be read from here, the labels' sorted
+//! order stands in, and the report says so.
+
+use super::metrics::{SeedMetrics, METRICS};
+use super::provenance::TrialRecord;
+use super::stats::{t_interval, Interval};
+use crate::settings::sweep_suffix;
+
+/// One sweep of the manifest: its key's last part and its values' label suffixes, in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSuffixes {
+    pub key: String,
+    pub suffixes: Vec<String>,
+}
+
+/// The sweeps of the manifest file `manifest_file`, or `None` when it is not readable here.
+pub fn manifest_sweeps(manifest_file: &str) -> Option<Vec<SweepSuffixes>> {
+    let table: toml::Table = toml::from_str(&std::fs::read_to_string(manifest_file).ok()?).ok()?;
+    let sweeps = match table.get("sweeps") {
+        None => return Some(Vec::new()),
+        Some(toml::Value::Array(list)) => list,
+        Some(_) => return None,
+    };
+    sweeps
+        .iter()
+        .map(|s| {
+            let key = s.get("key")?.as_str()?.rsplit('.').next()?.to_string();
+            let suffixes = s.get("values")?.as_array()?.iter().map(|v| sweep_suffix(&key, v)).collect();
+            Some(SweepSuffixes { key, suffixes })
+        })
+        .collect()
+}
+
+/// One planner's variants in one environment, the reference first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    pub env: String,
+    /// The planner's label without the sweep suffixes.
+    pub planner: String,
+    /// Full labels, in the manifest's order (every sweep's first value first).
+    pub variants: Vec<String>,
+    /// Whether the order is the manifest's (else the labels sorted, the manifest unreadable).
+    pub from_manifest: bool,
+}
+
+impl Group {
+    pub fn reference(&self) -> &str {
+        &self.variants[0]
+    }
+
+    /// A variant's label less the planner, as the figure's tick label (`c-0.1`, `c-1 simulations-25`).
+    pub fn value_of(&self, variant: &str) -> String {
+        variant.strip_prefix(self.planner.as_str()).unwrap_or(variant).trim_start_matches("__").replace("__", " ")
+    }
+}
+
+/// The variant groups of a results set: every (env, planner) with at least two labels that
+/// differ by sweep suffixes.
+pub fn groups(metrics: &[SeedMetrics], provenance: &[TrialRecord]) -> Vec<Group> {
+    let sweeps = provenance.first().and_then(|p| manifest_sweeps(&p.manifest_file));
+    let mut keys: Vec<(&str, &str)> = metrics.iter().filter(|m| m.planner.contains("__")).map(|m| (m.env.as_str(), base(&m.planner))).collect();
+    keys.sort();
+    keys.dedup();
+    let mut out = Vec::new();
+    for (env, planner) in keys {
+        let mut labels: Vec<&str> = metrics.iter().filter(|m| m.env == env && base(&m.planner) == planner).map(|m| m.planner.as_str()).collect();
+        labels.sort();
+        labels.dedup();
+        if labels.len() < 2 {
+            continue;
+        }
+        let (variants, from_manifest) = match &sweeps {
+            Some(sweeps) => {
+                let ordered: Vec<String> = ordered_labels(planner, sweeps).into_iter().filter(|l| labels.contains(&l.as_str())).collect();
+                if ordered.len() == labels.len() {
+                    (ordered, true)
+                } else {
+                    (labels.iter().map(|l| l.to_string()).collect(), false)
+                }
+            }
+            None => (labels.iter().map(|l| l.to_string()).collect(), false),
+        };
+        out.push(Group { env: env.into(), planner: planner.into(), variants, from_manifest });
+    }
+    out
+}
+
+fn base(label: &str) -> &str {
+    label.split_once("__").map_or(label, |(b, _)| b)
+}
+
+/// Every label the sweeps can give `planner`, in the runner's order (the cartesian product,
+/// earlier sweeps varying slowest), for every subset of the sweeps (a sweep may name only some
+/// planners).
+fn ordered_labels(planner: &str, sweeps: &[SweepSuffixes]) -> Vec<String> {
+    let mut out = Vec::new();
+    for mask in 1..(1usize << sweeps.len()) {
+        let chosen: Vec<&SweepSuffixes> = sweeps.iter().enumerate().filter(|(i, _)| mask & (1 << i) != 0).map(|(_, s)| s).collect();
+        let mut labels = vec![planner.to_string()];
+        for sweep in chosen {
+            labels = labels.iter().flat_map(|l| sweep.suffixes.iter().map(move |s| format!("{l}{s}"))).collect();
+        }
+        out.extend(labels);
+    }
+    out
+}
+
+/// A variant against its group's reference, one metric: the paired differences' interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariantComparison {
+    pub env: String,
+    pub variant: String,
+    pub reference: String,
+    pub metric: &'static str,
+    pub interval: Interval,
+}
+
+/// Per variant and metric: the mean over seeds with its t interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariantValue {
+    pub variant: String,
+    pub metric: &'static str,
+    pub interval: Interval,
+}
+
+fn values<'a>(metrics: &'a [SeedMetrics], env: &'a str, label: &'a str) -> impl Iterator<Item = &'a SeedMetrics> {
+    metrics.iter().filter(move |m| m.env == env && m.planner == label)
+}
+
+impl Group {
+    /// Every non-reference variant − the reference, per metric, over their common seeds.
+    pub fn comparisons(&self, metrics: &[SeedMetrics]) -> Vec<VariantComparison> {
+        let mut out = Vec::new();
+        for variant in &self.variants[1..] {
+            for (k, metric) in METRICS.iter().enumerate() {
+                let d: Vec<f64> = values(metrics, &self.env, variant)
+                    .filter_map(|a| values(metrics, &self.env, self.reference()).find(|b| b.seed == a.seed).map(|b| a.values[k] - b.values[k]))
+                    .collect();
+                if !d.is_empty() {
+                    let interval = t_interval(&d);
+                    out.push(VariantComparison { env: self.env.clone(), variant: variant.clone(), reference: self.reference().into(), metric, interval });
+                }
+            }
+        }
+        out
+    }
+
+    /// Every variant's mean of metric `k` over its seeds, with its t interval.
+    pub fn values(&self, metrics: &[SeedMetrics], k: usize) -> Vec<VariantValue> {
+        self.variants
+            .iter()
+            .map(|v| {
+                let xs: Vec<f64> = values(metrics, &self.env, v).map(|m| m.values[k]).collect();
+                VariantValue { variant: v.clone(), metric: METRICS[k], interval: t_interval(&xs) }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m(planner: &str, seed: i64, v: f64) -> SeedMetrics {
+        SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v, v, v] }
+    }
+
+    #[test]
+    fn variants_are_paired_per_seed_against_the_sweeps_first_value() {
+        let sweeps = vec![SweepSuffixes { key: "c".into(), suffixes: vec!["__c-1.0".into(), "__c-0.1".into(), "__c-10.0".into()] }];
+        let order = ordered_labels("mcts-cem", &sweeps);
+        assert_eq!(order, ["mcts-cem__c-1.0", "mcts-cem__c-0.1", "mcts-cem__c-10.0"]);
+        let group = Group { env: "pendulum".into(), planner: "mcts-cem".into(), variants: order, from_manifest: true };
+        let metrics = vec![m("mcts-cem__c-1.0", 0, 10.0), m("mcts-cem__c-1.0", 1, 20.0), m("mcts-cem__c-0.1", 0, 13.0), m("mcts-cem__c-0.1", 1, 21.0)];
+        let c = group.comparisons(&metrics);
+        assert_eq!(c.len(), 3, "one variant with trials × 3 metrics: {c:?}");
+        assert_eq!((c[0].variant.as_str(), c[0].reference.as_str(), c[0].interval.n, c[0].interval.mean), ("mcts-cem__c-0.1", "mcts-cem__c-1.0", 2, 2.0));
+        assert_eq!(group.value_of("mcts-cem__c-0.1"), "c-0.1");
+        let v = group.values(&metrics, 1);
+        assert_eq!((v[0].interval.mean, v[1].interval.mean, v[2].interval.n), (15.0, 17.0, 0));
+    }
+}
