@@ -152,3 +152,22 @@ fn a_sweep_is_compared_variant_by_variant_against_its_first_value_and_claims_sta
     let csv = std::fs::read_to_string(report.join("small/summary.csv")).unwrap();
     assert!(csv.lines().any(|l| l.starts_with("variant,pendulum,random__action_repeat-1 − random__action_repeat-2,final return,2,")), "{csv}");
 }
+
+#[test]
+fn any_per_episode_column_is_drawn_on_request_and_an_unknown_one_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "tiny.toml", TINY_CEM);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let report = dir.path().join("report");
+    let analyze = |extra: &[&str]| bin().arg("analyze").arg(results.join("tiny")).arg("--report").arg(&report).args(extra).output().unwrap();
+    let out = analyze(&["--metric", "model_error", "--metric", "sigma0"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for column in ["model_error", "sigma0"] {
+        let svg = std::fs::read_to_string(report.join(format!("tiny/pendulum-{column}.svg"))).unwrap();
+        assert!(svg.contains(&format!("{column} per episode")) && svg.contains("cem (n = 2)"), "{column}");
+    }
+    let bad = analyze(&["--metric", "not_a_column"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("not_a_column") && stderr(&bad).contains("\"model_error\""), "{}", stderr(&bad));
+}

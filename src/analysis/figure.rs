@@ -219,12 +219,13 @@ impl Figure<'_> {
         // Seed episodes act uniformly at random on the same data for every planner: one grey
         // ground, one grey curve (the first curve's), and the planners from their first planned
         // episode on.
+        let mut seed_shown = false;
         let seed_end = curves.first().and_then(|c| c.episodes.iter().zip(&c.seed_phase).filter(|(_, &s)| s).map(|(&e, _)| e).max());
         if let (Some(last_seed), Some(first)) = (seed_end, curves.first()) {
             chart
                 .draw_series(std::iter::once(Rectangle::new([(x_lo as f64 - 0.5, lo), (last_seed as f64 + 0.5, hi)], GREY.mix(0.08).filled())))
                 .map_err(|e| plot_err(&e))?;
-            let seeds: Vec<usize> = (0..first.episodes.len()).filter(|&i| first.seed_phase[i]).collect();
+            let seeds: Vec<usize> = (0..first.episodes.len()).filter(|&i| first.seed_phase[i] && finite(first.mean[i])).collect();
             let spread = |i: usize| if finite(first.std[i]) { first.std[i] } else { 0.0 };
             let band: Vec<(f64, f64)> = seeds
                 .iter()
@@ -233,6 +234,7 @@ impl Figure<'_> {
                 .collect();
             chart.draw_series(std::iter::once(Polygon::new(band, GREY.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
             let seed_points: Vec<(f64, f64)> = seeds.iter().map(|&i| (first.episodes[i] as f64, first.mean[i])).collect();
+            seed_shown = !seed_points.is_empty();
             chart.draw_series(LineSeries::new(seed_points.clone(), GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
             chart.draw_series(seed_points.iter().map(|&p| Circle::new(p, 3, GREY.filled()))).map_err(|e| plot_err(&e))?;
         }
@@ -275,7 +277,7 @@ impl Figure<'_> {
         // The legend, beside the plot.
         let entry = |i: usize| 60 + 26 * i as i32;
         let mut i = 0;
-        if seed_end.is_some() {
+        if seed_shown {
             legend.draw(&PathElement::new(vec![(10, entry(0)), (40, entry(0))], GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
             legend.draw(&Text::new("seed episodes (random)", (48, entry(0) - 8), ("sans-serif", 15))).map_err(|e| plot_err(&e))?;
             i += 1;

@@ -23,9 +23,11 @@ use std::path::{Path, PathBuf};
 use crate::error::InputError;
 
 /// Analyze `results/<manifest>`: two figures per environment (`<env>.svg`, the return per
-/// episode, and `<env>-running-max.svg`) and `summary.md`, written to
-/// `<report>/<manifest>/`. Returns the files written.
-pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>> {
+/// episode, and `<env>-running-max.svg`), one more per column of `columns` (`<env>-<column>.svg`,
+/// any per-episode column of `seed-<k>.csv` drawn the same way), the ablation figures of a
+/// manifest with sweeps, and `summary.md`, written to `<report>/<manifest>/`. Returns the files
+/// written.
+pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow::Result<Vec<PathBuf>> {
     if !results_dir.is_dir() {
         return Err(InputError::new(format!("{}: not a results directory (expected results/<manifest>)", results_dir.display())).into());
     }
@@ -34,6 +36,17 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
     let results = load_results(results_dir)?;
     if results.frame.height() == 0 {
         return Err(InputError::new(format!("{}: no finished trials to analyze", results_dir.display())).into());
+    }
+    let numeric: Vec<String> =
+        results.frame.columns().iter().filter(|c| c.dtype().is_primitive_numeric()).map(|c| c.name().to_string()).filter(|n| n != "seed").collect();
+    if let Some(bad) = columns.iter().find(|c| !numeric.contains(c)) {
+        let known: Vec<&str> = numeric.iter().map(String::as_str).collect();
+        return Err(InputError::new(format!(
+            "--metric {bad}: no such per-episode column in {}; the columns are {}",
+            results_dir.display(),
+            crate::settings::quoted_list(&known)
+        ))
+        .into());
     }
     let out = report.join(manifest);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
@@ -57,6 +70,14 @@ pub fn analyze(results_dir: &Path, report: &Path) -> anyhow::Result<Vec<PathBuf>
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
             let notes = figure_notes(env, &results, &env_curves);
             figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
+            written.push(path);
+        }
+        for column in columns {
+            let set = episode_curves(&results.frame, column)?;
+            let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
+            let path = out.join(format!("{env}-{column}.svg"));
+            let quantity = figure::Quantity::new(&format!("{column} per episode"), &format!("{column} (mean ± std across seeds)"));
+            figure::Figure { env, quantity, curves: &env_curves, notes: figure_notes(env, &results, &env_curves) }.write(&path)?;
             written.push(path);
         }
     }

@@ -122,6 +122,10 @@ struct AnalyzeArgs {
     /// Where figures and tables go (`<report>/<manifest>/`).
     #[arg(long, default_value = "report")]
     report: PathBuf,
+    /// Also draw this per-episode column of `seed-<k>.csv` (`model_error`, `info_gain`, `sigma0`,
+    /// `mu0_distance`, …) like the return, as `<env>-<COLUMN>.svg`; repeatable.
+    #[arg(long = "metric", value_name = "COLUMN")]
+    metrics: Vec<String>,
 }
 
 /// `I/N` with 0 ≤ I < N.
@@ -287,7 +291,7 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
         dirs
     };
     for tree in &trees {
-        for path in crate::analysis::analyze(tree, &args.report)? {
+        for path in crate::analysis::analyze(tree, &args.report, &args.metrics)? {
             println!("wrote {}", path.display());
         }
     }
