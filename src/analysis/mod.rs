@@ -11,6 +11,7 @@ pub mod provenance;
 pub mod stats;
 mod success;
 mod summary;
+mod trajectory_figure;
 mod variant_figure;
 
 pub use curves::{episode_curves, Curve};
@@ -72,6 +73,15 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
             figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
             written.push(path);
         }
+        let mut planners: Vec<(String, PathBuf, Vec<u64>)> = Vec::new();
+        for m in metrics.iter().filter(|m| m.env == env) {
+            match planners.iter_mut().find(|p| p.0 == m.planner) {
+                Some(p) => p.2.push(m.seed as u64),
+                None => planners.push((m.planner.clone(), results_dir.join(env).join(&m.planner), vec![m.seed as u64])),
+            }
+        }
+        let budget = summary::budget_line(&results.provenance);
+        written.extend(trajectory_figure::write_trajectory_figure(&out, env, &planners, &budget)?);
         for column in columns {
             let set = episode_curves(&results.frame, column)?;
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
