@@ -23,15 +23,18 @@ fn quantity(env: &str) -> (&'static str, &'static str, Option<(f64, &'static str
     }
 }
 
-/// One planner's episode: (step, quantity, first action) per decision.
+/// One row of an episode: (decision step, the quantity, the first action; none on the final row).
+type Row = (f64, f64, Option<f64>);
+
+/// One planner's episode.
 struct Episode {
     planner: String,
-    steps: Vec<(f64, f64, Option<f64>)>,
+    steps: Vec<Row>,
 }
 
 /// The last planned episode of `path` (a `trajectory-<k>.csv`): the rows of its highest `plan`
 /// episode, `column` and `action_0` by step.
-fn last_planned(path: &Path, column: &str, wrap: bool) -> anyhow::Result<Vec<(f64, f64, Option<f64>)>> {
+fn last_planned(path: &Path, column: &str, wrap: bool) -> anyhow::Result<Vec<Row>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
@@ -78,7 +81,7 @@ fn draw(path: &Path, env: &str, seed: u64, axis: &str, reference: Option<(f64, &
     let refs: Vec<&Curve> = stand_ins.iter().collect();
     let styles = styles(&refs);
     let x_hi = episodes.iter().flat_map(|e| e.steps.iter().map(|s| s.0)).fold(1.0, f64::max);
-    let range = |f: &dyn Fn(&(f64, f64, Option<f64>)) -> Option<f64>, extra: Option<f64>| {
+    let range = |f: &dyn Fn(&Row) -> Option<f64>, extra: Option<f64>| {
         let values = episodes.iter().flat_map(|e| e.steps.iter().filter_map(f)).chain(extra);
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
