@@ -9,6 +9,7 @@ mod docs;
 mod envs;
 mod estimate;
 mod experiments;
+mod explain;
 mod faults;
 mod half_cheetah_oracle;
 mod info_gain_oracle;

@@ -22,7 +22,7 @@ struct ConstantPlanner(Vec<f64>);
 
 impl Planner for ConstantPlanner {
     fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, _streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
-        Ok(Decision { action: self.0.clone(), stats: DecisionStats::default() })
+        Ok(Decision { action: self.0.clone(), stats: DecisionStats::default(), explanation: Default::default() })
     }
 }
 

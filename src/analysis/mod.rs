@@ -4,6 +4,7 @@
 mod ablation;
 mod claims;
 mod curves;
+mod explain_figure;
 mod figure;
 mod load;
 mod metrics;
@@ -15,6 +16,7 @@ mod trajectory_figure;
 mod variant_figure;
 
 pub use curves::{episode_curves, Curve};
+pub use explain_figure::write_explain_figures;
 pub use load::{load_results, Results};
 pub use metrics::{comparisons, planner_rows, seed_metrics, Comparison, PlannerRow, SeedMetrics};
 
@@ -190,7 +192,8 @@ fn report_index(report: &Path) -> anyhow::Result<String> {
          `experiments/paper-2core/` are at **reduced budgets** and say so. `smoke/` is the harness's end-to-end \
          check with tiny models and budgets, not a replication of the paper. `bench.md`: the speed benchmarks.\n",
     );
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(report)?.flatten().map(|e| e.path()).filter(|p| p.is_dir()).collect();
+    // Analysed manifests only (`explain/` holds single decisions, documented in README.md).
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(report)?.flatten().map(|e| e.path()).filter(|p| p.join("summary.md").is_file()).collect();
     dirs.sort();
     for dir in dirs {
         let name = dir.file_name().unwrap_or_default().to_string_lossy().into_owned();

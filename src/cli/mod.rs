@@ -40,6 +40,28 @@ enum Command {
     CheckEnv(envs::CheckEnvArgs),
     /// Step an environment from an explicit physical state through a CSV of actions.
     Replay(replay::ReplayArgs),
+    /// Re-run one decision of a finished trial, check its action against the recorded one, and
+    /// draw what the planner computed (CEM iterations, the search tree).
+    Explain(ExplainArgs),
+}
+
+#[derive(Args)]
+struct ExplainArgs {
+    /// The trial's `seed-<k>.json` (its `trajectory-<k>.csv` beside it), e.g.
+    /// results/pendulum/pendulum/mcts-cem/seed-0.json.
+    trial: PathBuf,
+    /// A planned episode of the trial.
+    #[arg(long)]
+    episode: usize,
+    /// The decision (agent step) within the episode, from 0.
+    #[arg(long)]
+    step: usize,
+    /// Also write the decision's data (what the figures draw) as JSON to FILE, for a notebook.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// Where the figures go (`<report>/explain/`).
+    #[arg(long, default_value = "report")]
+    report: PathBuf,
 }
 
 #[derive(Args)]
@@ -158,6 +180,7 @@ pub fn main() -> i32 {
         Command::Envs => envs::list(),
         Command::CheckEnv(args) => envs::check(args),
         Command::Replay(args) => replay::replay(args),
+        Command::Explain(args) => explain_command(args),
     };
     match result {
         Ok(code) => code,
@@ -296,6 +319,33 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
         }
     }
     Ok(0)
+}
+
+fn explain_command(args: ExplainArgs) -> anyhow::Result<i32> {
+    writable_dir(&args.report, "--report")?;
+    let explained = crate::experiment::explain(&args.trial, args.episode, args.step)?;
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&explained.json)? + "\n";
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|e| InputError::new(format!("--json {}: {e}", path.display())))?;
+        }
+        std::fs::write(path, text).map_err(|e| InputError::new(format!("--json {}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+    }
+    let out = args.report.join("explain");
+    std::fs::create_dir_all(&out)?;
+    let trial = explained.json["trial"].as_str().unwrap_or("trial").replace('/', "-");
+    let stem = format!("{trial}-episode-{}-step-{}", args.episode, args.step);
+    for path in crate::analysis::write_explain_figures(&explained.json, &out, &stem)? {
+        println!("wrote {}", path.display());
+    }
+    if explained.matches {
+        println!("reproduced: the re-run decision's action {:?} equals the recorded one, bit for bit", explained.action);
+        Ok(0)
+    } else {
+        eprintln!("error: not reproduced: the re-run decision chose {:?}, the trial recorded {:?}", explained.action, explained.recorded);
+        Ok(1)
+    }
 }
 
 /// Whether some `seed-<k>.json` lies `depth` directories below `dir` (3 for a manifest's results

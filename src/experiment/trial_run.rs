@@ -18,11 +18,28 @@ use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecor
 use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trajectory::{trajectory_csv, EpisodeTrajectory};
 use super::trial::TrialConfig;
-use crate::model::train;
+use crate::env::TrueReward;
 use crate::model::RewardInput;
 use crate::model::RewardSource;
+use crate::model::{train, LearnedModel};
 use crate::plan::{DecisionStreams, Dynamics, Planner, RandomPlanner, RewardOnNextState, WithTrueReward};
 use crate::rng::stream;
+
+/// `f` on the model a planner plans through: the learned `model`, scored with the environment's
+/// own reward (`[model] reward = "true"`) and on the predicted next state (`reward_input =
+/// "next-state"`) where the trial's manifest asks.
+pub fn planning_model<T>(trial: &TrialConfig, model: &LearnedModel, true_reward: &TrueReward, f: impl FnOnce(&dyn Dynamics) -> T) -> T {
+    let config = trial.model.as_ref();
+    let with_true_reward = WithTrueReward { model, reward: true_reward };
+    let learned: &dyn Dynamics = match config {
+        Some(c) if c.reward == RewardSource::True => &with_true_reward,
+        _ => model,
+    };
+    match config {
+        Some(c) if c.reward_input == RewardInput::NextState => f(&RewardOnNextState(learned)),
+        _ => f(learned),
+    }
+}
 
 /// What a trial needs from the run around it.
 pub struct TrialContext<'a> {
@@ -180,22 +197,15 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
         };
         let streams = |step: usize| EpisodeStreams::decision(trial, phase, episode, step);
         let first_new = state.buffer.len();
-        let with_true_reward = trained.as_ref().map(|(m, _, _)| WithTrueReward { model: m, reward: &true_reward });
-        let learned: Option<&dyn Dynamics> = match (&trial.model, &with_true_reward, &trained) {
-            (Some(config), Some(w), _) if config.reward == RewardSource::True => Some(w),
-            (_, _, Some((m, _, _))) => Some(m),
-            _ => None,
-        };
-        let on_next = learned.map(RewardOnNextState);
-        let model: Option<&dyn Dynamics> = match (&trial.model, &on_next) {
-            (Some(config), Some(n)) if config.reward_input == RewardInput::NextState => Some(n),
-            _ => learned,
-        };
-        if phase == Phase::Plan && trial.planner.needs_model() && model.is_none() {
+        if phase == Phase::Plan && trial.planner.needs_model() && trained.is_none() {
             return Err(TrialError::NeedsModel { episode, planner: trial.planner.kind() });
         }
-        let outcome =
-            run_episode(&mut env, policy, model, &mut reset_rng, &streams, &mut state.buffer).map_err(|source| TrialError::Episode { episode, source })?;
+        let buffer = &mut state.buffer;
+        let outcome = match &trained {
+            Some((m, _, _)) => planning_model(trial, m, &true_reward, |model| run_episode(&mut env, policy, Some(model), &mut reset_rng, &streams, buffer)),
+            None => run_episode(&mut env, policy, None, &mut reset_rng, &streams, buffer),
+        }
+        .map_err(|source| TrialError::Episode { episode, source })?;
         if !outcome.ret.is_finite() {
             return Err(TrialError::NotFinite { episode, what: "return", value: outcome.ret });
         }

@@ -139,6 +139,20 @@ pub struct CemFit {
     pub model_evals: u64,
     /// Candidates whose return was NaN (set to 0, as Tschantz does: a NaN is a bug to report).
     pub nan_returns: u64,
+    /// Every iteration's refitted Gaussian and its elite's returns (`mcts-cem explain`).
+    pub iterations: Vec<CemIteration>,
+}
+
+/// One CEM iteration: the Gaussian refitted to its elite, and the elite's returns (best first)
+/// with their reward and information parts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CemIteration {
+    pub mean: Vec<f64>,
+    pub std: Vec<f64>,
+    pub elite_returns: Vec<f64>,
+    pub elite_rewards: Vec<f64>,
+    /// λ·Σ_t EV_t of each elite candidate.
+    pub elite_ev: Vec<f64>,
 }
 
 impl SequenceGaussian {
@@ -163,6 +177,7 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
     let mut gaussian = SequenceGaussian { horizon: h, action_dim: a, mean: vec![0.0; h * a], std: vec![1.0; h * a] };
     let (mut model_evals, mut nan_returns) = (0u64, 0u64);
     let (mut predicted_return, mut predicted_reward, mut predicted_ev, mut info_gain) = (0.0, 0.0, 0.0, 0.0);
+    let mut iterations = Vec::with_capacity(config.iterations);
     for _ in 0..config.iterations {
         // Candidates [N × H × A], candidate-major.
         let mut candidates = vec![0.0; n * h * a];
@@ -197,8 +212,15 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
         let elite_gain = elite_mean(&gains);
         predicted_ev = config.lambda * elite_gain;
         info_gain = elite_gain / h as f64;
+        iterations.push(CemIteration {
+            mean: gaussian.mean.clone(),
+            std: gaussian.std.clone(),
+            elite_returns: elite.iter().map(|&c| returns[c]).collect(),
+            elite_rewards: elite.iter().map(|&c| rewards[c]).collect(),
+            elite_ev: elite.iter().map(|&c| config.lambda * gains[c]).collect(),
+        });
     }
-    Ok(CemFit { gaussian, predicted_return, predicted_reward, predicted_ev, info_gain, model_evals, nan_returns })
+    Ok(CemFit { gaussian, predicted_return, predicted_reward, predicted_ev, info_gain, model_evals, nan_returns, iterations })
 }
 
 /// Tschantz's rollout: per candidate Σ_t mean_m r(s_t, a_t) + λ·EV_t, with EV_t measured on the

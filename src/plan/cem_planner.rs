@@ -6,7 +6,7 @@ use super::dynamics::Dynamics;
 use super::error::PlanError;
 use super::registry::{PlannerSettings, Planners};
 use super::streams::DecisionStreams;
-use super::{Decision, DecisionStats, Planner};
+use super::{Decision, DecisionStats, Explanation, Planner};
 use crate::env::ActionBounds;
 use crate::model::ModelConfig;
 use crate::registry::{Settings, Typed};
@@ -50,8 +50,9 @@ impl Planner for CemPlanner {
         let model = model.ok_or(PlanError::NeedsModel("cem"))?;
         let fit = cem_fit(&self.config, model, obs, self.action_dim, streams)?;
         let informed = self.config.lambda > 0.0;
+        let action = fit.gaussian.mean[..self.action_dim].to_vec();
         Ok(Decision {
-            action: fit.gaussian.mean[..self.action_dim].to_vec(),
+            action,
             stats: DecisionStats {
                 predicted_return: Some(fit.predicted_return),
                 predicted_reward: Some(fit.predicted_reward),
@@ -62,6 +63,7 @@ impl Planner for CemPlanner {
                 nan_returns: fit.nan_returns,
                 ..DecisionStats::default()
             },
+            explanation: Explanation { cem: Some(fit), search: None },
         })
     }
 }

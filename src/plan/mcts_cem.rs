@@ -11,7 +11,7 @@ use super::registry::{PlannerSettings, Planners};
 use super::search::{search, tree_stats, SearchSpec};
 use super::streams::DecisionStreams;
 use super::tree_config::TreeConfig;
-use super::{Decision, DecisionStats, Planner};
+use super::{Decision, DecisionStats, Explanation, Planner};
 use crate::env::ActionBounds;
 use crate::model::ModelConfig;
 use crate::registry::{Settings, Typed};
@@ -86,7 +86,7 @@ impl Planner for MctsCemPlanner {
             off_mean: Some(distance > OFF_MEAN),
             ..tree_stats(&result, root.model_evals, &self.bounds, tree.tree_info_gain)
         };
-        Ok(Decision { action, stats })
+        Ok(Decision { action, stats, explanation: Explanation { cem: Some(root), search: Some(result) } })
     }
 }
 

@@ -10,7 +10,7 @@ use super::registry::{PlannerSettings, Planners};
 use super::search::{search, tree_stats, SearchSpec};
 use super::streams::DecisionStreams;
 use super::tree_config::TreeConfig;
-use super::{Decision, Planner};
+use super::{Decision, Explanation, Planner};
 use crate::env::ActionBounds;
 use crate::registry::{Settings, Typed};
 use crate::settings::{at_least, SettingError};
@@ -71,6 +71,7 @@ impl Planner for MctsRandomPlanner {
         let bounds = &self.source.0;
         let spec = SearchSpec { config: &self.config.tree, horizon: self.config.horizon, model, source: &self.source, tree_info_gain: None };
         let result = search(&spec, obs, bounds.dim(), streams)?;
-        Ok(Decision { action: result.tree.action(result.best).to_vec(), stats: tree_stats(&result, 0, bounds, false) })
+        let (action, stats) = (result.tree.action(result.best).to_vec(), tree_stats(&result, 0, bounds, false));
+        Ok(Decision { action, stats, explanation: Explanation { cem: None, search: Some(result) } })
     }
 }

@@ -20,7 +20,7 @@ mod tree;
 mod tree_config;
 
 pub use action_source::{ActionSource, Marginals, Uniform};
-pub use cem::{fit as cem_fit, CemConfig, CemFit, SequenceGaussian};
+pub use cem::{fit as cem_fit, CemConfig, CemFit, CemIteration, SequenceGaussian};
 pub use cem_planner::CemPlanner;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
 pub use error::PlanError;
@@ -70,6 +70,17 @@ pub struct DecisionStats {
 pub struct Decision {
     pub action: Vec<f64>,
     pub stats: DecisionStats,
+    /// What the planner computed on the way, for `mcts-cem explain` (moved, never copied:
+    /// the runner drops it).
+    pub explanation: Explanation,
+}
+
+/// A decision's inside: the CEM fit (its iterations) and the search tree, where the planner has
+/// them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Explanation {
+    pub cem: Option<CemFit>,
+    pub search: Option<SearchResult>,
 }
 
 /// A planner is stateless between decisions (`&self`): a decision is a function of the

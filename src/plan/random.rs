@@ -30,7 +30,7 @@ impl RandomPlanner {
 
 impl Planner for RandomPlanner {
     fn plan(&self, _obs: &[f64], _model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
-        Ok(Decision { action: self.bounds.sample(&mut streams.action), stats: DecisionStats::default() })
+        Ok(Decision { action: self.bounds.sample(&mut streams.action), stats: DecisionStats::default(), explanation: Default::default() })
     }
 }
 
