@@ -144,8 +144,8 @@ pub struct Figure<'a> {
     pub notes: Vec<String>,
 }
 
-const WIDTH: u32 = 1000;
-const LEGEND: u32 = 230;
+const WIDTH: u32 = 1040;
+const LEGEND: u32 = 270;
 
 fn draw_marker<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -286,15 +286,15 @@ impl Figure<'_> {
             let y = entry(i);
             let seeds = c.seeds.iter().max().copied().unwrap_or(0);
             let sample = vec![(10, y), (40, y)];
-            match style.dash {
-                0 => legend.draw(&PathElement::new(sample, style.colour.stroke_width(2))),
-                _ => legend
-                    .draw(&PathElement::new(vec![(10, y), (20, y)], style.colour.stroke_width(2)))
-                    .and_then(|_| legend.draw(&PathElement::new(vec![(28, y), (40, y)], style.colour.stroke_width(2)))),
+            let segments: Vec<Vec<(i32, i32)>> = match style.dash {
+                0 => vec![sample],
+                _ => [(4, 10), (14, 19), (31, 36), (40, 46)].iter().map(|&(a, b)| vec![(a, y), (b, y)]).collect(),
+            };
+            for segment in segments {
+                legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
             }
-            .map_err(|e| plot_err(&e))?;
             draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
-            legend.draw(&Text::new(format!("{} (n = {seeds})", c.planner), (48, y - 8), ("sans-serif", 15))).map_err(|e| plot_err(&e))?;
+            legend.draw(&Text::new(format!("{} (n = {seeds})", c.planner), (48, y - 8), ("sans-serif", 13))).map_err(|e| plot_err(&e))?;
             i += 1;
         }
         for (j, note) in self.notes.iter().enumerate() {

@@ -94,7 +94,7 @@ fn draw(path: &Path, env: &str, seed: u64, axis: &str, reference: Option<(f64, &
     let root = SVGBackend::new(path, (1000, 720)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let (body, notes) = root.split_vertically(690);
-    let (plots, legend) = body.split_horizontally(770);
+    let (plots, legend) = body.split_horizontally(700);
     let panels = plots.split_evenly((2, 1));
     for (p, panel) in panels.iter().enumerate() {
         let (lo, hi, desc) = if p == 0 { (q_lo, q_hi, axis) } else { (a_lo, a_hi, "action_0 (the planner's, unclipped)") };
@@ -123,16 +123,24 @@ fn draw(path: &Path, env: &str, seed: u64, axis: &str, reference: Option<(f64, &
         }
         for (e, style) in episodes.iter().zip(&styles) {
             let points: Vec<(f64, f64)> = e.steps.iter().filter_map(|s| if p == 0 { Some((s.0, s.1)) } else { s.2.map(|a| (s.0, a)) }).collect();
-            chart.draw_series(LineSeries::new(points, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
+            let line = style.colour.stroke_width(2);
+            match style.dash {
+                0 => chart.draw_series(LineSeries::new(points, line)).map(|_| ()),
+                d => chart.draw_series(DashedLineSeries::new(points, (14 / d as i32).max(3), 5, line)).map(|_| ()),
+            }
+            .map_err(|e| plot_err(&e))?;
         }
     }
     let mut y = 60;
     for (e, style) in episodes.iter().zip(&styles) {
-        legend.draw(&PathElement::new(vec![(10, y), (40, y)], style.colour.stroke_width(3))).map_err(|e| plot_err(&e))?;
+        let sample = if style.dash == 0 { vec![vec![(10, y), (40, y)]] } else { vec![vec![(10, y), (20, y)], vec![(28, y), (40, y)]] };
+        for segment in sample {
+            legend.draw(&PathElement::new(segment, style.colour.stroke_width(3))).map_err(|e| plot_err(&e))?;
+        }
         let (base, variant) = split_label(&e.planner);
         let label = if variant.is_empty() { base.to_string() } else { e.planner.clone() };
         let decisions = e.steps.iter().filter(|s| s.2.is_some()).count();
-        legend.draw(&Text::new(format!("{label} ({decisions} decisions)"), (48, y - 8), ("sans-serif", 15))).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(format!("{label} ({decisions} decisions)"), (48, y - 8), ("sans-serif", 13))).map_err(|e| plot_err(&e))?;
         y += 26;
     }
     if let Some((_, name)) = reference {
