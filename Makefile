@@ -17,7 +17,7 @@ THREADS ?= 2
 PAPER_ORDER := pendulum sparse_mountain_car halfcheetah_run halfcheetah_flip
 paper = $(wildcard $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml)) $(filter-out $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml),$(sort $(wildcard $(1)/*.toml)))
 
-.PHONY: build smoke test bench replicate replicate-2core run-manifests report verify check-figures fixtures mujoco
+.PHONY: build smoke test bench replicate replicate-2core run-manifests report verify check-figures check-slurm fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
@@ -71,6 +71,13 @@ EPISODES ?= 6
 ONLY ?= seed-0
 verify: build
 	$(BIN) verify $(MANIFEST) --episodes $(EPISODES) $(foreach o,$(ONLY),--only $(o))
+
+## check-slurm: a single-node Slurm cluster (installed with apt-get if missing) runs the committed
+## job array contrib/slurm/replicate.sbatch on experiments/smoke.toml: per-task trees merged, one
+## shared tree, a cancelled and resubmitted task, a merge missing a shard; byte-identical to an
+## unsharded run; every daemon it started stopped. Needs root (apt, munge).
+check-slurm: build
+	contrib/slurm/check.sh
 
 ## check-figures: render every SVG under report/ to PNG in headless Chromium (Debian: apt-get
 ## install chromium) and check that each has ink on it; outside `make test`, so CI needs no browser
