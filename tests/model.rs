@@ -258,13 +258,14 @@ fn hand_written_gradients_match_candle_autograd() {
     let expected_ensemble = holder.member_major().unwrap();
     let expected_reward = reward_holder.flat().unwrap();
 
-    let ours = EnsembleLoss { arch: shape.member(), members: e, state: s, min_logvar: -5.0, max_logvar: -1.0 };
+    let ours = EnsembleLoss { arch: model.member.clone(), members: e, state: s, min_logvar: -5.0, max_logvar: -1.0 };
     let params = model.ensemble().to_vec();
     let mut got_ensemble = vec![0f32; params.len()];
     let mut ws: Vec<Workspace> = (0..e).map(|_| Workspace::default()).collect();
     let losses = ours.loss_and_grad(&params, &x, &y, b, &mut got_ensemble, &mut ws);
     let mut got_reward = vec![0f32; expected_reward.len()];
-    let got_mse = reward_loss_and_grad(&shape.reward_model(), model.reward().unwrap(), &x, &ry, &mut got_reward, &mut Workspace::default(), 2);
+    let (reward_arch, reward_values) = model.reward_model().unwrap();
+    let got_mse = reward_loss_and_grad(reward_arch, reward_values, &x, &ry, &mut got_reward, &mut Workspace::default(), 2);
 
     for (m, (ours, theirs)) in losses.iter().zip(per_member.to_vec1::<f32>().unwrap()).enumerate() {
         assert!((ours - theirs as f64).abs() < 1e-5 * (theirs as f64).abs().max(1.0), "member {m} loss: {ours} vs candle {theirs}");

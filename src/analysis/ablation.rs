@@ -8,7 +8,6 @@
 //! order stands in, and the report says so.
 
 use super::metrics::{SeedMetrics, METRICS};
-use super::provenance::TrialRecord;
 use super::stats::{t_interval, Interval};
 use crate::settings::sweep_suffix;
 
@@ -19,9 +18,8 @@ pub struct SweepSuffixes {
     pub suffixes: Vec<String>,
 }
 
-/// The sweeps of the manifest file `manifest_file`, or `None` when it is not readable here.
-pub fn manifest_sweeps(manifest_file: &str) -> Option<Vec<SweepSuffixes>> {
-    let table: toml::Table = toml::from_str(&std::fs::read_to_string(manifest_file).ok()?).ok()?;
+/// The sweeps of a manifest (its parsed table), or `None` when they do not read as sweeps.
+pub fn manifest_sweeps(table: &toml::Table) -> Option<Vec<SweepSuffixes>> {
     let sweeps = match table.get("sweeps") {
         None => return Some(Vec::new()),
         Some(toml::Value::Array(list)) => list,
@@ -61,9 +59,9 @@ impl Group {
 }
 
 /// The variant groups of a results set: every (env, planner) with at least two labels that
-/// differ by sweep suffixes.
-pub fn groups(metrics: &[SeedMetrics], provenance: &[TrialRecord]) -> Vec<Group> {
-    let sweeps = provenance.first().and_then(|p| manifest_sweeps(&p.manifest_file));
+/// differ by sweep suffixes. `manifest`: the trials' manifest, when it is readable here.
+pub fn groups(metrics: &[SeedMetrics], manifest: Option<&toml::Table>) -> Vec<Group> {
+    let sweeps = manifest.and_then(manifest_sweeps);
     let mut keys: Vec<(&str, &str)> = metrics.iter().filter(|m| m.planner.contains("__")).map(|m| (m.env.as_str(), base(&m.planner))).collect();
     keys.sort();
     keys.dedup();

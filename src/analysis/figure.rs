@@ -8,6 +8,7 @@
 //! needs, and notes under the plot (budget, code, planners missing or short of seeds).
 
 use anyhow::anyhow;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -106,6 +107,24 @@ pub fn styles(curves: &[&Curve]) -> Vec<Style> {
             Style { colour: PALETTE[colour_of[b]], marker: MARKERS[b % MARKERS.len()], dash }
         })
         .collect()
+}
+
+/// The chart every figure of this module family draws on: f64 by f64.
+pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draw `points` as `style`'s line: solid, or dashed for a sweep variant after the first.
+pub fn draw_line<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, points: Vec<(f64, f64)>, style: &Style) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let line = style.colour.stroke_width(2);
+    match style.dash {
+        0 => chart.draw_series(LineSeries::new(points, line)).map(|_| ()),
+        d => chart.draw_series(DashedLineSeries::new(points, (14 / d as i32).max(3), 5, line)).map(|_| ()),
+    }
+}
+
+/// The ±1 std band of curve `c` over its entries `rows` (NaN std: no width), as a polygon.
+fn band(c: &Curve, rows: &[usize]) -> Vec<(f64, f64)> {
+    let std = |i: usize| if c.std[i].is_finite() { c.std[i] } else { 0.0 };
+    rows.iter().map(|&i| (c.episodes[i] as f64, c.mean[i] + std(i))).chain(rows.iter().rev().map(|&i| (c.episodes[i] as f64, c.mean[i] - std(i)))).collect()
 }
 
 /// What a figure plots: its title's quantity and its y-axis label.
@@ -226,13 +245,7 @@ impl Figure<'_> {
                 .draw_series(std::iter::once(Rectangle::new([(x_lo as f64 - 0.5, lo), (last_seed as f64 + 0.5, hi)], GREY.mix(0.08).filled())))
                 .map_err(|e| plot_err(&e))?;
             let seeds: Vec<usize> = (0..first.episodes.len()).filter(|&i| first.seed_phase[i] && finite(first.mean[i])).collect();
-            let spread = |i: usize| if finite(first.std[i]) { first.std[i] } else { 0.0 };
-            let band: Vec<(f64, f64)> = seeds
-                .iter()
-                .map(|&i| (first.episodes[i] as f64, first.mean[i] + spread(i)))
-                .chain(seeds.iter().rev().map(|&i| (first.episodes[i] as f64, first.mean[i] - spread(i))))
-                .collect();
-            chart.draw_series(std::iter::once(Polygon::new(band, GREY.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
+            chart.draw_series(std::iter::once(Polygon::new(band(first, &seeds), GREY.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
             let seed_points: Vec<(f64, f64)> = seeds.iter().map(|&i| (first.episodes[i] as f64, first.mean[i])).collect();
             seed_shown = !seed_points.is_empty();
             chart.draw_series(LineSeries::new(seed_points.clone(), GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
@@ -243,20 +256,9 @@ impl Figure<'_> {
         for (k, (c, style)) in curves.iter().zip(&styles).enumerate() {
             let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && finite(c.mean[i])).collect();
             let col = style.colour;
-            let std = |i: usize| if finite(c.std[i]) { c.std[i] } else { 0.0 };
-            let band: Vec<(f64, f64)> = planned
-                .iter()
-                .map(|&i| (c.episodes[i] as f64, c.mean[i] + std(i)))
-                .chain(planned.iter().rev().map(|&i| (c.episodes[i] as f64, c.mean[i] - std(i))))
-                .collect();
-            chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.10).filled()))).map_err(|e| plot_err(&e))?;
+            chart.draw_series(std::iter::once(Polygon::new(band(c, &planned), col.mix(0.10).filled()))).map_err(|e| plot_err(&e))?;
             let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, c.mean[i])).collect();
-            let line = col.stroke_width(2);
-            match style.dash {
-                0 => chart.draw_series(LineSeries::new(points.clone(), line)).map(|_| ()),
-                d => chart.draw_series(DashedLineSeries::new(points.clone(), (14 / d as i32).max(3), 5, line)).map(|_| ()),
-            }
-            .map_err(|e| plot_err(&e))?;
+            draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
             // Markers dodged sideways, so that coinciding curves show every planner.
             let dodge = if n > 1.0 { 0.24 * (k as f64 / (n - 1.0) - 0.5) } else { 0.0 };
             let dodged: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x + dodge, y)).collect();

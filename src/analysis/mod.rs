@@ -60,7 +60,10 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let (rows, mut comparisons) = (planner_rows(&metrics), comparisons(&metrics));
     comparisons.extend(metrics::success_comparisons(&success::seed_success(&results.frame)?));
     let success = success::success_rows(&results.frame)?;
-    let groups = ablation::groups(&metrics, &results.provenance);
+    // The manifest the trials ran from, read once (tolerantly: the report never needs it).
+    let manifest_table = manifest_table(&results.provenance);
+    let groups = ablation::groups(&metrics, manifest_table.as_ref());
+    let expected = manifest_table.as_ref().and_then(expected_seeds);
     let ablations: Vec<ablation::VariantComparison> = groups.iter().flat_map(|g| g.comparisons(&metrics)).collect();
     let mut written = Vec::new();
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
@@ -71,7 +74,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         for (suffix, quantity, set) in [("", figure::Quantity::ret(), &curves), ("-running-max", figure::Quantity::running_max(), &best_so_far)] {
             let path = out.join(format!("{env}{suffix}.svg"));
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
-            let notes = figure_notes(env, &results, &env_curves);
+            let notes = figure_notes(env, &results, &env_curves, expected);
             figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
             written.push(path);
         }
@@ -89,7 +92,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
             let path = out.join(format!("{env}-{column}.svg"));
             let quantity = figure::Quantity::new(&format!("{column} per episode"), &format!("{column} (mean ± std across seeds)"));
-            figure::Figure { env, quantity, curves: &env_curves, notes: figure_notes(env, &results, &env_curves) }.write(&path)?;
+            figure::Figure { env, quantity, curves: &env_curves, notes: figure_notes(env, &results, &env_curves, expected) }.write(&path)?;
             written.push(path);
         }
     }
@@ -136,11 +139,14 @@ fn is_paper_manifest(provenance: &[provenance::TrialRecord]) -> bool {
     })
 }
 
-/// The seeds a manifest asks for (its `seeds`: a count or a list), read from the manifest file a
-/// trial's provenance names; `None` when that file is not readable from here.
-fn expected_seeds(provenance: &[provenance::TrialRecord]) -> Option<usize> {
-    let text = std::fs::read_to_string(&provenance.first()?.manifest_file).ok()?;
-    match toml::from_str::<toml::Table>(&text).ok()?.get("seeds")? {
+/// The manifest file the trials' provenance names, parsed; `None` when it is not readable here.
+fn manifest_table(provenance: &[provenance::TrialRecord]) -> Option<toml::Table> {
+    toml::from_str(&std::fs::read_to_string(&provenance.first()?.manifest_file).ok()?).ok()
+}
+
+/// The seeds a manifest asks for (its `seeds`: a count or a list).
+fn expected_seeds(manifest: &toml::Table) -> Option<usize> {
+    match manifest.get("seeds")? {
         toml::Value::Integer(n) => usize::try_from(*n).ok(),
         toml::Value::Array(list) => Some(list.len()),
         _ => None,
@@ -149,9 +155,9 @@ fn expected_seeds(provenance: &[provenance::TrialRecord]) -> Option<usize> {
 
 /// The lines under a figure: the budget and code behind it, and every planner of `env` that is
 /// missing (trials there, none complete) or has fewer complete seeds than the manifest asks.
-fn figure_notes(env: &str, results: &Results, curves: &[&Curve]) -> Vec<String> {
+/// `expected`: the seeds the manifest asks for, when known.
+fn figure_notes(env: &str, results: &Results, curves: &[&Curve], expected: Option<usize>) -> Vec<String> {
     let mut notes = vec![summary::budget_line(&results.provenance)];
-    let expected = expected_seeds(&results.provenance);
     let mut partial: Vec<String> = Vec::new();
     for (path, _) in &results.incomplete {
         let planner_dir = path.parent();

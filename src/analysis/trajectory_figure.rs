@@ -8,7 +8,7 @@ use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use super::figure::{decimals, split_label, styles};
+use super::figure::{decimals, draw_line, split_label, styles};
 use super::Curve;
 
 /// The state column an environment's trajectory is drawn by, its axis label, and a reference
@@ -123,12 +123,7 @@ fn draw(path: &Path, env: &str, seed: u64, axis: &str, reference: Option<(f64, &
         }
         for (e, style) in episodes.iter().zip(&styles) {
             let points: Vec<(f64, f64)> = e.steps.iter().filter_map(|s| if p == 0 { Some((s.0, s.1)) } else { s.2.map(|a| (s.0, a)) }).collect();
-            let line = style.colour.stroke_width(2);
-            match style.dash {
-                0 => chart.draw_series(LineSeries::new(points, line)).map(|_| ()),
-                d => chart.draw_series(DashedLineSeries::new(points, (14 / d as i32).max(3), 5, line)).map(|_| ()),
-            }
-            .map_err(|e| plot_err(&e))?;
+            draw_line(&mut chart, points, style).map_err(|e| plot_err(&e))?;
         }
     }
     let mut y = 60;

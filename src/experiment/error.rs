@@ -39,6 +39,8 @@ pub enum TrialError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("{0}")]
     Checkpoint(#[from] CheckpointError),
+    #[error("{}: {why}: written by another version of mcts-cem; not redone", path.display())]
+    Unreadable { path: PathBuf, why: String },
     #[error("episode {episode}: {source}")]
     Train { episode: usize, source: TrainError },
     #[error("episode {episode}: the {planner} planner needs a trained model")]

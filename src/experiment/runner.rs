@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::checkpoint::TrialState;
-use super::error::{CheckpointError, TrialError};
+use super::error::TrialError;
 use super::manifest::Manifest;
 use super::provenance::{git_commit, kernels};
 use super::store::{archive_stale, trial_status, TrialPaths, TrialStatus};
@@ -94,18 +94,18 @@ fn preflight(manifest: &Manifest, planned: &[PlannedTrial], opts: &RunOptions) -
     // another version: redoing its trial would throw away finished episodes (hours, for Sparse
     // Mountain Car), so the run stops instead. (A checksum that fails means a damaged file: that
     // trial is redone, with a warning.)
-    for p in planned.iter().filter(|p| matches!(p.status, TrialStatus::Corrupt { .. })) {
-        let paths = TrialPaths::new(&opts.results, &p.config);
-        if let Err(CheckpointError::Body(why)) = TrialState::load(&paths.checkpoint) {
-            return Err(InputError::new(format!(
-                "{}: trial {}: the checkpoint is intact (its checksum matches) but this binary cannot read it ({why}); \
-                 it was written by another version of mcts-cem. Resume the trial with the binary that wrote it \
-                 (its commit is in {}), or delete the checkpoint to redo the trial from its first episode",
-                paths.checkpoint.display(),
-                p.config.id(),
-                paths.provenance.display()
-            )));
-        }
+    if let Some((p, path, why)) = planned.iter().find_map(|p| match &p.status {
+        TrialStatus::Unreadable { path, why } => Some((p, path, why)),
+        _ => None,
+    }) {
+        return Err(InputError::new(format!(
+            "{}: trial {}: the checkpoint is intact (its checksum matches) but this binary cannot read it ({why}); \
+             it was written by another version of mcts-cem. Resume the trial with the binary that wrote it \
+             (its commit is in {}), or delete the checkpoint to redo the trial from its first episode",
+            path.display(),
+            p.config.id(),
+            TrialPaths::new(&opts.results, &p.config).provenance.display()
+        )));
     }
     if !opts.allow_code_change {
         let commit = git_commit();

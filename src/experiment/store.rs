@@ -7,6 +7,7 @@ use sha2::{Digest, Sha256};
 
 use super::atomic::remove_leftover_temps;
 use super::checkpoint::TrialState;
+use super::error::CheckpointError;
 use super::provenance::{Provenance, TrialStatusTag};
 use super::trial::TrialConfig;
 
@@ -63,8 +64,12 @@ pub enum TrialStatus {
     Done,
     /// Files from another configuration (`found` is its hash, when known): never reused.
     Stale { found: String },
-    /// A checkpoint that fails its checksum or does not parse: the trial is redone.
+    /// A checkpoint that fails its checksum, or a results file its provenance's checksum does not
+    /// match: the trial is redone.
     Corrupt { path: PathBuf, why: String },
+    /// A checkpoint intact by its checksum that this binary cannot read (another version wrote
+    /// it): the run refuses to start rather than redo the trial's finished episodes.
+    Unreadable { path: PathBuf, why: String },
 }
 
 impl TrialStatus {
@@ -75,6 +80,7 @@ impl TrialStatus {
             TrialStatus::Done => "done",
             TrialStatus::Stale { .. } => "stale",
             TrialStatus::Corrupt { .. } => "corrupt",
+            TrialStatus::Unreadable { .. } => "unreadable",
         }
     }
 }
@@ -107,6 +113,7 @@ pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
         return match TrialState::load(&paths.checkpoint) {
             Ok(state) if state.config_hash != config_hash => TrialStatus::Stale { found: state.config_hash },
             Ok(state) => TrialStatus::Partial { episodes_done: state.episodes_done() },
+            Err(why @ CheckpointError::Body(_)) => TrialStatus::Unreadable { path: paths.checkpoint.clone(), why: why.to_string() },
             Err(why) => TrialStatus::Corrupt { path: paths.checkpoint.clone(), why: why.to_string() },
         };
     }

@@ -121,6 +121,8 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, Tr
             eprintln!("warning: {}: {why}; redoing trial {} from its first episode", path.display(), trial.id());
             TrialState::new(hash.clone(), commit.clone())
         }
+        // The runner refuses to start with such a trial (`runner::preflight`); never redone.
+        TrialStatus::Unreadable { path, why } => return Err(TrialError::Unreadable { path, why }),
         TrialStatus::New | TrialStatus::Stale { .. } => TrialState::new(hash.clone(), commit.clone()),
     };
 

@@ -52,7 +52,7 @@ impl CandleModel {
         if let Some(r) = &self.reward {
             values.extend(r.flat()?);
         }
-        Ok(Parameters { shape: self.ensemble.shape, has_reward: self.reward.is_some(), values })
+        Ok(Parameters::from_values(self.ensemble.shape, self.reward.is_some(), values))
     }
 
     /// Every variable, the ensemble's then the reward model's (what training updates).

@@ -24,13 +24,13 @@ impl Ensemble {
     /// The ensemble of `params` as candle variables on `device`: per layer the members' weights
     /// [E, in, out] and biases [E, 1, out].
     pub fn from_parameters(params: &Parameters, device: &Device) -> Result<Self> {
-        let (shape, arch) = (params.shape, params.shape.member());
+        let (shape, arch) = (params.shape, &params.member);
         let e = shape.members;
         let mut layers = Vec::with_capacity(arch.layers.len());
         for (l, &(fan_in, fan_out)) in arch.layers.iter().enumerate() {
             let (w, b) = arch.offsets(l);
-            let weights: Vec<f32> = (0..e).flat_map(|m| params.member(m)[w..b].iter().copied()).collect();
-            let biases: Vec<f32> = (0..e).flat_map(|m| params.member(m)[b..b + fan_out].iter().copied()).collect();
+            let weights: Vec<f32> = (0..e).flat_map(|m| params.member_values(m)[w..b].iter().copied()).collect();
+            let biases: Vec<f32> = (0..e).flat_map(|m| params.member_values(m)[b..b + fan_out].iter().copied()).collect();
             let weight = Var::from_tensor(&Tensor::from_vec(weights, (e, fan_in, fan_out), device)?)?;
             let bias = Var::from_tensor(&Tensor::from_vec(biases, (e, 1, fan_out), device)?)?;
             layers.push(Layer { weight, bias });

@@ -12,9 +12,9 @@ use std::cell::RefCell;
 
 use rayon::prelude::*;
 
-use super::dense::{Architecture, Workspace};
+use super::dense::Workspace;
 use super::elementwise::{exp, sigmoid};
-use super::{Normalization, Parameters};
+use super::{EnsembleShape, Normalization, Parameters};
 
 /// f64 normaliser statistics as the candle path uses them: f32.
 fn f32s(values: &[f64]) -> Vec<f32> {
@@ -36,10 +36,10 @@ fn with_scratch<T>(f: impl FnOnce(&mut Workspace) -> T) -> T {
     result
 }
 
+/// A trained model's normalisation as the fused forward pass uses it (f32, the log-variance
+/// squash's bounds); the parameters themselves stay in the [`Parameters`] every call is given.
 pub struct Inference {
-    params: Parameters,
-    member: Architecture,
-    reward: Architecture,
+    members: usize,
     state_mean: Vec<f32>,
     state_std: Vec<f32>,
     action_mean: Vec<f32>,
@@ -52,13 +52,10 @@ pub struct Inference {
 }
 
 impl Inference {
-    pub fn new(norm: &Normalization, params: &Parameters) -> Self {
-        let shape = params.shape;
+    pub fn new(norm: &Normalization, shape: &EnsembleShape) -> Self {
         let (lo, hi) = (shape.min_logvar, shape.max_logvar);
         Self {
-            params: params.clone(),
-            member: shape.member(),
-            reward: shape.reward_model(),
+            members: shape.members,
             state_mean: f32s(norm.state.mean()),
             state_std: f32s(&norm.state.std()),
             action_mean: f32s(norm.action.mean()),
@@ -72,8 +69,8 @@ impl Inference {
 
     /// Per-member propagation (`Dynamics::step`): `states` [E, N, S], `actions` [N, A] shared by
     /// the members → (delta means, delta variances), [E, N, S] each, raw units.
-    pub fn step(&self, states: &[f32], actions: &[f32], n: usize) -> (Vec<f32>, Vec<f32>) {
-        let (e, s) = (self.params.shape.members, self.state_mean.len());
+    pub fn step(&self, params: &Parameters, states: &[f32], actions: &[f32], n: usize) -> (Vec<f32>, Vec<f32>) {
+        let (e, s) = (self.members, self.state_mean.len());
         let a = self.action_mean.len();
         assert_eq!((states.len(), actions.len()), (e * n * s, n * a), "step shapes");
         let (mut delta, mut var) = (vec![0f32; e * n * s], vec![0f32; e * n * s]);
@@ -88,7 +85,7 @@ impl Inference {
                     let u = action.iter().zip(&self.action_mean).zip(&self.action_std).map(|((&v, &mu), &sd)| (v - mu) / sd);
                     scratch.input.extend(u);
                 }
-                let out = self.member.forward_input(self.params.member(m), n, scratch, 1);
+                let out = params.member.forward_input(params.member_values(m), n, scratch, 1);
                 for (c, row) in out.chunks_exact(2 * s).enumerate() {
                     for k in 0..s {
                         let logvar = sigmoid(row[s + k]) * self.logvar_span + self.min_logvar;
@@ -107,8 +104,8 @@ impl Inference {
 
     /// The reward model on every member's particle (`Dynamics::reward`): `states` [E, N, S] raw,
     /// `actions` [N, A] → [E, N]. `None` without a reward model.
-    pub fn reward(&self, states: &[f32], actions: &[f32], n: usize) -> Option<Vec<f32>> {
-        let params = self.params.reward()?;
+    pub fn reward(&self, params: &Parameters, states: &[f32], actions: &[f32], n: usize) -> Option<Vec<f32>> {
+        let (arch, values) = params.reward_model()?;
         let (s, a) = (self.state_mean.len(), self.action_mean.len());
         let rows = states.len() / s;
         with_scratch(|scratch| {
@@ -118,7 +115,7 @@ impl Inference {
                 let c = i % n;
                 scratch.input.extend_from_slice(&actions[c * a..(c + 1) * a]);
             }
-            Some(self.reward.forward_input(params, rows, scratch, rayon::current_num_threads()).to_vec())
+            Some(arch.forward_input(values, rows, scratch, rayon::current_num_threads()).to_vec())
         })
     }
 }

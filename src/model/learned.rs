@@ -64,7 +64,7 @@ impl LearnedModel {
     /// The trained `params` on the executor `kind` (a candle one on `device`).
     pub fn new(norm: Normalization, params: Parameters, kind: ExecutorKind, device: &Device) -> Result<Self> {
         let executor = match kind {
-            ExecutorKind::Fused => Executor::Fused(Inference::new(&norm, &params)),
+            ExecutorKind::Fused => Executor::Fused(Inference::new(&norm, &params.shape)),
             ExecutorKind::Candle => Executor::Candle(CandleModel::new(&params, &norm, device)?),
         };
         Ok(Self { norm, params, executor })
@@ -79,7 +79,7 @@ impl LearnedModel {
     }
 
     pub fn has_reward(&self) -> bool {
-        self.params.has_reward
+        self.params.reward.is_some()
     }
 
     /// `f` on the candle executor of this model: its own, or (for a fused one) one built on the

@@ -30,17 +30,27 @@ impl EnsembleShape {
     }
 }
 
-/// Every parameter of a model, in one buffer: the ensemble's members one after the other (each
-/// its [`EnsembleShape::member`] buffer: layer after layer, weights [in, out] row-major, then the
-/// bias), then the reward model's [`EnsembleShape::reward_model`] buffer, if there is one.
+/// The model: its networks' architectures and every parameter in one buffer — the ensemble's
+/// members one after the other (each a [`Parameters::member`] buffer: layer after layer, weights
+/// [in, out] row-major, then the bias), then the reward model's, if there is one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameters {
     pub shape: EnsembleShape,
-    pub has_reward: bool,
+    /// One member's network ([`EnsembleShape::member`]).
+    pub member: Architecture,
+    /// The reward model's network ([`EnsembleShape::reward_model`]); `None` with the true reward.
+    pub reward: Option<Architecture>,
     pub values: Vec<f32>,
 }
 
 impl Parameters {
+    /// `values` laid out as above for `shape`, with a reward model or not.
+    pub fn from_values(shape: EnsembleShape, learned_reward: bool, values: Vec<f32>) -> Self {
+        let (member, reward) = (shape.member(), learned_reward.then(|| shape.reward_model()));
+        assert_eq!(values.len(), shape.members * member.len() + reward.as_ref().map_or(0, Architecture::len), "parameters of the shape");
+        Self { shape, member, reward, values }
+    }
+
     /// Fresh weights from `rng`: the ensemble's hidden layers Xavier-uniform, its last layer
     /// Xavier-normal, zero biases (Tschantz), drawn layer after layer, member after member; then
     /// the reward model (with `learned_reward`) in PyTorch's default `nn.Linear` initialisation,
@@ -64,12 +74,12 @@ impl Parameters {
                 values.extend(torch_linear(rng, fan_in, fan_out));
             }
         }
-        Self { shape, has_reward: learned_reward, values }
+        Self::from_values(shape, learned_reward, values)
     }
 
     /// Where the reward model's parameters start.
     pub fn split(&self) -> usize {
-        self.shape.members * self.shape.member().len()
+        self.shape.members * self.member.len()
     }
 
     /// The ensemble's parameters, member after member.
@@ -78,13 +88,13 @@ impl Parameters {
     }
 
     /// Member `m`'s parameters.
-    pub fn member(&self, m: usize) -> &[f32] {
-        let p = self.shape.member().len();
+    pub fn member_values(&self, m: usize) -> &[f32] {
+        let p = self.member.len();
         &self.values[m * p..(m + 1) * p]
     }
 
-    /// The reward model's parameters, if it has one.
-    pub fn reward(&self) -> Option<&[f32]> {
-        self.has_reward.then(|| &self.values[self.split()..])
+    /// The reward model's network and parameters, if it has one.
+    pub fn reward_model(&self) -> Option<(&Architecture, &[f32])> {
+        self.reward.as_ref().map(|arch| (arch, &self.values[self.split()..]))
     }
 }

@@ -12,8 +12,7 @@ pub struct RewardModel {
 impl RewardModel {
     /// The reward model of `params` as candle variables on `device`; `None` without one.
     pub fn from_parameters(params: &Parameters, device: &Device) -> Result<Option<Self>> {
-        let Some(flat) = params.reward() else { return Ok(None) };
-        let arch = params.shape.reward_model();
+        let Some((arch, flat)) = params.reward_model() else { return Ok(None) };
         let mut layers = Vec::with_capacity(arch.layers.len());
         for (l, &(fan_in, fan_out)) in arch.layers.iter().enumerate() {
             let (w, b) = arch.offsets(l);

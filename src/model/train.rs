@@ -76,11 +76,7 @@ impl Step for Fused {
         let (ensemble_params, reward_params) = self.params.values.split_at(split);
         let (ensemble_grads, reward_grads) = self.grads.split_at_mut(split);
         let member_losses = self.loss.loss_and_grad(ensemble_params, x, y, batch, ensemble_grads, &mut self.member_ws);
-        let mut mse = None;
-        if self.params.has_reward {
-            let arch = self.params.shape.reward_model();
-            mse = Some(reward_loss_and_grad(&arch, reward_params, rx, ry, reward_grads, &mut self.reward_ws, self.threads));
-        }
+        let mse = self.params.reward.as_ref().map(|arch| reward_loss_and_grad(arch, reward_params, rx, ry, reward_grads, &mut self.reward_ws, self.threads));
         if member_losses.iter().chain(&mse).all(|l| l.is_finite()) {
             self.adam.step_clipped(&mut self.params.values, &self.grads, self.grad_clip);
         }
@@ -155,7 +151,13 @@ pub fn train_on(
         ExecutorKind::Fused => Box::new(Fused {
             grads: vec![0f32; params.values.len()],
             adam: Adam::new(params.values.len(), config.learning_rate, config.adam_eps),
-            loss: EnsembleLoss { arch: shape.member(), members: e, state: s, min_logvar: config.min_logvar as f32, max_logvar: config.max_logvar as f32 },
+            loss: EnsembleLoss {
+                arch: params.member.clone(),
+                members: e,
+                state: s,
+                min_logvar: config.min_logvar as f32,
+                max_logvar: config.max_logvar as f32,
+            },
             member_ws: (0..e).map(|_| Workspace::default()).collect(),
             reward_ws: Workspace::default(),
             grad_clip: config.grad_clip,

@@ -46,7 +46,7 @@ impl LearnedModel {
     /// model's executor → [R].
     fn learned_reward(&self, states: &[f32], actions: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
         let rewards = match &self.executor {
-            Executor::Fused(fused) => fused.reward(states, actions, n),
+            Executor::Fused(fused) => fused.reward(&self.params, states, actions, n),
             Executor::Candle(candle) => candle.reward(states, actions, n)?,
         };
         rewards.ok_or(PlanError::NoRewardModel)
@@ -64,7 +64,7 @@ impl Dynamics for LearnedModel {
 
     fn step(&self, states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
         match &self.executor {
-            Executor::Fused(fused) => Ok(fused.step(states, actions, n)),
+            Executor::Fused(fused) => Ok(fused.step(&self.params, states, actions, n)),
             Executor::Candle(candle) => Ok(candle.step(states, actions, n)?),
         }
     }
