@@ -174,3 +174,54 @@ fn any_per_episode_column_is_drawn_on_request_and_an_unknown_one_is_bad_input() 
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("not_a_column") && stderr(&bad).contains("\"model_error\""), "{}", stderr(&bad));
 }
+
+/// The last-20% mean return of one trial, from its CSV (the last ⌈planned / 5⌉ planned rows).
+fn last_20(results: &std::path::Path, planner: &str, seed: u64, planned: usize) -> f64 {
+    let csv = std::fs::read_to_string(results.join(format!("{planner}/seed-{seed}.csv"))).unwrap();
+    let returns: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    let tail = &returns[returns.len() - planned.div_ceil(5)..];
+    tail.iter().sum::<f64>() / tail.len() as f64
+}
+
+#[test]
+fn the_front_page_opens_with_the_claims_then_the_ablations_then_the_hand_written_explanations() {
+    let dir = tempfile::tempdir().unwrap();
+    let (paper_dir, ablations_dir) = (dir.path().join("experiments/paper"), dir.path().join("experiments/ablations"));
+    std::fs::create_dir_all(&paper_dir).unwrap();
+    std::fs::create_dir_all(&ablations_dir).unwrap();
+    // A "paper" manifest whose planners carry the paper's labels (random actions, so it is quick).
+    let planners = ["mcts-cem", "cem", "mcts-random"].map(|l| format!("[[planners]]\nkind = \"random\"\nlabel = \"{l}\"\n")).join("\n");
+    let paper = SMALL.replace("name = \"small\"", "name = \"tiny-paper\"").replace("[[planners]]\nkind = \"random\"\nlabel = \"random\"\n", &planners);
+    let paper = paper.split("[[sweeps]]").next().unwrap().to_string();
+    let manifests = [write_manifest(&paper_dir, "tiny.toml", &paper), write_manifest(&ablations_dir, "small.toml", SMALL)];
+    std::fs::write(dir.path().join("experiments/explanations.md"), "# Explanations\n\nWhy-marker: written by a person.\n").unwrap();
+    let (results, report) = (dir.path().join("results"), dir.path().join("report"));
+    for (manifest, name) in manifests.iter().zip(["tiny-paper", "small"]) {
+        assert!(run(manifest, &results, &[], &[]).status.success());
+        let out = bin().arg("analyze").arg(results.join(name)).arg("--report").arg(&report).output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let index = std::fs::read_to_string(report.join("README.md")).unwrap();
+    let at = |s: &str| index.find(s).unwrap_or_else(|| panic!("`{s}` in {index}"));
+    assert!(at("## The paper's claims") < at("## Ablations") && at("## Ablations") < at("## Explanations") && at("## Explanations") < at("## small"));
+    assert!(index.contains("Why-marker: written by a person.") && !index.contains("\n# Explanations"), "{index}");
+    // The Pendulum row: the paired difference recomputed here from the CSVs.
+    let pendulum = results.join("tiny-paper/pendulum");
+    let d: Vec<f64> = [3, 7].iter().map(|&s| last_20(&pendulum, "mcts-cem", s, 3) - last_20(&pendulum, "mcts-random", s, 3)).collect();
+    let row = index.lines().find(|l| l.starts_with("| pendulum | mcts-cem > mcts-random |")).unwrap_or_else(|| panic!("{index}"));
+    assert!(row.contains(&format!("{:.2} [", (d[0] + d[1]) / 2.0)), "{row} vs {d:?}");
+    assert!(row.contains("reduced") || row.contains("the paper's"), "{row}");
+    // Every environment of the paper has its rows, those without results "not run yet".
+    for env in ["sparse-mountain-car", "halfcheetah-run", "halfcheetah-flip"] {
+        let row = index.lines().find(|l| l.starts_with(&format!("| {env} |"))).unwrap_or_else(|| panic!("{env}: {index}"));
+        assert!(row.contains("not run yet"), "{row}");
+    }
+    // The ablation's line: action repeat 2 − 1 (the sweep's first value), paired per seed.
+    let small = results.join("small/pendulum");
+    let d: Vec<f64> = [3, 7].iter().map(|&s| last_20(&small, "random__action_repeat-2", s, 3) - last_20(&small, "random__action_repeat-1", s, 3)).collect();
+    let line = index.lines().find(|l| l.starts_with("- **small**")).unwrap_or_else(|| panic!("{index}"));
+    assert!(line.contains(&format!("random__action_repeat-2 − random__action_repeat-1: {:+.1}", (d[0] + d[1]) / 2.0)), "{line} vs {d:?}");
+    // The claims live in the paper's directory only.
+    let verdicts = std::fs::read_to_string(report.join("small/verdicts.json")).unwrap();
+    assert!(verdicts.contains("\"kind\": \"ablation\"") && verdicts.contains("\"claims\": []"), "{verdicts}");
+}

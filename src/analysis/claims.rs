@@ -1,19 +1,34 @@
-//! The seed paper's claims (§5), per environment, and what a results set says of each: a claim
-//! that A beats B is *supported* when the 95% interval of the paired difference A − B lies above
-//! zero, *contradicted* when it lies below, and *not resolved* otherwise; a claim that A and B
-//! are comparable is *consistent* when the interval contains zero (absence of a detected
-//! difference, not proof of equality) and *contradicted* when it does not.
+//! The seed paper's claims (§5), per environment, and the verdict a results set gives each test
+//! of one, from the 95% interval of a paired difference A − B over seeds:
+//! - *A beats B* ([`Relation::Better`], or [`Relation::Lower`] for steps to the goal): supported
+//!   when the interval lies on the claimed side of zero, contradicted when it lies on the other,
+//!   not resolved when it contains zero;
+//! - *A brings no significant improvement over B* ([`Relation::NoBetter`], Pendulum's words):
+//!   supported when the interval does not lie above zero, contradicted when it does;
+//! - *A ≈ B* ([`Relation::Within`], Flip's "nearly identical"), an equivalence test with a margin
+//!   M stated before the results: supported only when the interval lies within ±M, contradicted
+//!   when it lies wholly outside it, not resolved otherwise (an interval that merely contains 0).
+//!
+//! With one seed there is no interval, and no verdict ("not testable"). When every paired
+//! difference is equal (success rates over few seeds) the t interval has zero width; an exact
+//! sign test decides the sign instead, p = 2^(1 − n), significant only from 6 seeds.
 
-use super::metrics::{Comparison, METRICS};
+use serde::{Deserialize, Serialize};
+
+use super::metrics::{Comparison, PlannerRow, METRICS};
+use super::stats::{Difference, Interval};
 use super::success::SUCCESS_METRICS;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Relation {
     /// A's figure is higher.
     Better,
     /// A's figure is lower (steps to the goal).
     Lower,
-    Comparable,
+    /// A's figure is not significantly higher.
+    NoBetter,
+    /// A's figure is within ±M of B's, M = this fraction of |B's mean|.
+    Within(f64),
 }
 
 pub struct Claim {
@@ -29,11 +44,15 @@ const EARLY: &str = SUCCESS_METRICS[0];
 const LATE: &str = SUCCESS_METRICS[1];
 const LATE_STEPS: &str = SUCCESS_METRICS[2];
 
+/// Flip's equivalence margin, as a fraction of |CEM's mean last-20% return|: stated in
+/// `experiments/paper-2core/halfcheetah_flip.toml` before any result was in.
+pub const FLIP_MARGIN: f64 = 0.1;
+
 pub const CLAIMS: &[Claim] = &[
     Claim {
         env: "pendulum",
         text: "“MCTS-CEM consistently outperforms MCTS-Random, [but] does not provide a significant improvement over CEM” (§5.1).",
-        tests: &[("mcts-cem", "mcts-random", Relation::Better, LAST_20), ("mcts-cem", "cem", Relation::Comparable, LAST_20)],
+        tests: &[("mcts-cem", "mcts-random", Relation::Better, LAST_20), ("mcts-cem", "cem", Relation::NoBetter, LAST_20)],
     },
     Claim {
         env: "sparse-mountain-car",
@@ -55,46 +74,215 @@ pub const CLAIMS: &[Claim] = &[
     Claim {
         env: "halfcheetah-flip",
         text: "“MCTS-CEM and CEM exhibit nearly identical performance, with no significant advantage observed for the additional planning” (§5.4).",
-        tests: &[("mcts-cem", "cem", Relation::Comparable, LAST_20)],
+        tests: &[("mcts-cem", "cem", Relation::Within(FLIP_MARGIN), LAST_20)],
     },
 ];
 
-/// One test of a claim against the comparisons, as a sentence; `None` without the comparison.
-fn verdict(comparisons: &[Comparison], env: &str, (a, b, relation, metric): (&str, &str, Relation, &str)) -> Option<String> {
-    let c = comparisons.iter().find(|c| c.env == env && c.a == a && c.b == b && c.metric == metric)?;
-    let i = c.interval;
-    let figure = if i.low.is_nan() {
-        format!("{metric}: {a} − {b} = {:.2} over {} paired seed(s)", i.mean, i.n)
-    } else {
-        format!("{metric}: {a} − {b} = {:.2}, 95% CI [{:.2}, {:.2}] over {} paired seeds", i.mean, i.low, i.high, i.n)
-    };
-    let word = match (relation, i.sign()) {
-        (_, None) if i.low.is_nan() => "not testable (one seed)",
-        (Relation::Better, Some(true)) | (Relation::Lower, Some(false)) => "supported",
-        (Relation::Better, Some(false)) | (Relation::Lower, Some(true)) => "contradicted (the difference goes the other way)",
-        (Relation::Better | Relation::Lower, None) => "not resolved (the interval contains 0)",
-        (Relation::Comparable, None) => "consistent (no difference detected; not proof of equality)",
-        (Relation::Comparable, Some(_)) => "contradicted (the interval excludes 0)",
-    };
-    let claim = match relation {
-        Relation::Better => format!("{a} > {b}"),
-        Relation::Lower => format!("{a} < {b}"),
-        Relation::Comparable => format!("{a} ≈ {b}"),
-    };
-    Some(format!("{claim}: **{word}**: {figure}."))
+/// What a results set says of one test of a claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    Supported,
+    Contradicted,
+    NotResolved,
+    /// One paired seed: no interval.
+    NotTestable,
+    /// No complete trials of both planners.
+    NotRun,
 }
 
-/// Markdown paragraphs, one per environment of `envs` that the paper makes a claim about.
-pub fn claims_markdown(envs: &[&str], comparisons: &[Comparison]) -> String {
-    let mut out = String::new();
+impl Verdict {
+    pub fn words(self) -> &'static str {
+        match self {
+            Verdict::Supported => "supported",
+            Verdict::Contradicted => "contradicted",
+            Verdict::NotResolved => "not resolved",
+            Verdict::NotTestable => "not testable (one seed)",
+            Verdict::NotRun => "not run yet",
+        }
+    }
+}
+
+/// One test of a claim and its verdict: what `report/README.md`'s claims table shows, kept in
+/// each analysed directory's `verdicts.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestedClaim {
+    pub env: String,
+    /// "mcts-cem > cem", "mcts-cem ≈ cem (±M)", …
+    pub claim: String,
+    pub metric: String,
+    pub verdict: Verdict,
+    /// Why, in words ("the interval lies above 0").
+    pub reason: String,
+    /// The paired difference A − B (absent when not run).
+    pub difference: Option<Difference>,
+    /// The equivalence margin M, where the claim has one.
+    pub margin: Option<f64>,
+}
+
+/// The verdict of one relation on an interval; `margin` is M for [`Relation::Within`].
+fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, String) {
+    if i.low.is_nan() {
+        return (Verdict::NotTestable, "one paired seed gives no interval".into());
+    }
+    // Every paired difference equal (a discrete figure, few seeds): the t interval has zero
+    // width and says nothing; the exact two-sided sign test stands in, p = 2^(1 − n) for n
+    // differences of one sign, significant from n = 6.
+    let degenerate = i.std == 0.0 && i.mean != 0.0;
+    let sign = if degenerate { (0.5f64.powi(i.n as i32 - 1) < 0.05).then_some(i.mean > 0.0) } else { i.sign() };
+    let (v, why) = match (relation, sign) {
+        (Relation::Better, Some(true)) | (Relation::Lower, Some(false)) => (Verdict::Supported, "the interval excludes 0 on the claimed side"),
+        (Relation::Better, Some(false)) | (Relation::Lower, Some(true)) => (Verdict::Contradicted, "the interval excludes 0 on the other side"),
+        (Relation::Better | Relation::Lower, None) if degenerate => (Verdict::NotResolved, "the sign test is not significant"),
+        (Relation::Better | Relation::Lower, None) => (Verdict::NotResolved, "the interval contains 0"),
+        (Relation::NoBetter, Some(true)) => (Verdict::Contradicted, "the interval lies above 0: a significant improvement"),
+        (Relation::NoBetter, Some(false)) => (Verdict::Supported, "the interval lies below 0: no improvement (significantly worse)"),
+        (Relation::NoBetter, None) if degenerate => (Verdict::Supported, "the sign test is not significant: no significant improvement"),
+        (Relation::NoBetter, None) => (Verdict::Supported, "the interval contains 0: no significant improvement (absence of a detected difference)"),
+        (Relation::Within(_), _) => {
+            let m = margin.unwrap_or(f64::NAN);
+            return if i.low >= -m && i.high <= m {
+                (Verdict::Supported, format!("the interval lies within ±{m:.2}"))
+            } else if i.low > m || i.high < -m {
+                (Verdict::Contradicted, format!("the interval lies wholly outside ±{m:.2}"))
+            } else {
+                (Verdict::NotResolved, format!("the interval reaches beyond ±{m:.2}"))
+            };
+        }
+    };
+    let mut why = why.to_string();
+    if degenerate {
+        let p = 0.5f64.powi(i.n as i32 - 1);
+        why.push_str(&format!(" (all {} paired differences equal {:.2}, a zero-width t interval; sign test p = {p:.3})", i.n, i.mean));
+    } else if i.std == 0.0 {
+        why.push_str(&format!(" (all {} paired differences are 0)", i.n));
+    }
+    (v, why)
+}
+
+/// Every test of every claim about `envs`, judged on `comparisons` (paired differences) and
+/// `rows` (per planner means, for margins).
+pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerRow]) -> Vec<TestedClaim> {
+    let mut out = Vec::new();
     for claim in CLAIMS.iter().filter(|c| envs.contains(&c.env)) {
+        for &(a, b, relation, metric) in claim.tests {
+            let margin = match relation {
+                Relation::Within(fraction) => {
+                    rows.iter().find(|r| r.env == claim.env && r.planner == b && r.metric == metric).map(|r| fraction * r.interval.mean.abs())
+                }
+                _ => None,
+            };
+            let text = match relation {
+                Relation::Better => format!("{a} > {b}"),
+                Relation::Lower => format!("{a} < {b}"),
+                Relation::NoBetter => format!("{a} not significantly > {b}"),
+                Relation::Within(fraction) => format!("{a} ≈ {b} (within ±M, M = {:.0}% of the magnitude of {b}'s mean)", fraction * 100.0),
+            };
+            let found = comparisons.iter().find(|c| c.env == claim.env && c.a == a && c.b == b && c.metric == metric);
+            let tested = match found {
+                None => TestedClaim {
+                    env: claim.env.into(),
+                    claim: text,
+                    metric: metric.into(),
+                    verdict: Verdict::NotRun,
+                    reason: "no complete trials of both planners".into(),
+                    difference: None,
+                    margin,
+                },
+                Some(c) => {
+                    let (verdict, reason) = judge(relation, &c.interval, margin);
+                    TestedClaim { env: claim.env.into(), claim: text, metric: metric.into(), verdict, reason, difference: Some(c.interval.into()), margin }
+                }
+            };
+            out.push(tested);
+        }
+    }
+    out
+}
+
+/// "mean [low, high] (n = …)", or "–" when not run.
+pub fn difference_words(t: &TestedClaim) -> String {
+    t.difference.map_or("–".into(), |d| d.words(2, false))
+}
+
+/// Markdown paragraphs, one per claim with tests in `tested`.
+pub fn claims_markdown(tested: &[TestedClaim]) -> String {
+    let mut out = String::new();
+    for claim in CLAIMS.iter().filter(|c| tested.iter().any(|t| t.env == c.env)) {
         out.push_str(&format!("**{}.** The paper: {}\n\n", claim.env, claim.text));
-        for &test in claim.tests {
-            let line =
-                verdict(comparisons, claim.env, test).unwrap_or_else(|| format!("{} vs {} ({}): no complete trials of both here yet.", test.0, test.1, test.3));
-            out.push_str(&format!("- {line}\n"));
+        for t in tested.iter().filter(|t| t.env == claim.env) {
+            let margin = t.margin.map_or(String::new(), |m| format!(", M = {m:.2}"));
+            out.push_str(&format!(
+                "- {} ({}): **{}**: {}{margin}; {}: {}.\n",
+                t.claim,
+                t.metric,
+                t.verdict.words(),
+                t.reason,
+                "difference, 95% CI",
+                difference_words(t)
+            ));
         }
         out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::stats::t_interval;
+
+    fn interval(low: f64, high: f64) -> Interval {
+        Interval { n: 5, mean: (low + high) / 2.0, std: 1.0, low, high }
+    }
+
+    #[test]
+    fn equivalence_needs_the_whole_interval_inside_the_margin() {
+        let within = |l, h| judge(Relation::Within(0.1), &interval(l, h), Some(10.0)).0;
+        assert_eq!(within(-9.0, 9.5), Verdict::Supported);
+        // Contains 0, but reaches beyond M: only "not resolved".
+        assert_eq!(within(-30.0, 25.0), Verdict::NotResolved);
+        assert_eq!(within(-5.0, 12.0), Verdict::NotResolved);
+        assert_eq!(within(11.0, 40.0), Verdict::Contradicted);
+        assert_eq!(within(-40.0, -10.5), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn better_and_no_better_read_the_sign_of_the_interval() {
+        assert_eq!(judge(Relation::Better, &interval(0.5, 3.0), None).0, Verdict::Supported);
+        assert_eq!(judge(Relation::Better, &interval(-0.5, 3.0), None).0, Verdict::NotResolved);
+        assert_eq!(judge(Relation::Lower, &interval(0.5, 3.0), None).0, Verdict::Contradicted);
+        assert_eq!(judge(Relation::NoBetter, &interval(-0.5, 3.0), None).0, Verdict::Supported);
+        assert_eq!(judge(Relation::NoBetter, &interval(0.5, 3.0), None).0, Verdict::Contradicted);
+        assert_eq!(judge(Relation::Better, &t_interval(&[1.0]), None).0, Verdict::NotTestable);
+        // Equal differences: a sign test, p = 2^(1 − n): 5 seeds are not enough, 6 are.
+        assert_eq!(judge(Relation::Better, &t_interval(&[0.2; 5]), None).0, Verdict::NotResolved);
+        assert_eq!(judge(Relation::Better, &t_interval(&[0.2; 6]), None).0, Verdict::Supported);
+        assert_eq!(judge(Relation::Lower, &t_interval(&[0.2; 6]), None).0, Verdict::Contradicted);
+        assert_eq!(judge(Relation::NoBetter, &t_interval(&[0.2; 2]), None).0, Verdict::Supported);
+        assert_eq!(judge(Relation::Better, &t_interval(&[0.0; 3]), None).0, Verdict::NotResolved);
+    }
+
+    #[test]
+    fn the_flip_margin_is_a_tenth_of_cems_mean_and_missing_pairs_are_not_run() {
+        let rows = vec![PlannerRow { env: "halfcheetah-flip".into(), planner: "cem".into(), metric: LAST_20, interval: t_interval(&[-40.0, -60.0]) }];
+        let diffs = [1.0, -2.0, 2.5, 0.5, -1.0];
+        let comparisons = vec![Comparison {
+            env: "halfcheetah-flip".into(),
+            a: "mcts-cem".into(),
+            b: "cem".into(),
+            metric: LAST_20,
+            interval: t_interval(&diffs),
+            method: "",
+        }];
+        let t = tested_claims(&["halfcheetah-flip", "halfcheetah-run"], &comparisons, &rows);
+        assert_eq!(t[0].env, "halfcheetah-run");
+        assert_eq!((t[0].verdict, t[1].verdict), (Verdict::NotRun, Verdict::NotRun));
+        let flip = &t[2];
+        assert_eq!(flip.margin, Some(5.0));
+        // mean 0.2, s = 1.79, t(0.975, 4) · s / √5 = 2.22: [−2.02, 2.42] ⊂ [−5, 5].
+        assert_eq!(flip.verdict, Verdict::Supported, "{flip:?}");
+        let d = flip.difference.unwrap();
+        assert!(d.ci_high.unwrap() < 5.0 && d.ci_low.unwrap() > -5.0 && d.n == 5, "{d:?}");
+    }
 }

@@ -29,6 +29,33 @@ impl Interval {
     }
 }
 
+/// An interval as the report's files keep it: no NaN (JSON has none), an absent bound instead.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Difference {
+    pub n: usize,
+    pub mean: f64,
+    pub ci_low: Option<f64>,
+    pub ci_high: Option<f64>,
+}
+
+impl From<Interval> for Difference {
+    fn from(i: Interval) -> Difference {
+        let finite = |x: f64| x.is_finite().then_some(x);
+        Difference { n: i.n, mean: i.mean, ci_low: finite(i.low), ci_high: finite(i.high) }
+    }
+}
+
+impl Difference {
+    /// "mean [low, high] (n = …)" with `decimals` places (no interval: said so).
+    pub fn words(&self, decimals: usize, signed: bool) -> String {
+        let mean = if signed { format!("{:+.*}", decimals, self.mean) } else { format!("{:.*}", decimals, self.mean) };
+        match (self.ci_low, self.ci_high) {
+            (Some(l), Some(h)) => format!("{mean} [{l:.decimals$}, {h:.decimals$}] (n = {})", self.n),
+            _ => format!("{mean} (n = {}, no interval)", self.n),
+        }
+    }
+}
+
 /// Mean ± t(0.975, n − 1)·s/√n of `values` (NaN bounds for fewer than two).
 pub fn t_interval(values: &[f64]) -> Interval {
     let n = values.len();

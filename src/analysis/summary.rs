@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::ablation::{Group, VariantComparison};
-use super::claims::claims_markdown;
+use super::claims::{claims_markdown, TestedClaim};
 use super::metrics::{Comparison, PlannerRow};
 use super::provenance::TrialRecord;
 use super::success::SuccessRow;
@@ -99,8 +99,9 @@ fn markdown_table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
 
 pub struct Summary<'a> {
     pub manifest: &'a str,
-    /// A manifest of `experiments/paper/` or `experiments/paper-2core/`: its claims are tested.
-    pub paper: bool,
+    /// The paper's claims tested here (a manifest of `experiments/paper/` or
+    /// `experiments/paper-2core/`; none elsewhere).
+    pub claims: &'a [TestedClaim],
     /// Sweep variants against their reference (manifests with `[[sweeps]]`).
     pub groups: &'a [Group],
     pub ablations: &'a [VariantComparison],
@@ -169,7 +170,7 @@ impl Summary<'_> {
                 .unwrap();
             }
         }
-        let claims = if self.paper { claims_markdown(&envs, self.comparisons) } else { String::new() };
+        let claims = claims_markdown(self.claims);
         if !claims.is_empty() {
             writeln!(out, "\n## The paper's claims\n\n{claims}").unwrap();
         }

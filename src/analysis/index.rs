@@ -1,0 +1,311 @@
+//! `report/README.md`, the report's front page, regenerated on every analysis from what each
+//! analysed directory left in its `verdicts.json`: first the paper's claims, one row per test,
+//! for all four environments (those not run yet say so); then one line per ablation with its
+//! finding; then the hand-written explanations, included from `experiments/explanations.md` (a
+//! committed source file, never edited into the output); then each directory's figures.
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write;
+use std::path::Path;
+
+use super::ablation::VariantComparison;
+use super::claims::{difference_words, tested_claims, TestedClaim, CLAIMS};
+use super::metrics::{SeedMetrics, METRICS};
+use super::stats::{t_interval, Difference, Interval};
+
+/// The file beside each analysed directory's `summary.md` that the front page is built from.
+pub const VERDICTS: &str = "verdicts.json";
+
+/// Where a manifest lives, which decides what its analysis states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ManifestKind {
+    /// `experiments/paper/`: the paper's budget; its claims are tested.
+    Paper,
+    /// `experiments/paper-2core/`: reduced budgets; its claims are tested, and the budget says so.
+    Reduced,
+    /// `experiments/ablations/`: one finding line per ablation.
+    Ablation,
+    Other,
+}
+
+impl ManifestKind {
+    /// From the directory of the manifest file.
+    pub fn of(manifest_file: &str) -> ManifestKind {
+        match Path::new(manifest_file).parent().and_then(|d| d.file_name()).and_then(|n| n.to_str()) {
+            Some("paper") => ManifestKind::Paper,
+            Some("paper-2core") => ManifestKind::Reduced,
+            Some("ablations") => ManifestKind::Ablation,
+            _ => ManifestKind::Other,
+        }
+    }
+
+    pub fn tests_claims(self) -> bool {
+        matches!(self, ManifestKind::Paper | ManifestKind::Reduced)
+    }
+}
+
+/// One trial's last-20% mean return, for pairing seeds across directories.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedValue {
+    pub env: String,
+    pub planner: String,
+    pub seed: i64,
+    pub last_20: f64,
+}
+
+/// A difference of last-20% mean returns over paired seeds, with its finding in words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Finding {
+    pub env: String,
+    /// "mcts-cem__lambda-1.0 − mcts-cem__lambda-0.0"
+    pub label: String,
+    pub difference: Difference,
+}
+
+impl Finding {
+    fn new(env: &str, label: String, i: Interval) -> Finding {
+        Finding { env: env.into(), label, difference: i.into() }
+    }
+
+    fn words(&self) -> String {
+        let d = &self.difference;
+        let what = match (d.ci_low, d.ci_high) {
+            (Some(l), _) if l > 0.0 => "higher",
+            (_, Some(h)) if h < 0.0 => "lower",
+            (Some(_), Some(_)) => "no difference detected",
+            _ => "one seed, no interval",
+        };
+        format!("{}: {}: **{what}**", self.label, d.words(1, true))
+    }
+}
+
+/// What one analysed directory contributes to the front page.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verdicts {
+    pub manifest: String,
+    pub manifest_file: String,
+    pub kind: ManifestKind,
+    /// "the paper's" or "reduced: planned_episodes 30, …".
+    pub budget: String,
+    pub claims: Vec<TestedClaim>,
+    /// Each sweep variant against its reference (ablation manifests).
+    pub ablations: Vec<Finding>,
+    pub seeds: Vec<SeedValue>,
+    /// The seeds the manifest asks for, when it is readable here.
+    pub expected_seeds: Option<usize>,
+}
+
+impl Verdicts {
+    pub fn new(
+        manifest: &str,
+        manifest_file: &str,
+        expected_seeds: Option<usize>,
+        claims: Vec<TestedClaim>,
+        ablations: &[VariantComparison],
+        metrics: &[SeedMetrics],
+    ) -> Verdicts {
+        let kind = ManifestKind::of(manifest_file);
+        let last_20 = METRICS[1];
+        let ablations = if kind == ManifestKind::Ablation {
+            ablations.iter().filter(|c| c.metric == last_20).map(|c| Finding::new(&c.env, format!("{} − {}", c.variant, c.reference), c.interval)).collect()
+        } else {
+            Vec::new()
+        };
+        let seeds = metrics.iter().map(|m| SeedValue { env: m.env.clone(), planner: m.planner.clone(), seed: m.seed, last_20: m.values[1] }).collect();
+        let budget = match kind {
+            ManifestKind::Reduced => reduced_values(manifest_file).map_or("reduced (see the manifest)".into(), |v| format!("reduced: {v}")),
+            _ => "the paper's".into(),
+        };
+        Verdicts { manifest: manifest.into(), manifest_file: manifest_file.into(), kind, budget, claims, ablations, seeds, expected_seeds }
+    }
+}
+
+/// The values a reduced-budget manifest marks `# REDUCED` ("planned_episodes 30, epochs 25"),
+/// each once, in the file's order; `None` when the file is not readable here.
+fn reduced_values(manifest_file: &str) -> Option<String> {
+    let text = std::fs::read_to_string(manifest_file).ok()?;
+    let mut values: Vec<String> = Vec::new();
+    for line in text.lines() {
+        let Some((setting, comment)) = line.split_once('#') else { continue };
+        let Some((key, value)) = setting.split_once('=') else { continue };
+        if comment.trim_start().starts_with("REDUCED") {
+            let v = format!("{} {}", key.trim(), value.trim());
+            if !values.contains(&v) {
+                values.push(v);
+            }
+        }
+    }
+    Some(values.join(", "))
+}
+
+fn read_verdicts(dir: &Path) -> Option<Verdicts> {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(VERDICTS)).ok()?).ok()
+}
+
+/// The claims table: one row per test of each claim, per directory that tested it; every
+/// environment the paper makes a claim about appears, "not run yet" where no directory has it.
+fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
+    out.push_str(
+        "\n## The paper's claims\n\nOne row per test of a claim (`analysis/claims.rs` says how each relation is judged). \
+         The difference is A − B of the figure named, over paired seeds (planners meet the same initial states), with \
+         its 95% t interval.\n\n",
+    );
+    out.push_str("| environment | the paper's claim, as tested | metric | verdict | A − B: mean [95% CI] | budget | figure |\n");
+    out.push_str("|---|---|---|---|---|---|---|\n");
+    for claim in CLAIMS {
+        let mut rows: Vec<(&str, &Verdicts, &TestedClaim)> = Vec::new();
+        for (name, v) in analysed {
+            rows.extend(v.claims.iter().filter(|t| t.env == claim.env).map(|t| (name.as_str(), v, t)));
+        }
+        if rows.is_empty() {
+            for t in tested_claims(&[claim.env], &[], &[]) {
+                writeln!(out, "| {} | {} | {} | {} | – | – | – |", t.env, t.claim, t.metric, t.verdict.words()).unwrap();
+            }
+            continue;
+        }
+        for (name, v, t) in rows {
+            let margin = t.margin.map_or(String::new(), |m| format!(" (M = {m:.2})"));
+            let mut budget = format!("{} ([{}]({}))", v.budget, v.manifest_file, Path::new("..").join(&v.manifest_file).display());
+            if let Some((n, d)) = v.expected_seeds.zip(t.difference).filter(|(n, d)| d.n < *n) {
+                budget.push_str(&format!("; **{} of {n} seeds so far**", d.n));
+            }
+            writeln!(
+                out,
+                "| {} | {}{margin} | {} | **{}**: {} | {} | {budget} | [{name}/{}.svg]({name}/{}.svg) |",
+                t.env,
+                t.claim,
+                t.metric,
+                t.verdict.words(),
+                t.reason,
+                difference_words(t),
+                t.env,
+                t.env
+            )
+            .unwrap();
+        }
+    }
+    out.push('\n');
+    for claim in CLAIMS {
+        writeln!(out, "- **{}**: {}", claim.env, claim.text).unwrap();
+    }
+}
+
+/// One line per ablation directory: each variant against its reference; an ablation without
+/// sweeps (the compute-matched CEM) against the paper manifest's MCTS-CEM on the same
+/// environment, paired per seed.
+fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)]) {
+    let ablations: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Ablation).collect();
+    if ablations.is_empty() {
+        return;
+    }
+    out.push_str(
+        "\n## Ablations\n\nOne line per ablation manifest: the last-20% mean return of each variant minus the reference \
+         (the sweep's first value), paired per seed, mean [95% CI]; an ablation without sweeps against the paper \
+         manifest's MCTS-CEM on the same environment.\n\n",
+    );
+    for (name, v) in ablations {
+        let mut findings = v.ablations.clone();
+        if findings.is_empty() {
+            findings = against_paper_mcts_cem(v, analysed);
+        }
+        let words: Vec<String> = findings.iter().map(Finding::words).collect();
+        let said = if words.is_empty() { "no paired trials yet".to_string() } else { words.join("; ") };
+        writeln!(out, "- **{name}** ([{}]({}), [summary]({name}/summary.md)): {said}.", v.manifest_file, Path::new("..").join(&v.manifest_file).display())
+            .unwrap();
+    }
+}
+
+fn against_paper_mcts_cem(v: &Verdicts, analysed: &[(String, Verdicts)]) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let mut keys: Vec<(&str, &str)> = v.seeds.iter().map(|s| (s.env.as_str(), s.planner.as_str())).collect();
+    keys.dedup();
+    for (env, planner) in keys {
+        let Some((paper, reference)) =
+            analysed.iter().find(|(_, p)| p.kind == ManifestKind::Paper && p.seeds.iter().any(|s| s.env == env && s.planner == "mcts-cem"))
+        else {
+            continue;
+        };
+        let d: Vec<f64> = v
+            .seeds
+            .iter()
+            .filter(|s| s.env == env && s.planner == planner)
+            .filter_map(|a| reference.seeds.iter().find(|b| b.env == env && b.planner == "mcts-cem" && b.seed == a.seed).map(|b| a.last_20 - b.last_20))
+            .collect();
+        if !d.is_empty() {
+            out.push(Finding::new(env, format!("{planner} − {paper}'s mcts-cem"), t_interval(&d)));
+        }
+    }
+    out
+}
+
+/// `report/README.md`: the claims table, the ablation lines, the explanations a person wrote
+/// (`experiments/explanations.md` beside `report/`, when there is one), and every analysed
+/// directory with its figures embedded, the budget and code behind them.
+pub fn report_index(report: &Path) -> anyhow::Result<String> {
+    let mut out = String::from(
+        "# Report\n\nGenerated by `mcts-cem analyze` from the files in `results/` (never edited by hand). \
+         Each directory's `summary.md` says which manifest, budget and code produced it; figures from \
+         `experiments/paper-2core/` are at **reduced budgets** and say so. `smoke/` is the harness's end-to-end \
+         check with tiny models and budgets, not a replication of the paper. `bench.md`: the speed benchmarks.\n",
+    );
+    // Analysed manifests only (`explain/` holds single decisions, documented in README.md).
+    let mut dirs: Vec<std::path::PathBuf> = std::fs::read_dir(report)?.flatten().map(|e| e.path()).filter(|p| p.join("summary.md").is_file()).collect();
+    dirs.sort();
+    let analysed: Vec<(String, Verdicts)> = dirs.iter().filter_map(|d| Some((d.file_name()?.to_string_lossy().into_owned(), read_verdicts(d)?))).collect();
+    claims_table(&mut out, &analysed);
+    ablation_lines(&mut out, &analysed);
+    let explanations = report.parent().unwrap_or(Path::new("")).join("experiments").join("explanations.md");
+    if let Ok(text) = std::fs::read_to_string(&explanations) {
+        writeln!(out, "\n## Explanations\n\n*Written by hand in [`experiments/explanations.md`](../experiments/explanations.md), included here as written.*\n")
+            .unwrap();
+        out.push_str(text.split_once('\n').filter(|(first, _)| first.starts_with("# ")).map_or(text.as_str(), |(_, rest)| rest).trim());
+        out.push('\n');
+    }
+    for dir in dirs {
+        let name = dir.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let mut figures: Vec<String> = std::fs::read_dir(&dir)?
+            .flatten()
+            .filter_map(|e| e.file_name().to_str().map(str::to_string))
+            .filter(|f| f.ends_with(".svg") && f != "summary.svg")
+            .collect();
+        figures.sort();
+        let summary = std::fs::read_to_string(dir.join("summary.md")).with_context(|| format!("reading {}", dir.join("summary.md").display()))?;
+        writeln!(out, "\n## {name}\n").unwrap();
+        if let Some(line) = summary.lines().find(|l| l.starts_with("Produced by")) {
+            let reduced = if line.contains("paper-2core") { "**Reduced budget.** " } else { "" };
+            writeln!(out, "{reduced}{line}\n").unwrap();
+        }
+        writeln!(out, "Tables: [summary.md]({name}/summary.md), [summary.csv]({name}/summary.csv), [summary.svg]({name}/summary.svg).\n").unwrap();
+        for f in figures {
+            writeln!(out, "![{name}: {f}]({name}/{f})\n").unwrap();
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reduced_manifest_names_its_reduced_values_once_each_in_order() {
+        // The committed Flip manifest: candidates and top_k appear in two planners, once here.
+        let values = reduced_values("experiments/paper-2core/halfcheetah_flip.toml").unwrap();
+        assert_eq!(values, "planned_episodes 30, ensemble_size 5, epochs 25, candidates 300, top_k 30, simulations 43");
+        assert_eq!(ManifestKind::of("experiments/paper-2core/halfcheetah_flip.toml"), ManifestKind::Reduced);
+        assert_eq!(ManifestKind::of("/tmp/x/experiments/ablations/a.toml"), ManifestKind::Ablation);
+        assert!(!ManifestKind::of("experiments/smoke.toml").tests_claims());
+    }
+
+    #[test]
+    fn a_finding_says_higher_lower_or_no_difference_from_its_interval() {
+        let f = |d: &[f64]| Finding::new("pendulum", "b − a".into(), t_interval(d)).words();
+        assert!(f(&[5.0, 6.0, 7.0]).ends_with("**higher**"), "{}", f(&[5.0, 6.0, 7.0]));
+        assert!(f(&[-5.0, -6.0, -7.0]).ends_with("**lower**"));
+        assert!(f(&[-5.0, 6.0, 1.0]).ends_with("**no difference detected**"));
+        assert!(f(&[2.0]).contains("one seed"));
+        assert!(f(&[5.0, 6.0, 7.0]).starts_with("b − a: +6.0 [3.5, 8.5] (n = 3)"), "{}", f(&[5.0, 6.0, 7.0]));
+    }
+}
