@@ -211,10 +211,10 @@ fn the_front_page_opens_with_the_claims_then_the_ablations_then_the_hand_written
     let row = index.lines().find(|l| l.starts_with("| pendulum | mcts-cem > mcts-random |")).unwrap_or_else(|| panic!("{index}"));
     assert!(row.contains(&format!("{:.2} [", (d[0] + d[1]) / 2.0)), "{row} vs {d:?}");
     assert!(row.contains("reduced") || row.contains("the paper's"), "{row}");
-    // Every environment of the paper has its rows, those without results "not run yet".
+    // Every environment of the paper has its rows, those without results "no results yet".
     for env in ["sparse-mountain-car", "halfcheetah-run", "halfcheetah-flip"] {
         let row = index.lines().find(|l| l.starts_with(&format!("| {env} |"))).unwrap_or_else(|| panic!("{env}: {index}"));
-        assert!(row.contains("not run yet"), "{row}");
+        assert!(row.contains("no results yet"), "{row}");
     }
     // The ablation's line: action repeat 2 − 1 (the sweep's first value), paired per seed.
     let small = results.join("small/pendulum");

@@ -98,7 +98,7 @@ impl Verdict {
             Verdict::Contradicted => "contradicted",
             Verdict::NotResolved => "not resolved",
             Verdict::NotTestable => "not testable (one seed)",
-            Verdict::NotRun => "not run yet",
+            Verdict::NotRun => "no results yet",
         }
     }
 }

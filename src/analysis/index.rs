@@ -1,6 +1,6 @@
 //! `report/README.md`, the report's front page, regenerated on every analysis from what each
 //! analysed directory left in its `verdicts.json`: first the paper's claims, one row per test,
-//! for all four environments (those not run yet say so); then one line per ablation with its
+//! for all four environments (those with no complete trials say so); then one line per ablation with its
 //! finding; then the hand-written explanations, included from `experiments/explanations.md` (a
 //! committed source file, never edited into the output); then each directory's figures.
 
@@ -145,7 +145,7 @@ fn read_verdicts(dir: &Path) -> Option<Verdicts> {
 }
 
 /// The claims table: one row per test of each claim, per directory that tested it; every
-/// environment the paper makes a claim about appears, "not run yet" where no directory has it.
+/// environment the paper makes a claim about appears, "no results yet" where no directory has it.
 fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
     out.push_str(
         "\n## The paper's claims\n\nOne row per test of a claim (`analysis/claims.rs` says how each relation is judged). \

@@ -26,7 +26,7 @@ pub use backprop::{reward_loss_and_grad, EnsembleLoss};
 pub use buffer::{ReplayBuffer, Transition};
 pub use candle_executor::{CandleAdam, CandleModel};
 pub use config::{ExecutorKind, ModelConfig, Retrain, RewardInput, RewardSource};
-pub use dense::{matmul, Activation, Architecture, Operand, Workspace};
+pub use dense::{matmul, Activation, Architecture, Operand, Workspace, DEPTH_CHUNK};
 pub use ensemble::Ensemble;
 pub use inference::Inference;
 pub use learned::{Executor, LearnedModel, Normalization};
