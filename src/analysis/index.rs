@@ -198,6 +198,7 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
 fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)]) {
     let ablations: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Ablation).collect();
     if ablations.is_empty() {
+        out.push_str("\n## Ablations\n\nNone analysed yet (the manifests of `experiments/ablations/`).\n");
         return;
     }
     out.push_str(
