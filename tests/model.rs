@@ -332,3 +332,33 @@ fn the_candle_executor_trains_and_plans_the_fused_executors_model_within_roundin
     assert!(!toml::to_string(&fused).unwrap().contains("executor"));
     assert!(toml::to_string(&candle).unwrap().contains("executor = \"candle\""));
 }
+
+#[test]
+fn the_candle_reward_loss_over_more_than_512_rows_is_summed_in_512_row_chunks() {
+    use candle_core::{Device, Tensor};
+    use mcts_cem::model::{EnsembleShape, Parameters, RewardModel};
+    // Sparse Mountain Car's reward batch, E·B = 25 × 50 = 1,250 rows (3 inputs, hidden 16 here).
+    let shape = EnsembleShape { members: 25, input: 3, output: 2, hidden: 16, min_logvar: -5.0, max_logvar: -1.0 };
+    let model = Parameters::init(shape, true, &mut stream(&["chunk-init"]));
+    let reward = RewardModel::from_parameters(&model, &Device::Cpu).unwrap().unwrap();
+    let mut rng = stream(&["chunk-data"]);
+    let mut randn = |n: usize| -> Vec<f32> { (0..n).map(|_| mcts_cem::rng::standard_normal(&mut rng) as f32).collect() };
+    let (x, y) = (randn(1250 * 3), randn(1250));
+    let scalar = |t: Tensor| t.to_scalar::<f32>().unwrap();
+    for rows in [500, 512, 1250] {
+        let xt = Tensor::from_slice(&x[..rows * 3], (rows, 3), &Device::Cpu).unwrap();
+        let yt = Tensor::from_slice(&y[..rows], (rows, 1), &Device::Cpu).unwrap();
+        let (plain, chunked) = (scalar(reward.mse(&xt, &yt).unwrap()), scalar(reward.mse_in_chunks(&xt, &yt).unwrap()));
+        if rows <= 512 {
+            assert_eq!(plain.to_bits(), chunked.to_bits(), "{rows} rows: one chunk is the plain mean");
+        } else {
+            assert!((plain - chunked).abs() <= 1e-6 * plain.abs(), "{rows} rows: {plain} vs {chunked}");
+            // Autograd through the chunks: the same gradients twice over.
+            let grads = |_: ()| {
+                let g = reward.mse_in_chunks(&xt, &yt).unwrap().backward().unwrap();
+                reward.vars().iter().map(|v| g.get(v).unwrap().flatten_all().unwrap().to_vec1::<f32>().unwrap()).collect::<Vec<_>>()
+            };
+            assert_eq!(grads(()), grads(()));
+        }
+    }
+}

@@ -126,7 +126,7 @@ impl CandleModel {
         if let Some(reward) = &self.reward {
             let rxt = Tensor::from_slice(rx, (e * batch, shape.input), &self.device)?;
             let ryt = Tensor::from_slice(ry, (e * batch, 1), &self.device)?;
-            let m = reward.mse(&rxt, &ryt)?;
+            let m = reward.mse_in_chunks(&rxt, &ryt)?;
             mse = Some(m.to_scalar::<f32>()? as f64);
             loss = (loss + m)?;
         }

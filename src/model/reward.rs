@@ -53,4 +53,25 @@ impl RewardModel {
     pub fn mse(&self, x: &Tensor, y: &Tensor) -> Result<Tensor> {
         (self.forward(x)? - y)?.sqr()?.mean_all()
     }
+
+    /// [`Self::mse`] over row chunks of at most [`super::DEPTH_CHUNK`], their squared errors
+    /// summed in order: the weight gradient autograd builds is then a sum of products no deeper
+    /// than that, which gemm sums alike on every CPU (the fused path's rule, `dense::matmul`).
+    /// One chunk (≤ 512 rows) is `mse` bit for bit.
+    pub fn mse_in_chunks(&self, x: &Tensor, y: &Tensor) -> Result<Tensor> {
+        let rows = x.dim(0)?;
+        let mut sum: Option<Tensor> = None;
+        for start in (0..rows).step_by(super::DEPTH_CHUNK) {
+            let len = super::DEPTH_CHUNK.min(rows - start);
+            let chunk = (self.forward(&x.narrow(0, start, len)?)? - y.narrow(0, start, len)?)?.sqr()?.sum_all()?;
+            sum = Some(match sum {
+                None => chunk,
+                Some(acc) => (acc + chunk)?,
+            });
+        }
+        match sum {
+            Some(s) => s / rows as f64,
+            None => self.mse(x, y),
+        }
+    }
 }
