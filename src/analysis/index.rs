@@ -101,6 +101,7 @@ impl Verdicts {
     pub fn new(
         manifest: &str,
         manifest_file: &str,
+        manifest_text: Option<&str>,
         expected_seeds: Option<usize>,
         claims: Vec<TestedClaim>,
         ablations: &[VariantComparison],
@@ -115,17 +116,16 @@ impl Verdicts {
         };
         let seeds = metrics.iter().map(|m| SeedValue { env: m.env.clone(), planner: m.planner.clone(), seed: m.seed, last_20: m.values[1] }).collect();
         let budget = match kind {
-            ManifestKind::Reduced => reduced_values(manifest_file).map_or("reduced (see the manifest)".into(), |v| format!("reduced: {v}")),
+            ManifestKind::Reduced => manifest_text.map(reduced_values).map_or("reduced (see the manifest)".into(), |v| format!("reduced: {v}")),
             _ => "the paper's".into(),
         };
         Verdicts { manifest: manifest.into(), manifest_file: manifest_file.into(), kind, budget, claims, ablations, seeds, expected_seeds }
     }
 }
 
-/// The values a reduced-budget manifest marks `# REDUCED` ("planned_episodes 30, epochs 25"),
-/// each once, in the file's order; `None` when the file is not readable here.
-fn reduced_values(manifest_file: &str) -> Option<String> {
-    let text = std::fs::read_to_string(manifest_file).ok()?;
+/// The values a reduced-budget manifest's text marks `# REDUCED` ("planned_episodes 30, epochs
+/// 25"), each once, in the file's order.
+fn reduced_values(text: &str) -> String {
     let mut values: Vec<String> = Vec::new();
     for line in text.lines() {
         let Some((setting, comment)) = line.split_once('#') else { continue };
@@ -137,7 +137,7 @@ fn reduced_values(manifest_file: &str) -> Option<String> {
             }
         }
     }
-    Some(values.join(", "))
+    values.join(", ")
 }
 
 fn read_verdicts(dir: &Path) -> Option<Verdicts> {
@@ -293,7 +293,7 @@ mod tests {
     #[test]
     fn a_reduced_manifest_names_its_reduced_values_once_each_in_order() {
         // The committed Flip manifest: candidates and top_k appear in two planners, once here.
-        let values = reduced_values("experiments/paper-2core/halfcheetah_flip.toml").unwrap();
+        let values = reduced_values(&std::fs::read_to_string("experiments/paper-2core/halfcheetah_flip.toml").unwrap());
         assert_eq!(values, "planned_episodes 30, ensemble_size 5, epochs 25, candidates 300, top_k 30, simulations 43");
         assert_eq!(ManifestKind::of("experiments/paper-2core/halfcheetah_flip.toml"), ManifestKind::Reduced);
         assert_eq!(ManifestKind::of("/tmp/x/experiments/ablations/a.toml"), ManifestKind::Ablation);

@@ -62,7 +62,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     comparisons.extend(metrics::success_comparisons(&success::seed_success(&results.frame)?));
     let success = success::success_rows(&results.frame)?;
     // The manifest the trials ran from, read once (tolerantly: the report never needs it).
-    let manifest_table = manifest_table(&results.provenance);
+    let manifest_text = results.provenance.first().and_then(|p| std::fs::read_to_string(&p.manifest_file).ok());
+    let manifest_table: Option<toml::Table> = manifest_text.as_deref().and_then(|t| toml::from_str(t).ok());
     let groups = ablation::groups(&metrics, manifest_table.as_ref());
     let expected = manifest_table.as_ref().and_then(expected_seeds);
     let ablations: Vec<ablation::VariantComparison> = groups.iter().flat_map(|g| g.comparisons(&metrics)).collect();
@@ -114,10 +115,10 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     } else {
         Vec::new()
     };
-    let verdicts = index::Verdicts::new(manifest, manifest_file, expected, claims.clone(), &ablations, &metrics);
+    let verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics);
     let summary = summary::Summary {
         manifest,
-        claims: &claims,
+        claims: &verdicts.claims,
         groups: &groups,
         ablations: &ablations,
         rows: &rows,
@@ -139,11 +140,6 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     std::fs::write(&front, index::report_index(report)?).with_context(|| format!("writing {}", front.display()))?;
     written.push(front);
     Ok(written)
-}
-
-/// The manifest file the trials' provenance names, parsed; `None` when it is not readable here.
-fn manifest_table(provenance: &[provenance::TrialRecord]) -> Option<toml::Table> {
-    toml::from_str(&std::fs::read_to_string(&provenance.first()?.manifest_file).ok()?).ok()
 }
 
 /// The seeds a manifest asks for (its `seeds`: a count or a list).
