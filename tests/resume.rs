@@ -41,6 +41,26 @@ fn a_run_halted_and_resumed_equals_an_uninterrupted_run() {
 }
 
 #[test]
+fn a_run_logging_to_a_file_prints_one_progress_line_per_finished_episode() {
+    // `output()` pipes stderr, as nohup or a Slurm log would: no bar can be drawn there.
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let out = run(&manifest, &dir.path().join("results"), &["--threads", "2"], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let log = stderr(&out);
+    let lines: Vec<&str> = log.lines().filter(|l| l.contains("episodes of 4 trial(s), ETA")).collect();
+    assert_eq!(lines.len(), 16, "4 trials × 4 episodes:\n{log}");
+    for k in 1..=16 {
+        assert_eq!(lines.iter().filter(|l| l.contains(&format!(" {k}/16 episodes"))).count(), 1, "episode {k} of 16 once:\n{log}");
+    }
+    for trial in ["pendulum/random__action_repeat-1/seed-3", "pendulum/random__action_repeat-2/seed-7"] {
+        let of_trial: Vec<&&str> = lines.iter().filter(|l| l.contains(trial)).collect();
+        assert_eq!(of_trial.len(), 4, "{trial}:\n{log}");
+        assert!(of_trial.iter().all(|l| l.contains(" return ")), "{log}");
+    }
+}
+
+#[test]
 fn a_finished_run_is_skipped_on_rerun_and_dry_run_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let manifest = write_manifest(dir.path(), "small.toml", SMALL);

@@ -1,6 +1,6 @@
 //! Running a manifest: check every trial's files, then run what is left on a rayon pool.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{FormattedDuration, HumanDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -170,9 +170,18 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
         })
         .sum();
     let bar = progress_bar(remaining as u64, todo.len());
+    let one_at_a_time = std::sync::Mutex::new(());
     let on_episode = |id: &str, episode: usize, ret: f64| {
+        // Two trials finishing together would otherwise both log the second count.
+        let _turn = one_at_a_time.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         bar.inc(1);
-        bar.set_message(format!("{id} episode {episode} return {ret:.1}"));
+        let message = format!("{id} episode {episode} return {ret:.1}");
+        if bar.is_hidden() {
+            // stderr is a file or a pipe (nohup, a Slurm log): no bar is drawn, so each
+            // finished episode gets one plain line instead.
+            eprintln!("{}", progress_line(&bar, todo.len(), &message));
+        }
+        bar.set_message(message);
     };
     let ctx = TrialContext { results: &opts.results, manifest_file: &manifest.path, threads: opts.threads, on_episode: &on_episode };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -230,6 +239,17 @@ fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
             .progress_chars("=> "),
     );
     bar
+}
+
+/// The bar's state as one line of a log: elapsed, episodes done of all, trials, ETA, message.
+fn progress_line(bar: &ProgressBar, trials: usize, message: &str) -> String {
+    format!(
+        "{} {}/{} episodes of {trials} trial(s), ETA {}: {message}",
+        FormattedDuration(bar.elapsed()),
+        bar.position(),
+        bar.length().unwrap_or(0),
+        HumanDuration(bar.eta())
+    )
 }
 
 fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
