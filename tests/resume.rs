@@ -8,6 +8,11 @@ fn halted_run(manifest: &std::path::Path, results: &std::path::Path, after: usiz
     assert_eq!(out.status.code(), Some(99), "the hook stops the run: {}", stderr(&out));
 }
 
+/// The trials' provenance files of a result tree: (path, JSON text).
+fn provenances(files: &std::collections::BTreeMap<String, Vec<u8>>) -> impl Iterator<Item = (&String, String)> {
+    files.iter().filter(|(k, _)| k.ends_with(".json")).map(|(k, v)| (k, String::from_utf8_lossy(v).into_owned()))
+}
+
 #[test]
 fn a_run_halted_and_resumed_equals_an_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -31,13 +36,7 @@ fn a_run_halted_and_resumed_equals_an_uninterrupted_run() {
     assert!(!files.keys().any(|k| k.ends_with(".ckpt") || k.ends_with(".tmp")), "{:?}", files.keys());
 
     // Provenance says where each resumed trial picked up.
-    let resumed: Vec<String> = files
-        .iter()
-        .filter(|(k, _)| k.ends_with(".json"))
-        .map(|(_, v)| String::from_utf8_lossy(v).into_owned())
-        .filter(|json| !json.contains("\"resumed_at\": []"))
-        .collect();
-    assert!(!resumed.is_empty(), "some trial was resumed");
+    assert!(provenances(&files).any(|(_, json)| !json.contains("\"resumed_at\": []")), "some trial was resumed");
 }
 
 #[test]
@@ -58,6 +57,24 @@ fn a_run_logging_to_a_file_prints_one_progress_line_per_finished_episode() {
         assert_eq!(of_trial.len(), 4, "{trial}:\n{log}");
         assert!(of_trial.iter().all(|l| l.contains(" return ")), "{log}");
     }
+}
+
+#[test]
+fn a_running_trials_provenance_counts_the_episodes_finished_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "small.toml", SMALL);
+    let results = dir.path().join("results");
+    // One thread: the first trial's 4 episodes, then the second's 3rd checkpoint stops the
+    // run before that episode's CSVs, as a kill there would.
+    halted_run(&manifest, &results, 7, "1");
+    let files = tree(&results);
+    let running: Vec<(&String, String)> = provenances(&files).filter(|(_, json)| json.contains("\"status\": \"running\"")).collect();
+    assert_eq!(running.len(), 1, "{:?}", files.keys());
+    let (json_path, json) = &running[0];
+    let csv = files[&json_path.replace(".json", ".csv")].clone();
+    let rows = String::from_utf8_lossy(&csv).lines().count() - 1;
+    assert_eq!(rows, 2, "the halted episode's CSV row is not written");
+    assert!(json.contains("\"episodes_done\": 2,"), "as many as the CSV, not the count at the start (0):\n{json}");
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Running one trial from wherever its files say it stands to its last episode.
 //!
 //! After every episode the checkpoint is written first, then the results files rendered
-//! from it, so a kill at any point loses at most the episode in flight, and a resumed trial
+//! from it and the provenance's episode count, so a kill at any point loses at most the episode in flight, and a resumed trial
 //! ends byte-identical to one that was never interrupted.
 
 use std::path::Path;
@@ -152,7 +152,8 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, Tr
     };
     write_provenance(&provenance(TrialStatusTag::Running, &state, None))?;
 
-    let result = run_episodes(trial, &paths, &mut state, ctx);
+    // Each finished episode brings the provenance's `episodes_done` up to date as well.
+    let result = run_episodes(trial, &paths, &mut state, ctx, &|state| write_provenance(&provenance(TrialStatusTag::Running, state, None)));
     match result {
         Ok(()) => {
             write_provenance(&provenance(TrialStatusTag::Complete, &state, None))?;
@@ -168,7 +169,13 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, Tr
     }
 }
 
-fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState, ctx: &TrialContext) -> Result<(), TrialError> {
+fn run_episodes(
+    trial: &TrialConfig,
+    paths: &TrialPaths,
+    state: &mut TrialState,
+    ctx: &TrialContext,
+    after_episode: &dyn Fn(&TrialState) -> Result<(), TrialError>,
+) -> Result<(), TrialError> {
     let mut env = trial.env.build_agent_env();
     let seed_policy = RandomPlanner::new(env.action_bounds().clone());
     let planner = trial.planner.build(env.action_bounds());
@@ -249,6 +256,7 @@ fn run_episodes(trial: &TrialConfig, paths: &TrialPaths, state: &mut TrialState,
         write(&paths.episodes, episodes_csv(&state.records))?;
         write(&paths.timing, timing_csv(&state.timings))?;
         write(&paths.trajectory, trajectory_csv(&state.trajectories))?;
+        after_episode(state)?;
         (ctx.on_episode)(&trial.id(), episode, outcome.ret);
         if outcome.planner.nan_returns > 0 {
             return Err(TrialError::NanReturns { episode, count: outcome.planner.nan_returns });
