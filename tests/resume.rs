@@ -71,8 +71,7 @@ fn a_running_trials_provenance_counts_the_episodes_finished_so_far() {
     let running: Vec<(&String, String)> = provenances(&files).filter(|(_, json)| json.contains("\"status\": \"running\"")).collect();
     assert_eq!(running.len(), 1, "{:?}", files.keys());
     let (json_path, json) = &running[0];
-    let csv = files[&json_path.replace(".json", ".csv")].clone();
-    let rows = String::from_utf8_lossy(&csv).lines().count() - 1;
+    let rows = String::from_utf8_lossy(&files[&json_path.replace(".json", ".csv")]).lines().count() - 1;
     assert_eq!(rows, 2, "the halted episode's CSV row is not written");
     assert!(json.contains("\"episodes_done\": 2,"), "as many as the CSV, not the count at the start (0):\n{json}");
 }

@@ -245,9 +245,9 @@ fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
 /// The ETA is the run's mean pace so far times the episodes left (indicatif's own estimate
 /// follows the last few episodes, and one quick seed episode made it read minutes for hours).
 fn progress_line(bar: &ProgressBar, trials: usize, message: &str) -> String {
-    let (done, all) = (bar.position(), bar.length().unwrap_or(0));
-    let eta = bar.elapsed().mul_f64(all.saturating_sub(done) as f64 / done.max(1) as f64);
-    format!("{} {done}/{all} episodes of {trials} trial(s), ETA {}: {message}", FormattedDuration(bar.elapsed()), HumanDuration(eta))
+    let (done, all, elapsed) = (bar.position(), bar.length().unwrap_or(0), bar.elapsed());
+    let eta = elapsed.mul_f64(all.saturating_sub(done) as f64 / done.max(1) as f64);
+    format!("{} {done}/{all} episodes of {trials} trial(s), ETA {}: {message}", FormattedDuration(elapsed), HumanDuration(eta))
 }
 
 fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {

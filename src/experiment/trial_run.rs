@@ -1,8 +1,8 @@
 //! Running one trial from wherever its files say it stands to its last episode.
 //!
 //! After every episode the checkpoint is written first, then the results files rendered
-//! from it and the provenance's episode count, so a kill at any point loses at most the episode in flight, and a resumed trial
-//! ends byte-identical to one that was never interrupted.
+//! from it and the provenance's episode count, so a kill at any point loses at most the
+//! episode in flight, and a resumed trial ends byte-identical to one that was never interrupted.
 
 use std::path::Path;
 use std::time::Instant;
