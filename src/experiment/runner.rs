@@ -2,7 +2,7 @@
 
 use indicatif::{FormattedDuration, HumanDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use super::checkpoint::TrialState;
 use super::error::TrialError;
@@ -246,8 +246,17 @@ fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
 /// follows the last few episodes, and one quick seed episode made it read minutes for hours).
 fn progress_line(bar: &ProgressBar, trials: usize, message: &str) -> String {
     let (done, all, elapsed) = (bar.position(), bar.length().unwrap_or(0), bar.elapsed());
-    let eta = elapsed.mul_f64(all.saturating_sub(done) as f64 / done.max(1) as f64);
+    let eta = time_left(elapsed, done, all);
     format!("{} {done}/{all} episodes of {trials} trial(s), ETA {}: {message}", FormattedDuration(elapsed), HumanDuration(eta))
+}
+
+/// The wall time the `all - done` episodes still to run will take at this run's mean pace so
+/// far (`elapsed / done`). `done` and `all` count this run's episodes only (the bar's length is
+/// what was left when it started), so a resumed run's pace is not flattered by episodes an
+/// earlier run finished. Before the first episode there is no pace: the estimate is then `elapsed`
+/// per episode left, a lower bound.
+fn time_left(elapsed: Duration, done: u64, all: u64) -> Duration {
+    elapsed.mul_f64(all.saturating_sub(done) as f64 / done.max(1) as f64)
 }
 
 fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
@@ -257,6 +266,18 @@ fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn time_left_is_the_mean_pace_times_the_episodes_left() {
+        let minutes = |m: u64| Duration::from_secs(60 * m);
+        // 2 episodes in 10 min: 5 min each, 8 left.
+        assert_eq!(time_left(minutes(10), 2, 10), minutes(40));
+        assert_eq!(time_left(minutes(30), 3, 4), minutes(10));
+        assert_eq!(time_left(minutes(30), 4, 4), Duration::ZERO);
+        // More done than planned (a bar whose length was undercounted) never underflows.
+        assert_eq!(time_left(minutes(30), 5, 4), Duration::ZERO);
+        assert_eq!(time_left(minutes(7), 0, 3), minutes(21));
+    }
 
     #[test]
     fn trials_are_taken_seed_major() {
