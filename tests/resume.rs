@@ -57,6 +57,11 @@ fn a_run_logging_to_a_file_prints_one_progress_line_per_finished_episode() {
         assert_eq!(of_trial.len(), 4, "{trial}:\n{log}");
         assert!(of_trial.iter().all(|l| l.contains(" return ")), "{log}");
     }
+    // The first episode to end is a seed episode, which gives no planning pace; once a planned
+    // episode has ended, every line has an ETA.
+    assert!(lines[0].contains(" episode 0 return") && lines[0].contains("ETA unknown"), "{log}");
+    let first_planned = lines.iter().position(|l| !l.contains(" episode 0 return")).unwrap();
+    assert!(lines[first_planned..].iter().all(|l| !l.contains("ETA unknown")), "{log}");
 }
 
 #[test]

@@ -170,16 +170,33 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
         })
         .sum();
     let bar = progress_bar(remaining as u64, todo.len());
+    // The log line's ETA counts planned episodes only: seed episodes take no planning, so a run's
+    // first minutes of them would otherwise promise seconds for hours.
+    let planned_left: u64 = todo
+        .iter()
+        .map(|p| {
+            let done = match p.status {
+                TrialStatus::Partial { episodes_done } => episodes_done,
+                _ => 0,
+            };
+            (p.config.episodes() - done.max(p.config.seed_episodes)) as u64
+        })
+        .sum();
+    let planned_done = std::sync::atomic::AtomicU64::new(0);
     let one_at_a_time = std::sync::Mutex::new(());
     let on_episode = |id: &str, episode: usize, ret: f64| {
         // Two trials finishing together would otherwise both log the second count.
         let _turn = one_at_a_time.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         bar.inc(1);
+        if episode >= manifest.seed_episodes {
+            planned_done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
         let message = format!("{id} episode {episode} return {ret:.1}");
         if bar.is_hidden() {
             // stderr is a file or a pipe (nohup, a Slurm log): no bar is drawn, so each
             // finished episode gets one plain line instead.
-            eprintln!("{}", progress_line(&bar, todo.len(), &message));
+            let planned = (planned_done.load(std::sync::atomic::Ordering::Relaxed), planned_left);
+            eprintln!("{}", progress_line(&bar, todo.len(), planned, &message));
         }
         bar.set_message(message);
     };
@@ -242,21 +259,24 @@ fn progress_bar(episodes: u64, trials: usize) -> ProgressBar {
 }
 
 /// The bar's state as one line of a log: elapsed, episodes done of all, trials, ETA, message.
-/// The ETA is the run's mean pace so far times the episodes left (indicatif's own estimate
-/// follows the last few episodes, and one quick seed episode made it read minutes for hours).
-fn progress_line(bar: &ProgressBar, trials: usize, message: &str) -> String {
+/// The ETA is the run's mean pace over its planned episodes (`planned`: done, and all this run
+/// had left when it started) times the planned episodes left (indicatif's own estimate follows
+/// the last few episodes, and one quick seed episode made it read minutes for hours).
+fn progress_line(bar: &ProgressBar, trials: usize, planned: (u64, u64), message: &str) -> String {
     let (done, all, elapsed) = (bar.position(), bar.length().unwrap_or(0), bar.elapsed());
-    let eta = time_left(elapsed, done, all);
-    format!("{} {done}/{all} episodes of {trials} trial(s), ETA {}: {message}", FormattedDuration(elapsed), HumanDuration(eta))
+    let eta = match time_left(elapsed, planned.0, planned.1) {
+        Some(eta) => HumanDuration(eta).to_string(),
+        None => "unknown until a planned episode ends".into(),
+    };
+    format!("{} {done}/{all} episodes of {trials} trial(s), ETA {eta}: {message}", FormattedDuration(elapsed))
 }
 
-/// The wall time the `all - done` episodes still to run will take at this run's mean pace so
-/// far (`elapsed / done`). `done` and `all` count this run's episodes only (the bar's length is
-/// what was left when it started), so a resumed run's pace is not flattered by episodes an
-/// earlier run finished. Before the first episode there is no pace: the estimate is then `elapsed`
-/// per episode left, a lower bound.
-fn time_left(elapsed: Duration, done: u64, all: u64) -> Duration {
-    elapsed.mul_f64(all.saturating_sub(done) as f64 / done.max(1) as f64)
+/// The wall time the `all - done` planned episodes still to run will take at this run's mean
+/// pace so far (`elapsed / done`; the seed episodes' few seconds count as planning time).
+/// `done` and `all` count this run's episodes only, so a resumed run's pace is not flattered by
+/// episodes an earlier run finished. `None` before the first planned episode ends (no pace yet).
+fn time_left(elapsed: Duration, done: u64, all: u64) -> Option<Duration> {
+    (done > 0).then(|| elapsed.mul_f64(all.saturating_sub(done) as f64 / done as f64))
 }
 
 fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
@@ -271,12 +291,13 @@ mod tests {
     fn time_left_is_the_mean_pace_times_the_episodes_left() {
         let minutes = |m: u64| Duration::from_secs(60 * m);
         // 2 episodes in 10 min: 5 min each, 8 left.
-        assert_eq!(time_left(minutes(10), 2, 10), minutes(40));
-        assert_eq!(time_left(minutes(30), 3, 4), minutes(10));
-        assert_eq!(time_left(minutes(30), 4, 4), Duration::ZERO);
-        // More done than planned (a bar whose length was undercounted) never underflows.
-        assert_eq!(time_left(minutes(30), 5, 4), Duration::ZERO);
-        assert_eq!(time_left(minutes(7), 0, 3), minutes(21));
+        assert_eq!(time_left(minutes(10), 2, 10), Some(minutes(40)));
+        assert_eq!(time_left(minutes(30), 3, 4), Some(minutes(10)));
+        assert_eq!(time_left(minutes(30), 4, 4), Some(Duration::ZERO));
+        // More done than counted (an undercount) never underflows.
+        assert_eq!(time_left(minutes(30), 5, 4), Some(Duration::ZERO));
+        // No planned episode yet: no pace to project from.
+        assert_eq!(time_left(minutes(7), 0, 3), None);
     }
 
     #[test]
