@@ -76,7 +76,12 @@ pub fn estimate(args: EstimateArgs) -> anyhow::Result<i32> {
         println!("{m:<wm$}  {n:>4} trial(s) to run, projected {} on {threads} thread(s)", human(*seconds));
     }
     let wall = wall_seconds(&all, threads, cores);
-    println!("{} trial(s) to run; projected wall time on {threads} thread(s): {} (from {}; an upper bound)", all.len(), human(wall), bench.display());
+    println!(
+        "{} trial(s) to run; projected wall time on {threads} thread(s): {} (from {}: an upper bound on the machine that ran `make bench`, not on a slower one; run `make bench` here for this machine's)",
+        all.len(),
+        human(wall),
+        bench.display()
+    );
     if let Some(limit) = args.limit_hours {
         if wall > limit * 3600.0 && !args.confirmed {
             eprintln!(
