@@ -162,26 +162,15 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     let todo: Vec<&PlannedTrial> = planned.iter().filter(|p| p.status != TrialStatus::Done).collect();
     summary.skipped = planned.iter().filter(|p| p.status == TrialStatus::Done).map(|p| p.config.id()).collect();
 
-    let remaining: usize = todo
-        .iter()
-        .map(|p| match p.status {
-            TrialStatus::Partial { episodes_done } => p.config.episodes() - episodes_done,
-            _ => p.config.episodes(),
-        })
-        .sum();
+    let done_before = |p: &PlannedTrial| match p.status {
+        TrialStatus::Partial { episodes_done } => episodes_done,
+        _ => 0,
+    };
+    let remaining: usize = todo.iter().map(|p| p.config.episodes() - done_before(p)).sum();
     let bar = progress_bar(remaining as u64, todo.len());
     // The log line's ETA counts planned episodes only: seed episodes take no planning, so a run's
     // first minutes of them would otherwise promise seconds for hours.
-    let planned_left: u64 = todo
-        .iter()
-        .map(|p| {
-            let done = match p.status {
-                TrialStatus::Partial { episodes_done } => episodes_done,
-                _ => 0,
-            };
-            (p.config.episodes() - done.max(p.config.seed_episodes)) as u64
-        })
-        .sum();
+    let planned_left: u64 = todo.iter().map(|p| (p.config.episodes() - done_before(p).max(p.config.seed_episodes)) as u64).sum();
     let planned_done = std::sync::atomic::AtomicU64::new(0);
     let one_at_a_time = std::sync::Mutex::new(());
     let on_episode = |id: &str, episode: usize, ret: f64| {
