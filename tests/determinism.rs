@@ -52,6 +52,27 @@ fn planners_of_one_seed_meet_the_same_initial_states_and_seed_data() {
 }
 
 #[test]
+fn a_sweep_variant_draws_what_its_unswept_planner_draws() {
+    // Common random numbers across the variants of an ablation: the streams of model
+    // initialisation, minibatches and planned decisions are keyed on the planner's label without
+    // the sweep suffix. So the λ = 1 variant of a λ sweep is, row for row, the unswept planner
+    // with λ = 1 (another manifest, another label on disk), and λ = 0 differs only through λ.
+    let dir = tempfile::tempdir().unwrap();
+    let swept = TINY_CEM.replace("name = \"tiny\"", "name = \"swept\"") + "\n[[sweeps]]\nkey = \"planner.lambda\"\nvalues = [1.0, 0.0]\n";
+    let results = dir.path().join("results");
+    for (file, text) in [("tiny.toml", TINY_CEM.to_string()), ("swept.toml", swept)] {
+        let out = run(&write_manifest(dir.path(), file, &text), &results, &[], &[]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let read = |path: &str| std::fs::read_to_string(results.join(path)).unwrap();
+    for seed in [1, 2] {
+        let unswept = read(&format!("tiny/pendulum/cem/seed-{seed}.csv"));
+        assert_eq!(read(&format!("swept/pendulum/cem__lambda-1.0/seed-{seed}.csv")), unswept, "seed {seed}");
+        assert_ne!(read(&format!("swept/pendulum/cem__lambda-0.0/seed-{seed}.csv")), unswept, "λ = 0 plans otherwise");
+    }
+}
+
+#[test]
 fn planned_episodes_record_the_model_they_planned_with() {
     let dir = tempfile::tempdir().unwrap();
     let manifest = write_manifest(dir.path(), "small.toml", SMALL);

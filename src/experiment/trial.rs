@@ -21,6 +21,12 @@ pub struct TrialConfig {
     pub env: EnvConfig,
     /// The planner's label plus its sweep suffix (`mcts-cem__lambda-0.1`).
     pub planner_label: String,
+    /// For a sweep variant, the planner's label without the suffix (`mcts-cem`): the label its
+    /// random streams are keyed on, so every variant of a planner draws the same model
+    /// initialisation, minibatches and decision streams (common random numbers, DESIGN.md §5).
+    /// Absent for an unswept planner, whose label is its own, and then left out of the hash.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant_of: Option<String>,
     pub planner: PlannerConfig,
     /// The learned model, when the manifest has a `[model]` table (absent from the hash otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -41,6 +47,12 @@ impl TrialConfig {
     /// Every episode of the trial: seed episodes, then planned ones.
     pub fn episodes(&self) -> usize {
         self.seed_episodes + self.planned_episodes
+    }
+
+    /// The label the trial's planned streams are keyed on: the planner's own, whatever sweep
+    /// value it runs with.
+    pub fn stream_label(&self) -> &str {
+        self.variant_of.as_deref().unwrap_or(&self.planner_label)
     }
 
     /// `env/planner/seed-k`, the trial's name in messages and in `--only` patterns.
@@ -113,6 +125,7 @@ impl Manifest {
                             manifest: self.name.clone(),
                             env: env_config.clone(),
                             planner_label: label.clone(),
+                            variant_of: (!sweeps.is_empty()).then(|| planner.label.clone()),
                             planner: planner_config.clone(),
                             model: model_config.clone(),
                             seed,
@@ -227,5 +240,18 @@ planners = ["b"]
         let changed = hashes(&TEXT.replace("action_repeat = 3", "action_repeat = 4"));
         assert_ne!(base[..2], changed[..2]);
         assert_eq!(base[2..], changed[2..]);
+    }
+
+    #[test]
+    fn sweep_variants_key_their_streams_on_the_planner_label_and_unswept_hashes_carry_no_such_key() {
+        let trials = Manifest::parse(Path::new("t.toml"), TEXT).unwrap().trials().unwrap();
+        let (a, b) = (&trials[0], &trials[2]);
+        assert_eq!((a.stream_label(), a.variant_of.as_deref()), ("a", None));
+        assert!(trials[2..].iter().all(|t| t.stream_label() == "b" && t.variant_of.as_deref() == Some("b")));
+        let json = |t: &TrialConfig| serde_json::to_string(t).unwrap();
+        assert!(!json(a).contains("variant_of"), "an unswept planner hashes as before the key existed: {}", json(a));
+        assert!(json(b).contains(r#""planner_label":"b__action_repeat-1__episode_steps-10","variant_of":"b""#), "{}", json(b));
+        let back: TrialConfig = serde_json::from_str(&json(b)).unwrap();
+        assert_eq!(&back, b, "provenance reads the key back");
     }
 }

@@ -52,8 +52,10 @@ pub struct TrialContext<'a> {
 
 /// The streams of one episode and of its decisions (DESIGN.md §5). Env resets and
 /// seed-episode decisions are keyed on (seed, environment) only — common random numbers, so
-/// every planner of a seed meets the same initial states and the same seed data; a planned
-/// decision's streams on the full identity and the decision's (episode, step).
+/// every planner of a seed meets the same initial states and the same seed data; the model's
+/// initialisation and minibatches and a planned decision's streams on (environment, planner
+/// label without its sweep suffix, seed) and the episode (and step) — so the variants of one
+/// swept planner share them too, and an ablation changes only the draws its value touches.
 pub struct EpisodeStreams;
 
 impl EpisodeStreams {
@@ -66,7 +68,7 @@ impl EpisodeStreams {
         let (seed, episode, step) = (trial.seed.to_string(), episode.to_string(), step.to_string());
         match phase {
             Phase::Seed => DecisionStreams::new(&["seed-episode", trial.env.name(), &seed, &episode, &step]),
-            Phase::Plan => DecisionStreams::new(&["planned", trial.env.name(), &trial.planner_label, &seed, &episode, &step]),
+            Phase::Plan => DecisionStreams::new(&["planned", trial.env.name(), trial.stream_label(), &seed, &episode, &step]),
         }
     }
 
@@ -82,7 +84,7 @@ impl EpisodeStreams {
 
     fn keyed(purpose: &str, trial: &TrialConfig, episode: usize) -> rand_chacha::ChaCha8Rng {
         let seed = trial.seed.to_string();
-        stream(&[purpose, trial.env.name(), &trial.planner_label, &seed, &episode.to_string()])
+        stream(&[purpose, trial.env.name(), trial.stream_label(), &seed, &episode.to_string()])
     }
 }
 
