@@ -4,7 +4,7 @@
 //! silently make every committed trial stale); every committed checkpoint of a run in progress
 //! loads under this code, for the same configuration.
 
-use mcts_cem::experiment::{Manifest, Provenance, TrialState};
+use mcts_cem::experiment::{Manifest, Provenance, TrialConfig, TrialState, TrialStatusTag};
 use std::path::{Path, PathBuf};
 
 fn files(dir: &Path, suffix: &str, out: &mut Vec<PathBuf>) {
@@ -37,4 +37,47 @@ fn every_committed_trial_resolves_to_the_hash_it_ran_under_and_every_checkpoint_
             assert_eq!(state.config_hash, p.config_hash, "{}", checkpoint.display());
         }
     }
+}
+
+/// A committed trial's configuration with what names it (manifest, label on disk) set aside:
+/// what it draws and computes with, given its seed.
+fn what_it_runs(p: &Provenance) -> (TrialConfig, String) {
+    let mut config = p.config.clone();
+    config.planner_label = config.stream_label().to_string();
+    config.variant_of = None;
+    config.manifest = String::new();
+    (config, p.kernels.clone())
+}
+
+#[test]
+fn committed_trials_that_run_the_same_thing_agree_byte_for_byte_whatever_their_manifest_machine_or_commit() {
+    // Common random numbers across manifests: an ablation's reference variant (say λ = 1) that
+    // resolves to a paper trial's configuration, with the same streams' label and seed, must
+    // have produced the same rows, although it ran from another manifest, often on another CPU
+    // and under a later commit (a change that alters results would have made one of them stale).
+    let repo = crate::common::repo();
+    let mut provenances = Vec::new();
+    files(&repo.join("results"), ".json", &mut provenances);
+    let complete: Vec<(PathBuf, Provenance)> = provenances
+        .into_iter()
+        .map(|path| {
+            let p: Provenance = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            (path, p)
+        })
+        .filter(|(_, p)| p.status == TrialStatusTag::Complete)
+        .collect();
+    let mut pairs = 0;
+    for (i, (a_path, a)) in complete.iter().enumerate() {
+        for (b_path, b) in &complete[i + 1..] {
+            if what_it_runs(a) != what_it_runs(b) {
+                continue;
+            }
+            pairs += 1;
+            for file in ["seed", "trajectory"] {
+                let read = |json: &Path| std::fs::read(json.with_file_name(format!("{file}-{}.csv", a.config.seed))).unwrap();
+                assert!(read(a_path) == read(b_path), "{} and {}: {file}-{}.csv differ", a_path.display(), b_path.display(), a.config.seed);
+            }
+        }
+    }
+    eprintln!("{pairs} pair(s) of committed trials run the same configuration");
 }
