@@ -70,7 +70,10 @@ fn estimate_finds_the_repository_bench_figures_from_anywhere_and_totals_each_man
     let repo = crate::common::repo();
     let elsewhere = tempfile::tempdir().unwrap();
     let manifests = [repo.join("experiments/ablations/pendulum_lambda.toml"), repo.join("experiments/ablations/pendulum_compute_matched_cem.toml")];
-    let out = bin().current_dir(elsewhere.path()).arg("estimate").args(&manifests).output().unwrap();
+    // An empty results tree, so the count does not depend on which of these trials the
+    // repository has finished; the bench figures are still found from the repository.
+    let empty = elsewhere.path().join("results");
+    let out = bin().current_dir(elsewhere.path()).arg("estimate").args(&manifests).args(["--results", empty.to_str().unwrap()]).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(out.status.success(), "{text}{}", stderr(&out));
     assert!(text.contains("ablation_pendulum_lambda ") && text.contains("10 trial(s) to run, projected"), "{text}");
