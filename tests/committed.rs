@@ -2,7 +2,8 @@
 //! its manifest, and that manifest, expanded by this code, resolves the trial to a configuration
 //! with exactly the hash the trial was run under (a renamed key or a changed default would
 //! silently make every committed trial stale); every committed checkpoint of a run in progress
-//! loads under this code, for the same configuration.
+//! loads under this code, for the same configuration; and two committed trials that run the
+//! same configuration with the same streams hold the same bytes.
 
 use mcts_cem::experiment::{Manifest, Provenance, TrialConfig, TrialState, TrialStatusTag};
 use std::path::{Path, PathBuf};
