@@ -59,24 +59,24 @@ fn committed_trials_that_run_the_same_thing_agree_byte_for_byte_whatever_their_m
     let repo = crate::common::repo();
     let mut provenances = Vec::new();
     files(&repo.join("results"), ".json", &mut provenances);
-    let complete: Vec<(PathBuf, Provenance)> = provenances
+    // Each complete trial with what it runs, worked out once.
+    let complete: Vec<(PathBuf, u64, (TrialConfig, String))> = provenances
         .into_iter()
-        .map(|path| {
+        .filter_map(|path| {
             let p: Provenance = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-            (path, p)
+            (p.status == TrialStatusTag::Complete).then(|| (path, p.config.seed, what_it_runs(&p)))
         })
-        .filter(|(_, p)| p.status == TrialStatusTag::Complete)
         .collect();
     let mut pairs = 0;
-    for (i, (a_path, a)) in complete.iter().enumerate() {
-        for (b_path, b) in &complete[i + 1..] {
-            if what_it_runs(a) != what_it_runs(b) {
+    for (i, (a_path, seed, a)) in complete.iter().enumerate() {
+        for (b_path, _, b) in &complete[i + 1..] {
+            if a != b {
                 continue;
             }
             pairs += 1;
             for file in ["seed", "trajectory"] {
-                let read = |json: &Path| std::fs::read(json.with_file_name(format!("{file}-{}.csv", a.config.seed))).unwrap();
-                assert!(read(a_path) == read(b_path), "{} and {}: {file}-{}.csv differ", a_path.display(), b_path.display(), a.config.seed);
+                let read = |json: &Path| std::fs::read(json.with_file_name(format!("{file}-{seed}.csv"))).unwrap();
+                assert!(read(a_path) == read(b_path), "{} and {}: {file}-{seed}.csv differ", a_path.display(), b_path.display());
             }
         }
     }
