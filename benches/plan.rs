@@ -114,14 +114,14 @@ fn main() {
 
         let cem = mcts_cem.cem.clone();
         reset_peak_rss();
-        let (secs, fit) = timed(|| cem_fit(&cem, model, &obs, s.action, &mut DecisionStreams::new(&["bench-plan", s.name, "cem"])).unwrap());
+        let (secs, fit) = timed(|| cem_fit(&cem, model, &obs, &bounds, &mut DecisionStreams::new(&["bench-plan", s.name, "cem"])).unwrap());
         row("cem", &[("cem", secs, fit.model_evals)], peak_rss_bytes());
 
         reset_peak_rss();
         let uniform = Uniform(bounds.clone());
         let (secs, result) = timed(|| {
             search(
-                &SearchSpec { config: &mcts_cem.tree, horizon, model, source: &uniform, tree_info_gain: None },
+                &SearchSpec { config: &mcts_cem.tree, horizon, model, source: &uniform, tree_info_gain: None, rollout_info_gain: None },
                 &obs,
                 s.action,
                 &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"]),
@@ -133,10 +133,12 @@ fn main() {
         // MCTS-CEM exactly as its planner runs it, the two parts timed apart.
         reset_peak_rss();
         let rng = &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-cem"]);
-        let (cem_secs, root) = timed(|| cem_fit(&cem, model, &obs, s.action, rng).unwrap());
-        let source = Marginals(root.gaussian.clone());
-        let (tree_secs, result) =
-            timed(|| search(&SearchSpec { config: &mcts_cem.tree, horizon, model, source: &source, tree_info_gain: None }, &obs, s.action, rng).unwrap());
+        let (cem_secs, root) = timed(|| cem_fit(&cem, model, &obs, &bounds, rng).unwrap());
+        let source = Marginals { gaussian: root.gaussian.clone(), clip: cem.action_clip, bounds: bounds.clone() };
+        let (tree_secs, result) = timed(|| {
+            search(&SearchSpec { config: &mcts_cem.tree, horizon, model, source: &source, tree_info_gain: None, rollout_info_gain: None }, &obs, s.action, rng)
+                .unwrap()
+        });
         row("mcts-cem", &[("cem", cem_secs, root.model_evals), ("tree", tree_secs, result.model_evals)], peak_rss_bytes());
 
         // Batched leaf evaluation (`leaf_batch`, off by default): the trees on their own.
@@ -144,7 +146,7 @@ fn main() {
         reset_peak_rss();
         let (secs, result) = timed(|| {
             search(
-                &SearchSpec { config: &batched, horizon, model, source: &uniform, tree_info_gain: None },
+                &SearchSpec { config: &batched, horizon, model, source: &uniform, tree_info_gain: None, rollout_info_gain: None },
                 &obs,
                 s.action,
                 &mut DecisionStreams::new(&["bench-plan", s.name, "mcts-random"]),
@@ -153,8 +155,10 @@ fn main() {
         });
         row(&format!("mcts-random, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
         reset_peak_rss();
-        let (secs, result) =
-            timed(|| search(&SearchSpec { config: &batched, horizon, model, source: &source, tree_info_gain: None }, &obs, s.action, rng).unwrap());
+        let (secs, result) = timed(|| {
+            search(&SearchSpec { config: &batched, horizon, model, source: &source, tree_info_gain: None, rollout_info_gain: None }, &obs, s.action, rng)
+                .unwrap()
+        });
         row(&format!("mcts-cem tree, leaf_batch {LEAF_BATCH}"), &[("tree", secs, result.model_evals)], peak_rss_bytes());
     }
     if only.is_none() {

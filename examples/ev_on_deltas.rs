@@ -27,7 +27,7 @@ fn main() {
     let config = trial.model.as_ref().unwrap();
     let (model, _) = train(&buffer, config, &mut EpisodeStreams::model_init(trial, 1), &mut EpisodeStreams::minibatches(trial, 1)).unwrap();
     let obs = env.reset(&mut EpisodeStreams::reset(trial, 1));
-    let fit = cem_fit(cem, &model, &obs, 1, &mut EpisodeStreams::decision(trial, Phase::Plan, 1, 0)).unwrap();
+    let fit = cem_fit(cem, &model, &obs, env.action_bounds(), &mut EpisodeStreams::decision(trial, Phase::Plan, 1, 0)).unwrap();
     println!("Sparse Mountain Car, trial cem seed 0, first planned decision (episode 1, step 0): {} transitions, {} members", buffer.len(), model.members());
     println!("CEM fit: predicted return {:.3} = reward {:.3} + λ·EV {:.3}", fit.predicted_return, fit.predicted_reward, fit.predicted_ev);
 

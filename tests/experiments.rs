@@ -78,7 +78,53 @@ fn every_ablation_has_a_pendulum_version() {
         assert!(manifest.envs.iter().all(|e| e.config.name() == "pendulum"), "{name}");
         assert!(manifest.trials().unwrap().len() >= 5, "{name}: five seeds at least");
     }
-    let negative = Manifest::load(&dir.join("sparse_mountain_car_negative_step_reward.toml")).unwrap();
-    let car = negative.envs[0].config.get::<mcts_cem::env::MountainCarConfig>().expect("a Sparse Mountain Car manifest");
-    assert!(car.step_reward < 0.0);
+}
+
+/// Every reading names its base, says in its header what it changes and why, and (where it
+/// changes what the planners share) runs every planner of the base.
+#[test]
+fn every_reading_names_its_base_and_says_why() {
+    let all = manifests(&crate::common::repo().join("experiments/readings"));
+    assert!(all.len() >= 3, "{all:?}");
+    for path in all {
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.starts_with("# READING"), "{}: the header opens with what the reading is", path.display());
+        assert!(text.contains("Why"), "{}: the header says why", path.display());
+        assert!(text.contains("Prediction, stated before the run"), "{}: the header states its prediction", path.display());
+        let manifest = Manifest::load(&path).unwrap();
+        let base = manifest.base.as_deref().unwrap_or_else(|| panic!("{}: a reading names its base", path.display()));
+        assert_eq!(path.file_stem().unwrap().to_str(), Some(manifest.name.as_str()), "{}: results/<name> matches the file", path.display());
+        assert!(base.trials().unwrap().len() >= manifest.trials().unwrap().len() / 2, "{}", path.display());
+    }
+    let dir = crate::common::repo().join("experiments/readings");
+    let step_cost = Manifest::load(&dir.join("sparse_mountain_car-step-cost.toml")).unwrap();
+    let car = step_cost.envs[0].config.get::<mcts_cem::env::MountainCarConfig>().expect("a Sparse Mountain Car manifest");
+    assert_eq!(car.step_reward, -1.0, "the paper's step cost");
+    let labels: Vec<&str> = step_cost.planners.iter().map(|p| p.label.as_str()).collect();
+    assert_eq!(labels, ["cem", "mcts-random", "mcts-cem"], "it changes the environment, so every planner runs");
+    let base = step_cost.base.as_deref().unwrap();
+    assert_eq!(base.path, std::path::Path::new("experiments/paper/sparse_mountain_car.toml"));
+    for (mine, theirs) in step_cost.planners.iter().zip(&base.planners) {
+        assert_eq!(mine.config, theirs.config, "{}: the paper's planner, unchanged", mine.label);
+    }
+    for task in ["run", "flip"] {
+        let sims = Manifest::load(&dir.join(format!("halfcheetah_{task}-2core-sims100.toml"))).unwrap();
+        let base = sims.base.as_deref().unwrap();
+        assert_eq!(base.path, std::path::Path::new(&format!("experiments/paper-2core/halfcheetah_{task}.toml")));
+        let labels: Vec<&str> = sims.planners.iter().map(|p| p.label.as_str()).collect();
+        assert_eq!(labels, ["mcts-random", "mcts-cem"], "{task}: the tree planners only; CEM is the base's");
+        let tree = |c: &mcts_cem::plan::PlannerConfig| {
+            c.get::<MctsRandomConfig>().map(|r| r.tree.clone()).or_else(|| c.get::<MctsCemConfig>().map(|m| m.tree.clone())).expect("a tree planner")
+        };
+        for p in &sims.planners {
+            let theirs = &base.planners.iter().find(|b| b.label == p.label).unwrap().config;
+            let (mine, mut theirs) = (tree(&p.config), tree(theirs));
+            assert_eq!(mine.simulations, 100, "{task} {}", p.label);
+            theirs.simulations = 100;
+            assert_eq!(mine, theirs, "{task} {}: only the simulations change", p.label);
+        }
+        let root = sims.planners[1].config.get::<MctsCemConfig>().unwrap();
+        let cem = base.planners.iter().find_map(|b| b.config.get::<CemConfig>()).unwrap();
+        assert_eq!(&root.cem, cem, "{task}: the root fit is the base's CEM");
+    }
 }

@@ -18,6 +18,7 @@ mod model;
 mod mountain_car_oracle;
 mod pendulum_oracle;
 mod planners;
+mod readings;
 mod resume;
 mod toy_planner;
 mod trajectory;

@@ -15,17 +15,67 @@ pub struct Results {
     pub incomplete: Vec<(PathBuf, Option<String>)>,
     /// Provenance of every trial in the frame, in the same order.
     pub provenance: Vec<TrialRecord>,
+    /// Where each (env, planner)'s trials were read from: `<dir>/<env>/<planner>`, or for a
+    /// reading's paired planners their base's directory.
+    pub planner_dirs: Vec<((String, String), PathBuf)>,
+}
+
+impl Results {
+    /// The directory (env, planner)'s trials were read from.
+    pub fn planner_dir(&self, env: &str, planner: &str) -> Option<&Path> {
+        self.planner_dirs.iter().find(|((e, p), _)| e == env && p == planner).map(|(_, d)| d.as_path())
+    }
 }
 
 /// Load `results/<manifest>/<env>/<planner>/seed-<k>.csv` for every complete trial.
 pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
+    load_planners(dir, &|_| true)
+}
+
+/// A reading's results (`dir` = `results/<reading>`) and, for every planner label of
+/// `paired` ([`crate::experiment::Manifest::paired_labels`]) it does not run itself, the trials
+/// of the nearest base that declares it (`results/<base>/`, beside `dir`): the set its claims
+/// are tested on, paired per seed.
+pub fn load_paired(dir: &Path, manifest: &crate::experiment::Manifest) -> anyhow::Result<Results> {
+    let mut results = load_results(dir)?;
+    let mut taken: Vec<String> = manifest.planners.iter().map(|p| p.label.clone()).collect();
+    for base in manifest.bases() {
+        let labels: Vec<String> = base.planners.iter().map(|p| p.label.clone()).filter(|l| !taken.contains(l)).collect();
+        let base_dir = dir.parent().unwrap_or(Path::new(".")).join(&base.name);
+        if labels.is_empty() || !base_dir.is_dir() {
+            continue;
+        }
+        let more = load_planners(&base_dir, &|planner| labels.iter().any(|l| l == planner || planner.starts_with(&format!("{l}__"))))?;
+        if more.frame.height() > 0 {
+            if results.frame.height() == 0 {
+                results.frame = more.frame;
+            } else {
+                results.frame.vstack_mut(&more.frame).context("a base's results files have other columns")?;
+            }
+        }
+        results.incomplete.extend(more.incomplete);
+        results.provenance.extend(more.provenance);
+        results.planner_dirs.extend(more.planner_dirs);
+        taken.extend(labels);
+    }
+    results.frame.rechunk_mut();
+    Ok(results)
+}
+
+/// Every complete trial under `dir` of the planner directories `keep` accepts.
+fn load_planners(dir: &Path, keep: &dyn Fn(&str) -> bool) -> anyhow::Result<Results> {
     let mut frames = Vec::new();
     let mut incomplete = Vec::new();
     let mut provenances = Vec::new();
+    let mut planner_dirs = Vec::new();
     for env_dir in sorted_dirs(dir)? {
         let env = file_name(&env_dir);
         for planner_dir in sorted_dirs(&env_dir)? {
             let planner = file_name(&planner_dir);
+            if !keep(&planner) {
+                continue;
+            }
+            planner_dirs.push(((env.clone(), planner.clone()), planner_dir.clone()));
             for (seed, csv) in seed_files(&planner_dir)? {
                 let json = planner_dir.join(format!("seed-{seed}.json"));
                 let Some(provenance) = complete_provenance(&json) else {
@@ -53,7 +103,7 @@ pub fn load_results(dir: &Path) -> anyhow::Result<Results> {
         }
     };
     frame.rechunk_mut();
-    Ok(Results { frame, incomplete, provenance: provenances })
+    Ok(Results { frame, incomplete, provenance: provenances, planner_dirs })
 }
 
 /// One results file, every column but `phase` as Float64: inference would make a column Int64

@@ -84,7 +84,10 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         for m in metrics.iter().filter(|m| m.env == env) {
             match planners.iter_mut().find(|p| p.0 == m.planner) {
                 Some(p) => p.2.push(m.seed as u64),
-                None => planners.push((m.planner.clone(), results_dir.join(env).join(&m.planner), vec![m.seed as u64])),
+                None => {
+                    let dir = results.planner_dir(env, &m.planner).map_or_else(|| results_dir.join(env).join(&m.planner), Path::to_path_buf);
+                    planners.push((m.planner.clone(), dir, vec![m.seed as u64]))
+                }
             }
         }
         let budget = summary::budget_line(&results.provenance);

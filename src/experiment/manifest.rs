@@ -33,6 +33,10 @@ pub struct Manifest {
     /// The `[model]` table: trained before every planned episode when present.
     pub model: Option<ModelEntry>,
     pub sweeps: Vec<Sweep>,
+    /// A reading's base (`base = "..."`), resolved: the manifest whose values this one inherits
+    /// where it gives none, and whose committed trials of the planners this one does not list
+    /// its own are paired with, per seed (DESIGN §5's common random numbers make that valid).
+    pub base: Option<Box<Manifest>>,
 }
 
 /// The `[model]` table: its typed settings and the raw table sweeps are applied to.
@@ -95,7 +99,11 @@ pub enum SweepTarget {
 #[serde(deny_unknown_fields)]
 struct RawManifest {
     name: Spanned<String>,
-    seeds: Spanned<toml::Value>,
+    /// A reading's base manifest, a path from the repository root.
+    #[serde(default)]
+    base: Option<Spanned<String>>,
+    #[serde(default)]
+    seeds: Option<Spanned<toml::Value>>,
     /// Renamed to `planned_episodes`; read only to say so.
     #[serde(default)]
     episodes: Option<Spanned<toml::Value>>,
@@ -103,7 +111,8 @@ struct RawManifest {
     planned_episodes: Option<Spanned<i64>>,
     #[serde(default)]
     seed_episodes: Option<Spanned<i64>>,
-    envs: Spanned<Vec<Spanned<toml::Table>>>,
+    #[serde(default)]
+    envs: Option<Spanned<Vec<Spanned<toml::Table>>>>,
     planners: Spanned<Vec<Spanned<toml::Table>>>,
     #[serde(default)]
     model: Option<Spanned<toml::Table>>,
@@ -138,45 +147,121 @@ impl Manifest {
         Self::parse(path, &source)
     }
 
-    /// Validate a manifest given as text; `path` only names it in messages.
+    /// Validate a manifest given as text; `path` names it in messages and, for a reading,
+    /// is where its `base` is looked up from.
     pub fn parse(path: &Path, source: &str) -> Result<Self, InputError> {
+        Self::parse_with_chain(path, source, &mut Vec::new())
+    }
+
+    /// `chain`: the manifests that named this one as their base, to refuse a cycle.
+    fn parse_with_chain(path: &Path, source: &str, chain: &mut Vec<PathBuf>) -> Result<Self, InputError> {
         let ctx = Ctx { path, source };
         let raw = ctx.parse_top_level()?;
 
         let name = raw.name.get_ref().clone();
         check_safe_name("name", &name).map_err(|e| ctx.error(raw.name.span().start, "", e))?;
 
-        let seeds = ctx.seeds(&raw.seeds)?;
+        let base = match &raw.base {
+            None => None,
+            Some(base) => Some(Box::new(ctx.base(base, chain)?)),
+        };
+        let inherit = |key: &str, why: &str| -> Result<(), InputError> {
+            match base {
+                Some(_) => Ok(()),
+                None => Err(ctx.error(0, "", SettingError::new(key, format!("is missing: {why} (or name a `base` manifest to take it from)")))),
+            }
+        };
+        let seeds = match &raw.seeds {
+            Some(seeds) => ctx.seeds(seeds)?,
+            None => {
+                inherit("seeds", "the seeds every planner runs, a list or a count")?;
+                base.as_ref().expect("checked").seeds.clone()
+            }
+        };
         if let Some(old) = &raw.episodes {
             let why = "was renamed `planned_episodes`: the planned episodes after the `seed_episodes`, which come in \
                        addition (the old `episodes` counted both: planned_episodes = episodes − seed_episodes)";
             return Err(ctx.error(old.span().start, "", SettingError::new("episodes", why)));
         }
-        let Some(planned) = &raw.planned_episodes else {
-            let why = "is missing: how many planned episodes a trial runs after its seed episodes (paper §5: 10)";
-            return Err(ctx.error(0, "", SettingError::new("planned_episodes", why)));
+        let planned_episodes = match (&raw.planned_episodes, &base) {
+            (Some(planned), _) => ctx.count(planned, "planned_episodes", 1)?,
+            (None, Some(base)) => base.planned_episodes,
+            (None, None) => {
+                let why = "is missing: how many planned episodes a trial runs after its seed episodes (paper §5: 10)";
+                return Err(ctx.error(0, "", SettingError::new("planned_episodes", why)));
+            }
         };
-        let planned_episodes = ctx.count(planned, "planned_episodes", 1)?;
-        let seed_episodes = match &raw.seed_episodes {
-            Some(value) => ctx.count(value, "seed_episodes", 0)?,
-            None => 0,
+        let seed_episodes = match (&raw.seed_episodes, &base) {
+            (Some(value), _) => ctx.count(value, "seed_episodes", 0)?,
+            (None, Some(base)) => base.seed_episodes,
+            (None, None) => 0,
         };
 
-        let envs = ctx.envs(&raw.envs)?;
-        let planners = ctx.planners(&raw.planners)?;
-        let model = match &raw.model {
-            None => None,
-            Some(table) => {
+        let envs = match &raw.envs {
+            Some(envs) => ctx.envs(envs)?,
+            None => {
+                inherit("envs", "declare at least one [[envs]] entry")?;
+                base.as_ref().expect("checked").envs.clone()
+            }
+        };
+        let planners = ctx.planners(&raw.planners, base.as_deref())?;
+        let model = match (&raw.model, &base) {
+            (Some(table), _) => {
                 let line = line_of(source, table.span().start);
                 let config = ModelConfig::from_table(table.get_ref().clone()).map_err(|e| ctx.error_at_line(line, "[model]", e))?;
                 Some(ModelEntry { config, table: table.get_ref().clone(), line })
             }
+            (None, Some(base)) => base.model.clone(),
+            (None, None) => None,
         };
         let sweeps = ctx.sweeps(&raw.sweeps, &planners, model.is_some())?;
-        let manifest = Manifest { path: path.to_path_buf(), name, seeds, planned_episodes, seed_episodes, envs, planners, model, sweeps };
+        let manifest = Manifest { path: path.to_path_buf(), name, seeds, planned_episodes, seed_episodes, envs, planners, model, sweeps, base };
         // Expanding checks what only the whole can: sweep values, labels after suffixes.
         manifest.trials()?;
+        manifest.check_pairing(&ctx, &raw)?;
         Ok(manifest)
+    }
+
+    /// The manifests this one is paired with, nearest first: its base, the base's base, ….
+    pub fn bases(&self) -> impl Iterator<Item = &Manifest> {
+        std::iter::successors(self.base.as_deref(), |m| m.base.as_deref())
+    }
+
+    /// A reading that changes what every planner shares (environment, model, seeds, episodes)
+    /// cannot be paired with its base's trials: it must run every planner of the base itself.
+    fn check_pairing(&self, ctx: &Ctx, raw: &RawManifest) -> Result<(), InputError> {
+        let (Some(base), Some(key)) = (&self.base, &raw.base) else { return Ok(()) };
+        let shared = |m: &Manifest| -> Vec<String> {
+            let envs = m.envs.iter().map(|e| serde_json::to_string(&e.config).expect("env settings serialize"));
+            let model = m.model.as_ref().map(|m| serde_json::to_string(&m.config).expect("model settings serialize"));
+            envs.chain(model).chain([format!("{:?} {} {}", m.seeds, m.planned_episodes, m.seed_episodes)]).collect()
+        };
+        let listed: BTreeSet<&str> = self.planners.iter().map(|p| p.label.as_str()).collect();
+        let missing: Vec<String> = base.paired_labels().into_iter().filter(|l| !listed.contains(l.as_str())).collect();
+        if shared(self) == shared(base) || missing.is_empty() {
+            return Ok(());
+        }
+        let names: Vec<&str> = missing.iter().map(String::as_str).collect();
+        let why = format!(
+            "this reading changes what its base's planners share (environment, model, seeds or episodes), so its \
+             trials cannot be paired with the base's: list every planner of the base (missing: {})",
+            quoted_list(&names)
+        );
+        Err(ctx.error(key.span().start, "", SettingError::new("base", why)))
+    }
+
+    /// Every planner label a paired analysis of this manifest holds: its own, then its bases'
+    /// that no nearer manifest replaces.
+    pub fn paired_labels(&self) -> Vec<String> {
+        let mut labels: Vec<String> = Vec::new();
+        for m in std::iter::once(self).chain(self.bases()) {
+            for p in &m.planners {
+                if !labels.contains(&p.label) {
+                    labels.push(p.label.clone());
+                }
+            }
+        }
+        labels
     }
 }
 
@@ -227,6 +312,42 @@ impl Ctx<'_> {
         };
         let key = if key.is_empty() { String::new() } else { format!("key `{key}`: ") };
         InputError::new(format!("{}:{line}:{column}: {key}{message}", self.path.display()))
+    }
+
+    /// The manifest `base = "..."` names: a path from the repository root, looked up from this
+    /// manifest's directory upward (so `experiments/paper-2core/x.toml` is found from
+    /// `experiments/readings/`), parsed with everything a manifest is checked for.
+    fn base(&self, base: &Spanned<String>, chain: &mut Vec<PathBuf>) -> Result<Manifest, InputError> {
+        let at = base.span().start;
+        let written = Path::new(base.get_ref());
+        let here = self.path.canonicalize().unwrap_or_else(|_| self.path.to_path_buf());
+        let found = if written.is_absolute() {
+            Some(written.to_path_buf()).filter(|p| p.is_file())
+        } else {
+            here.ancestors().skip(1).map(|dir| dir.join(written)).find(|p| p.is_file())
+        };
+        let Some(found) = found else {
+            let why = format!(
+                "= \"{}\" names no manifest file (looked up from {} and each directory above it)",
+                written.display(),
+                here.parent().unwrap_or(&here).display()
+            );
+            return Err(self.error(at, "", SettingError::new("base", why)));
+        };
+        let found = found.canonicalize().unwrap_or(found);
+        chain.push(here);
+        if chain.contains(&found) {
+            let why = format!("= \"{}\" leads back to a manifest that names it as its base: bases cannot form a cycle", written.display());
+            return Err(self.error(at, "", SettingError::new("base", why)));
+        }
+        // Messages about the base name it as it was written, from the repository root.
+        let shown = if written.is_absolute() { found.clone() } else { written.to_path_buf() };
+        let source =
+            std::fs::read_to_string(&found).map_err(|e| self.error(at, "", SettingError::new("base", format!("cannot read {}: {e}", shown.display()))))?;
+        let mut parsed = Manifest::parse_with_chain(&found, &source, chain)?;
+        parsed.path = shown;
+        chain.pop();
+        Ok(parsed)
     }
 
     fn count(&self, value: &Spanned<i64>, key: &str, min: i64) -> Result<usize, InputError> {
@@ -287,10 +408,27 @@ impl Ctx<'_> {
         Ok(out)
     }
 
-    fn planners(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>) -> Result<Vec<PlannerEntry>, InputError> {
+    /// A reading's entry that gives only a `label` takes the planner of that label from its base
+    /// unchanged (a reading that changes the environment lists every planner this way).
+    fn planners(&self, entries: &Spanned<Vec<Spanned<toml::Table>>>, base: Option<&Manifest>) -> Result<Vec<PlannerEntry>, InputError> {
         let mut labels = BTreeSet::new();
         let mut out = Vec::new();
         for (line, mut table) in self.tables(entries, "planners")? {
+            if let (Some(base), true, Some(toml::Value::String(label))) = (base, table.len() == 1, table.get("label")) {
+                let inherited = std::iter::once(base).chain(base.bases()).find_map(|m| m.planners.iter().find(|p| &p.label == label));
+                let Some(inherited) = inherited else {
+                    let known = base.paired_labels();
+                    let known: Vec<&str> = known.iter().map(String::as_str).collect();
+                    let why = format!("names no planner of the base (its planners: {}); give a `kind` to declare a new one", quoted_list(&known));
+                    return Err(self.error_at_line(line, &format!("planner \"{label}\""), SettingError::new("label", why)));
+                };
+                if !labels.insert(label.clone()) {
+                    let err = SettingError::new("label", "is used by two planners; labels name results directories and must be unique");
+                    return Err(self.error_at_line(line, &format!("planner \"{label}\""), err));
+                }
+                out.push(PlannerEntry { line, ..inherited.clone() });
+                continue;
+            }
             let kind = take_string(&mut table, "kind", &PlannerConfig::kinds()).map_err(|e| self.error_at_line(line, "[[planners]]", e))?;
             let label = match table.remove("label") {
                 None => kind.clone(),

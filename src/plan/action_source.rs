@@ -3,7 +3,7 @@
 
 use rand_chacha::ChaCha8Rng;
 
-use super::cem::SequenceGaussian;
+use super::cem::{ActionClip, SequenceGaussian};
 use crate::env::ActionBounds;
 use crate::rng::standard_normal;
 
@@ -21,14 +21,24 @@ impl ActionSource for Uniform {
     }
 }
 
-/// MCTS-CEM: step t's marginal N(μ_t, σ_t) of the root Gaussian (the last step's beyond H).
-/// Not clipped, like CEM's candidates: the environment clips.
-pub struct Marginals(pub SequenceGaussian);
+/// MCTS-CEM: step t's marginal N(μ_t, σ_t) of the root Gaussian (the last step's beyond H),
+/// clipped to the bounds where the root fit's `action_clip` says so (by default not, like CEM's
+/// candidates: the environment clips).
+pub struct Marginals {
+    pub gaussian: SequenceGaussian,
+    pub clip: ActionClip,
+    pub bounds: ActionBounds,
+}
 
 impl ActionSource for Marginals {
     fn sample(&self, step: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
-        let g = &self.0;
+        let g = &self.gaussian;
         let t = step.min(g.horizon - 1);
-        (0..g.action_dim).map(|k| g.mean[t * g.action_dim + k] + g.std[t * g.action_dim + k] * standard_normal(rng)).collect()
+        (0..g.action_dim)
+            .map(|k| {
+                let x = g.mean[t * g.action_dim + k] + g.std[t * g.action_dim + k] * standard_normal(rng);
+                self.clip.apply(x, &self.bounds, k)
+            })
+            .collect()
     }
 }

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use super::dynamics::{member_mean, next_states, Dynamics};
 use super::info_gain::{Estimator, InfoGain, K};
 use super::streams::DecisionStreams;
+use crate::env::ActionBounds;
 use crate::model::ModelConfig;
 use crate::rng::fill_standard_normals;
 use crate::settings::{at_least, SettingError};
@@ -49,6 +50,37 @@ pub struct CemConfig {
     /// Propagate each member's mean prediction instead of a sample (Tschantz: HalfCheetah yes).
     #[serde(default)]
     pub use_mean: bool,
+    /// `"none"` (Tschantz: candidates are not clipped, the environment clips) or `"bounds"`:
+    /// every sampled action clipped to the environment's bounds before the model scores it, so
+    /// the refit, the executed mean and (in MCTS-CEM) every tree action drawn from the root
+    /// Gaussian stay in bounds. Left out of the configuration hash at its default.
+    #[serde(default, skip_serializing_if = "ActionClip::is_none")]
+    pub action_clip: ActionClip,
+}
+
+/// Whether sampled actions are clipped to the action bounds before the model sees them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionClip {
+    /// Unclipped draws, as Tschantz's CEM (the control cost is charged on them; MuJoCo clamps).
+    #[default]
+    None,
+    /// Clipped to `[low, high]` per dimension (as iCEM and MPPI do).
+    Bounds,
+}
+
+impl ActionClip {
+    fn is_none(&self) -> bool {
+        *self == ActionClip::None
+    }
+
+    /// `action` clipped per dimension where this says so (dimension `k` of `bounds`).
+    pub fn apply(self, action: f64, bounds: &ActionBounds, k: usize) -> f64 {
+        match self {
+            ActionClip::None => action,
+            ActionClip::Bounds => crate::env::clip(action, bounds.low[k], bounds.high[k]),
+        }
+    }
 }
 
 impl CemConfig {
@@ -171,9 +203,10 @@ struct Scores {
 
 /// Fit the sequence Gaussian from `obs` (seed paper §4.1.1). Candidates come from
 /// `streams.candidates`, sampled particles from `streams.particles`, the information gain's
-/// draws from `streams.ev_samples`: changing λ or the estimator moves no other draw.
-pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<CemFit, PlanError> {
-    let (h, a, n) = (config.horizon, action_dim, config.candidates);
+/// draws from `streams.ev_samples`: changing λ or the estimator moves no other draw. `bounds`
+/// are the environment's action bounds (used where `action_clip = "bounds"`).
+pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], bounds: &ActionBounds, streams: &mut DecisionStreams) -> Result<CemFit, PlanError> {
+    let (h, a, n) = (config.horizon, bounds.dim(), config.candidates);
     let mut gaussian = SequenceGaussian { horizon: h, action_dim: a, mean: vec![0.0; h * a], std: vec![1.0; h * a] };
     let (mut model_evals, mut nan_returns) = (0u64, 0u64);
     let (mut predicted_return, mut predicted_reward, mut predicted_ev, mut info_gain) = (0.0, 0.0, 0.0, 0.0);
@@ -184,7 +217,7 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], action_dim: us
         fill_standard_normals(&mut streams.candidates, &mut candidates);
         for (i, x) in candidates.iter_mut().enumerate() {
             let j = i % (h * a);
-            *x = gaussian.mean[j] + gaussian.std[j] * *x;
+            *x = config.action_clip.apply(gaussian.mean[j] + gaussian.std[j] * *x, bounds, j % a);
         }
         let Scores { mut returns, rewards, gains } = rollout(config, model, obs, &candidates, h, a, streams)?;
         model_evals += (n * h * model.members()) as u64;
@@ -310,14 +343,29 @@ mod tests {
         }
     }
 
+    /// One action dimension in [−1, 1].
+    fn unit() -> ActionBounds {
+        ActionBounds { low: vec![-1.0], high: vec![1.0] }
+    }
+
     fn config(lambda: f64) -> CemConfig {
-        CemConfig { horizon: 1, iterations: 8, candidates: 200, top_k: 20, lambda, estimator: Estimator::Kl, samples_per_member: 4, use_mean: true }
+        CemConfig {
+            horizon: 1,
+            iterations: 8,
+            candidates: 200,
+            top_k: 20,
+            lambda,
+            estimator: Estimator::Kl,
+            samples_per_member: 4,
+            use_mean: true,
+            action_clip: ActionClip::None,
+        }
     }
 
     #[test]
     fn cem_finds_the_optimum_of_a_quadratic() {
         let toy = Toy { members: 3, reward: |a| -(a - 0.7) * (a - 0.7), spread: |_| 0.0 };
-        let fit = fit(&config(0.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-quadratic"])).unwrap();
+        let fit = fit(&config(0.0), &toy, &[0.0], &unit(), &mut DecisionStreams::new(&["cem-quadratic"])).unwrap();
         assert!((fit.gaussian.mean[0] - 0.7).abs() < 0.01, "mean {}", fit.gaussian.mean[0]);
         assert!(fit.gaussian.std[0] < 0.05, "the Gaussian narrows: std {}", fit.gaussian.std[0]);
         assert!(fit.predicted_return > -1e-3 && fit.nan_returns == 0);
@@ -329,12 +377,12 @@ mod tests {
         // Two equal optima at ±0.5; the members disagree (by the same amount) only for
         // positive actions, so the information gain breaks the tie without moving the optimum.
         let toy = Toy { members: 4, reward: |a| -(a.abs() - 0.5).powi(2), spread: |a| if a > 0.0 { 0.5 } else { 0.0 } };
-        let informed = fit(&config(1.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-ig"])).unwrap();
+        let informed = fit(&config(1.0), &toy, &[0.0], &unit(), &mut DecisionStreams::new(&["cem-ig"])).unwrap();
         assert!((informed.gaussian.mean[0] - 0.5).abs() < 0.1, "λ = 1 goes where the information is: {}", informed.gaussian.mean[0]);
         assert!(informed.info_gain > 0.0);
         // Without λ, the side is the luck of the draw: across seeds both optima are found.
         let sides: Vec<bool> = (0..12)
-            .map(|i| fit(&config(0.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-no-ig", &i.to_string()])).unwrap().gaussian.mean[0] > 0.0)
+            .map(|i| fit(&config(0.0), &toy, &[0.0], &unit(), &mut DecisionStreams::new(&["cem-no-ig", &i.to_string()])).unwrap().gaussian.mean[0] > 0.0)
             .collect();
         assert!(sides.contains(&true) && sides.contains(&false), "{sides:?}");
     }
@@ -348,7 +396,7 @@ mod tests {
         // would both reach it.)
         let toy = Toy { members: 5, reward: |a| -(a - 0.3).powi(2), spread: |a| 0.2 + a.abs() };
         let config = CemConfig { horizon: 3, use_mean: false, ..config(1.0) };
-        let go = |obs: f64| fit(&config, &toy, &[obs], 1, &mut DecisionStreams::new(&["cem-shift"])).unwrap();
+        let go = |obs: f64| fit(&config, &toy, &[obs], &unit(), &mut DecisionStreams::new(&["cem-shift"])).unwrap();
         let (at_zero, shifted) = (go(0.0), go(100.0));
         assert!(at_zero.info_gain.abs() > 0.0 && at_zero.predicted_ev != 0.0);
         assert_eq!(at_zero.info_gain.to_bits(), shifted.info_gain.to_bits());
@@ -358,10 +406,26 @@ mod tests {
     #[test]
     fn the_predicted_return_is_its_reward_and_information_parts() {
         let toy = Toy { members: 4, reward: |a| -(a.abs() - 0.5).powi(2), spread: |a| if a > 0.0 { 0.5 } else { 0.0 } };
-        let f = fit(&config(1.0), &toy, &[0.0], 1, &mut DecisionStreams::new(&["cem-parts"])).unwrap();
+        let f = fit(&config(1.0), &toy, &[0.0], &unit(), &mut DecisionStreams::new(&["cem-parts"])).unwrap();
         assert!((f.predicted_reward + f.predicted_ev - f.predicted_return).abs() < 1e-9, "{f:?}");
         assert_eq!(f.predicted_ev, f.info_gain * config(1.0).horizon as f64, "λ = 1: λ·Σ_t EV = H · mean EV");
         assert!(f.gaussian.first_step_std() < 0.2, "σ₀ narrows: {}", f.gaussian.first_step_std());
+    }
+
+    #[test]
+    fn with_action_clip_the_fit_ends_at_the_bound_an_optimum_beyond_it_pulls_toward() {
+        // The optimum a = 3 lies outside [−1, 1]. Unclipped, CEM's mean follows it out of the
+        // bounds; clipped, every candidate beyond the bound is scored at the bound (the best
+        // any can do), so the elite is all exactly 1 and so is the mean, from the first refit.
+        let toy = Toy { members: 3, reward: |a| -(a - 3.0).powi(2), spread: |_| 0.0 };
+        let free = fit(&config(0.0), &toy, &[0.0], &unit(), &mut DecisionStreams::new(&["cem-clip"])).unwrap();
+        assert!(free.gaussian.mean[0] > 2.0, "unclipped: {}", free.gaussian.mean[0]);
+        let clipped = CemConfig { action_clip: ActionClip::Bounds, ..config(0.0) };
+        let fit = fit(&clipped, &toy, &[0.0], &unit(), &mut DecisionStreams::new(&["cem-clip"])).unwrap();
+        for it in &fit.iterations {
+            assert_eq!((it.mean[0], it.std[0]), (1.0, 0.0), "every refit at the bound");
+        }
+        assert_eq!(fit.predicted_reward as f32, -4.0, "scored at the clipped action: −(1 − 3)²");
     }
 
     #[test]

@@ -26,7 +26,7 @@ impl PlannerSettings for CemConfig {
         CemConfig::validate_with_model(self, model)
     }
     fn build(&self, bounds: &ActionBounds) -> Box<dyn Planner> {
-        Box::new(CemPlanner::new(self.clone(), bounds.dim()))
+        Box::new(CemPlanner::new(self.clone(), bounds.clone()))
     }
     fn decision_flops(&self, members: usize, flops_per_eval: f64) -> Vec<(&'static str, f64)> {
         vec![("cem", self.flops(members, flops_per_eval))]
@@ -36,21 +36,21 @@ impl PlannerSettings for CemConfig {
 /// The `cem` planner: a CEM fit per decision, the first action of its mean.
 pub struct CemPlanner {
     config: CemConfig,
-    action_dim: usize,
+    bounds: ActionBounds,
 }
 
 impl CemPlanner {
-    pub fn new(config: CemConfig, action_dim: usize) -> Self {
-        Self { config, action_dim }
+    pub fn new(config: CemConfig, bounds: ActionBounds) -> Self {
+        Self { config, bounds }
     }
 }
 
 impl Planner for CemPlanner {
     fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
         let model = model.ok_or(PlanError::NeedsModel("cem"))?;
-        let fit = cem_fit(&self.config, model, obs, self.action_dim, streams)?;
+        let fit = cem_fit(&self.config, model, obs, &self.bounds, streams)?;
         let informed = self.config.lambda > 0.0;
-        let action = fit.gaussian.mean[..self.action_dim].to_vec();
+        let action = fit.gaussian.mean[..self.bounds.dim()].to_vec();
         Ok(Decision {
             action,
             stats: DecisionStats {

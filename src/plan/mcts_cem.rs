@@ -70,10 +70,12 @@ impl Planner for MctsCemPlanner {
         let model = model.ok_or(PlanError::NeedsModel("mcts-cem"))?;
         let (cem, tree) = (&self.config.cem, &self.config.tree);
         let dim = self.bounds.dim();
-        let root = fit(cem, model, obs, dim, streams)?;
+        let root = fit(cem, model, obs, &self.bounds, streams)?;
         let tree_ig = tree.tree_info_gain.then_some((cem.lambda, cem));
-        let source = Marginals(root.gaussian.clone());
-        let result = search(&SearchSpec { config: tree, horizon: cem.horizon, model, source: &source, tree_info_gain: tree_ig }, obs, dim, streams)?;
+        let source = Marginals { gaussian: root.gaussian.clone(), clip: cem.action_clip, bounds: self.bounds.clone() };
+        let rollout_ig = tree.rollout_info_gain.then_some((cem.lambda, cem));
+        let spec = SearchSpec { config: tree, horizon: cem.horizon, model, source: &source, tree_info_gain: tree_ig, rollout_info_gain: rollout_ig };
+        let result = search(&spec, obs, dim, streams)?;
         let action = result.tree.action(result.best).to_vec();
         let mu0 = &root.gaussian.mean[..dim];
         let (low, high) = (&self.bounds.low, &self.bounds.high);
@@ -84,7 +86,7 @@ impl Planner for MctsCemPlanner {
             sigma0: Some(root.gaussian.first_step_std()),
             mu0_distance: Some(distance),
             off_mean: Some(distance > OFF_MEAN),
-            ..tree_stats(&result, root.model_evals, &self.bounds, tree.tree_info_gain)
+            ..tree_stats(&result, root.model_evals, &self.bounds, tree.tree_info_gain || tree.rollout_info_gain)
         };
         Ok(Decision { action, stats, explanation: Explanation { cem: Some(root), search: Some(result) } })
     }
@@ -94,7 +96,8 @@ impl Planner for MctsCemPlanner {
 mod tests {
     use super::*;
     use crate::plan::info_gain::DeltaNormalizer;
-    use crate::plan::PURPOSES;
+    use crate::plan::tree::NodeId;
+    use crate::plan::{ActionClip, PURPOSES};
 
     /// Five members whose predicted changes do not depend on the action: Δ_m = 0.1·m − 0.2, with
     /// variance `var` (0: every EV sample is its member's mean, so EV is one constant for every
@@ -155,6 +158,28 @@ mod tests {
                 assert!(on.stats.info_gain.is_some() && off.stats.info_gain.is_none());
             }
         }
+    }
+
+    #[test]
+    fn with_action_clip_every_tree_action_and_the_action_taken_are_in_bounds() {
+        // Bounds [−0.1, 0.1] around an optimum at a = −0.2 (from s = 0.5): unclipped, the root
+        // Gaussian and so the tree's children leave the bounds; clipped, none does.
+        let model = FixedDeltas { var: 0.01 };
+        let bounds = ActionBounds { low: vec![-0.1], high: vec![0.1] };
+        let go = |clip: ActionClip| {
+            let mut planner = mcts_cem(0.0);
+            planner.config.cem.action_clip = clip;
+            planner.bounds = bounds.clone();
+            planner.plan(&[0.5], Some(&model), &mut DecisionStreams::new(&["clip"])).unwrap()
+        };
+        let inside = |a: f64| (-0.1..=0.1).contains(&a);
+        let free = go(ActionClip::None);
+        let tree = free.explanation.search.as_ref().unwrap();
+        assert!((1..tree.tree.len()).any(|i| !inside(tree.tree.action(NodeId(i as u32))[0])), "the case needs draws beyond the bounds");
+        let clipped = go(ActionClip::Bounds);
+        let tree = &clipped.explanation.search.as_ref().unwrap().tree;
+        assert!((1..tree.len()).all(|i| inside(tree.action(NodeId(i as u32))[0])), "every child action in bounds");
+        assert!(inside(clipped.action[0]) && clipped.explanation.cem.as_ref().unwrap().gaussian.mean.iter().all(|&m| inside(m)));
     }
 
     #[test]

@@ -41,6 +41,9 @@ impl Settings for MctsRandomConfig {
         if self.tree.tree_info_gain {
             return Err(SettingError::new("tree.tree_info_gain", "has no free-energy term in mcts-random (use mcts-cem)"));
         }
+        if self.tree.rollout_info_gain {
+            return Err(SettingError::new("tree.rollout_info_gain", "has no free-energy term in mcts-random (use mcts-cem)"));
+        }
         self.tree.validate()
     }
 }
@@ -69,7 +72,8 @@ impl Planner for MctsRandomPlanner {
     fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
         let model = model.ok_or(PlanError::NeedsModel("mcts-random"))?;
         let bounds = &self.source.0;
-        let spec = SearchSpec { config: &self.config.tree, horizon: self.config.horizon, model, source: &self.source, tree_info_gain: None };
+        let spec =
+            SearchSpec { config: &self.config.tree, horizon: self.config.horizon, model, source: &self.source, tree_info_gain: None, rollout_info_gain: None };
         let result = search(&spec, obs, bounds.dim(), streams)?;
         let (action, stats) = (result.tree.action(result.best).to_vec(), tree_stats(&result, 0, bounds, false));
         Ok(Decision { action, stats, explanation: Explanation { cem: None, search: Some(result) } })

@@ -20,7 +20,7 @@ mod tree;
 mod tree_config;
 
 pub use action_source::{ActionSource, Marginals, Uniform};
-pub use cem::{fit as cem_fit, CemConfig, CemFit, CemIteration, SequenceGaussian};
+pub use cem::{fit as cem_fit, ActionClip, CemConfig, CemFit, CemIteration, SequenceGaussian};
 pub use cem_planner::CemPlanner;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
 pub use error::PlanError;

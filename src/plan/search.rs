@@ -120,12 +120,14 @@ pub struct SearchSpec<'a> {
     pub source: &'a dyn ActionSource,
     /// λ and the estimator's settings when edges carry λ·EV (`tree_info_gain`).
     pub tree_info_gain: Option<(f64, &'a CemConfig)>,
+    /// λ and the estimator's settings when rollout steps carry γ^t·λ·EV_t (`rollout_info_gain`).
+    pub rollout_info_gain: Option<(f64, &'a CemConfig)>,
 }
 
 /// Run `spec.config.simulations` simulations from `root_state`, `leaf_batch` at a time:
 /// `select_batch`, `expand`, `rollout`, `backup`. Child actions come from
-/// `streams.expansion`, rollout actions from `streams.rollout`, the tree's information-gain draws
-/// from `streams.ev_samples`.
+/// `streams.expansion`, rollout actions from `streams.rollout`, the edges' information-gain draws
+/// from `streams.ev_samples`, the rollouts' from `streams.rollout_ev_samples`.
 pub fn search(spec: &SearchSpec, root_state: &[f64], action_dim: usize, streams: &mut DecisionStreams) -> Result<SearchResult, PlanError> {
     let config = spec.config;
     let mut tree = Tree::new(root_state, action_dim, config.children);
@@ -194,24 +196,37 @@ fn expand(spec: &SearchSpec, tree: &mut Tree, expansions: &[(NodeId, NodeId)], s
     Ok(spec.model.members() as u64 * expansions.len() as u64)
 }
 
+/// A rollout's return G = Σ_i γ^i (r_i + λ·EV_i) and its λ·EV part (0 without
+/// `rollout_info_gain`).
+struct RolloutReturn {
+    g: f64,
+    ev: f64,
+}
+
 /// Rollouts from the paths' leaves to the horizon along ensemble means, stepped together:
-/// G = Σ_i γ^i r_i per path (Algorithm 1), actions from the source for each step's depth. Returns
-/// the returns and the member evaluations spent.
-fn rollout(spec: &SearchSpec, tree: &Tree, paths: &[Vec<NodeId>], streams: &mut DecisionStreams) -> Result<(Vec<f64>, u64), PlanError> {
+/// G = Σ_i γ^i r_i per path (Algorithm 1), + γ^i·λ·EV_i with `rollout_info_gain`, actions from the
+/// source for each step's depth. Returns the returns and the member evaluations spent.
+fn rollout(spec: &SearchSpec, tree: &Tree, paths: &[Vec<NodeId>], streams: &mut DecisionStreams) -> Result<(Vec<RolloutReturn>, u64), PlanError> {
     let (config, dim, e) = (spec.config, tree.state_dim, spec.model.members() as u64);
     let leaves: Vec<NodeId> = paths.iter().map(|p| *p.last().expect("a path has the root")).collect();
     let depth = |l: NodeId| tree.depth[l.0 as usize] as usize;
     let steps: Vec<usize> = leaves.iter().map(|&l| spec.horizon.saturating_sub(depth(l)).min(config.rollout_horizon.unwrap_or(usize::MAX))).collect();
     let mut states: Vec<f64> = leaves.iter().flat_map(|&l| tree.state(l).to_vec()).collect();
-    let (mut returns, mut discount, mut evals) = (vec![0.0; leaves.len()], 1.0, 0u64);
+    let mut returns: Vec<RolloutReturn> = leaves.iter().map(|_| RolloutReturn { g: 0.0, ev: 0.0 }).collect();
+    let (mut discount, mut evals) = (1.0, 0u64);
     for t in 0..steps.iter().copied().max().unwrap_or(0) {
         let active: Vec<usize> = (0..leaves.len()).filter(|&i| steps[i] > t).collect();
         let from: Vec<f64> = active.iter().flat_map(|&i| states[i * dim..(i + 1) * dim].to_vec()).collect();
         let actions: Vec<f64> = active.iter().flat_map(|&i| spec.source.sample(depth(leaves[i]) + t, &mut streams.rollout)).collect();
-        let step = mean_steps(spec.model, &from, &actions, active.len(), None, &mut streams.ev_samples)?;
+        let step = mean_steps(spec.model, &from, &actions, active.len(), spec.rollout_info_gain, &mut streams.rollout_ev_samples)?;
         evals += e * active.len() as u64;
         for (j, &i) in active.iter().enumerate() {
-            returns[i] += discount * step.rewards[j];
+            if spec.rollout_info_gain.is_some() {
+                returns[i].g += discount * (step.rewards[j] + step.evs[j]);
+                returns[i].ev += discount * step.evs[j];
+            } else {
+                returns[i].g += discount * step.rewards[j];
+            }
             states[i * dim..(i + 1) * dim].copy_from_slice(&step.next[j * dim..(j + 1) * dim]);
         }
         discount *= config.gamma;
@@ -223,10 +238,10 @@ fn rollout(spec: &SearchSpec, tree: &Tree, paths: &[Vec<NodeId>], streams: &mut 
 /// rewards): each node on a path receives the return of taking its edge, v = r_edge + γ·v_below
 /// (v_below = G at the leaf), and its λ·EV part apart; a visit is counted unless the selection
 /// already counted it (`virtual_visits`, batched leaves).
-fn backup(tree: &mut Tree, paths: &[Vec<NodeId>], returns: &[f64], gamma: f64, virtual_visits: bool) {
-    for (path, &g) in paths.iter().zip(returns) {
-        // `ev`: the λ·EV part of `value` (rollouts carry none).
-        let (mut value, mut ev) = (g, 0.0);
+fn backup(tree: &mut Tree, paths: &[Vec<NodeId>], returns: &[RolloutReturn], gamma: f64, virtual_visits: bool) {
+    for (path, g) in paths.iter().zip(returns) {
+        // `ev`: the λ·EV part of `value` (the rollout's, with `rollout_info_gain`, then the edges').
+        let (mut value, mut ev) = (g.g, g.ev);
         for &n in path.iter().rev() {
             let i = n.0 as usize;
             if n != ROOT {
@@ -287,6 +302,7 @@ mod tests {
     use super::*;
     use crate::plan::action_source::Uniform;
     use crate::plan::info_gain::DeltaNormalizer;
+    use crate::plan::PURPOSES;
     use std::cell::Cell;
 
     /// A deterministic 1-D world: s' = s + a; every member agrees; reward r(s, a).
@@ -327,6 +343,64 @@ mod tests {
         }
     }
 
+    /// Three members that disagree by a fixed amount whatever the state or action: Δ_m = a + 0.1·m,
+    /// variance 0 (so each EV sample is its member's mean and EV one constant); reward a.
+    struct Disagree;
+
+    impl Dynamics for Disagree {
+        fn members(&self) -> usize {
+            3
+        }
+        fn state_dim(&self) -> usize {
+            1
+        }
+        fn step(&self, _states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
+            Ok(((0..3 * n).map(|i| actions[i % n] + 0.1 * (i / n) as f32).collect(), vec![0.0; 3 * n]))
+        }
+        fn reward(&self, _states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
+            Ok((0..3 * n).map(|i| actions[i % n]).collect())
+        }
+        fn delta_normalizer(&self) -> DeltaNormalizer {
+            DeltaNormalizer::identity(1)
+        }
+    }
+
+    #[test]
+    fn rollout_information_gain_adds_the_discounted_lambda_ev_of_every_rollout_step() {
+        // One simulation: the root's one child (depth 1), then a rollout of H − 1 = 3 steps.
+        // Q(child) = r_edge + γ·G, and with the setting G gains Σ_{t<3} γ^t·λ·EV, EV the
+        // constant the one InfoGain helper measures on the members' changes.
+        let cem = CemConfig { samples_per_member: 2, ..CemConfig::default() };
+        let (lambda, gamma) = (0.7, 0.9);
+        let config = TreeConfig { simulations: 1, children: 1, max_depth: 1, gamma, ..TreeConfig::default() };
+        let source = Uniform(ActionBounds { low: vec![-1.0], high: vec![1.0] });
+        let go = |rollout_info_gain: Option<(f64, &CemConfig)>| {
+            let spec = SearchSpec { config: &config, horizon: 4, model: &Disagree, source: &source, tree_info_gain: None, rollout_info_gain };
+            let mut streams = DecisionStreams::new(&["rollout-ev"]);
+            let r = search(&spec, &[0.0], 1, &mut streams).unwrap();
+            (r, streams.positions())
+        };
+        let ((off, off_pos), (on, on_pos), (zero, _)) = (go(None), go(Some((lambda, &cem))), go(Some((0.0, &cem))));
+        let mut gain = InfoGain::new(cem.estimator, cem.samples_per_member);
+        for m in 0..3 {
+            gain.push_member(&[0.5 + 0.1 * m as f32], &[0.0], &DeltaNormalizer::identity(1));
+        }
+        let ev = gain.value(1, &mut crate::rng::stream(&["unused"]));
+        assert!(ev.abs() > 0.1, "the members disagree: EV {ev}");
+        let child = NodeId(1);
+        let expected = gamma * lambda * ev * (1.0 + gamma + gamma * gamma);
+        assert!((on.tree.q(child) - off.tree.q(child) - expected).abs() < 1e-9, "Q gains γ·Σ_t γ^t·λ·EV = {expected}");
+        assert!((on.tree.q_ev(child) - expected).abs() < 1e-9, "and that is Q's λ·EV part");
+        assert_eq!(off.tree.q_ev(child), 0.0);
+        assert_eq!(zero.tree.q(child).to_bits(), off.tree.q(child).to_bits(), "λ = 0: the same returns, bit for bit");
+        let purpose = |name: &str| PURPOSES.iter().position(|p| *p == name).unwrap();
+        assert_eq!(off_pos[purpose("rollout-ev-samples")], 0);
+        assert!(on_pos[purpose("rollout-ev-samples")] > 0, "its draws come from their own stream");
+        for (i, p) in PURPOSES.iter().enumerate().filter(|(_, p)| **p != "rollout-ev-samples") {
+            assert_eq!(off_pos[i], on_pos[i], "{p}: no other stream moves");
+        }
+    }
+
     fn tree_config(simulations: usize, children: usize, max_depth: usize) -> TreeConfig {
         TreeConfig { simulations, children, max_depth, c: 1.0, gamma: 0.5, rollout_horizon: Some(0), ..TreeConfig::default() }
     }
@@ -337,7 +411,7 @@ mod tests {
         let model = Line { reward: |_, a| a };
         let source = Scripted { actions: vec![0.5, -0.25, 0.125], next: Cell::new(0) };
         let r = search(
-            &SearchSpec { config: &tree_config(3, 2, 2), horizon: 2, model: &model, source: &source, tree_info_gain: None },
+            &SearchSpec { config: &tree_config(3, 2, 2), horizon: 2, model: &model, source: &source, tree_info_gain: None, rollout_info_gain: None },
             &[0.0],
             1,
             &mut DecisionStreams::new(&["t"]),
@@ -387,7 +461,7 @@ mod tests {
         let mut found = 0;
         for seed in 0..10 {
             let r = search(
-                &SearchSpec { config: &config, horizon: 3, model: &model, source: &Uniform(bounds.clone()), tree_info_gain: None },
+                &SearchSpec { config: &config, horizon: 3, model: &model, source: &Uniform(bounds.clone()), tree_info_gain: None, rollout_info_gain: None },
                 &[0.0],
                 1,
                 &mut DecisionStreams::new(&["narrow", &seed.to_string()]),
@@ -405,7 +479,7 @@ mod tests {
         // With two simulations the choice is the first child, good or not.
         let tiny = TreeConfig { simulations: 2, ..config };
         let r = search(
-            &SearchSpec { config: &tiny, horizon: 3, model: &model, source: &Uniform(bounds), tree_info_gain: None },
+            &SearchSpec { config: &tiny, horizon: 3, model: &model, source: &Uniform(bounds), tree_info_gain: None, rollout_info_gain: None },
             &[0.0],
             1,
             &mut DecisionStreams::new(&["narrow", "tiny"]),
@@ -421,7 +495,7 @@ mod tests {
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 50, children: 3, max_depth: 3, ..TreeConfig::default() };
         let r = search(
-            &SearchSpec { config: &config, horizon: 5, model: &model, source: &Uniform(bounds), tree_info_gain: None },
+            &SearchSpec { config: &config, horizon: 5, model: &model, source: &Uniform(bounds), tree_info_gain: None, rollout_info_gain: None },
             &[0.0],
             1,
             &mut DecisionStreams::new(&["golden"]),
@@ -443,7 +517,7 @@ mod tests {
         for seed in 0..10 {
             let go = || {
                 search(
-                    &SearchSpec { config: &config, horizon: 3, model: &model, source: &Uniform(bounds.clone()), tree_info_gain: None },
+                    &SearchSpec { config: &config, horizon: 3, model: &model, source: &Uniform(bounds.clone()), tree_info_gain: None, rollout_info_gain: None },
                     &[0.0],
                     1,
                     &mut DecisionStreams::new(&["narrow-batched", &seed.to_string()]),
@@ -471,7 +545,7 @@ mod tests {
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 50, children: 3, max_depth: 3, ..TreeConfig::default() };
         let one = search(
-            &SearchSpec { config: &config, horizon: 5, model: &model, source: &Uniform(bounds.clone()), tree_info_gain: None },
+            &SearchSpec { config: &config, horizon: 5, model: &model, source: &Uniform(bounds.clone()), tree_info_gain: None, rollout_info_gain: None },
             &[0.0],
             1,
             &mut DecisionStreams::new(&["golden"]),
@@ -480,7 +554,7 @@ mod tests {
         assert_eq!((one.tree.len(), one.tree.max_depth(), one.tree.visits[0]), GOLDEN_SHAPE);
         let batched = TreeConfig { leaf_batch: 5, ..config };
         let five = search(
-            &SearchSpec { config: &batched, horizon: 5, model: &model, source: &Uniform(bounds), tree_info_gain: None },
+            &SearchSpec { config: &batched, horizon: 5, model: &model, source: &Uniform(bounds), tree_info_gain: None, rollout_info_gain: None },
             &[0.0],
             1,
             &mut DecisionStreams::new(&["golden"]),

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::rng::stream;
 
 /// The purposes, in the order [`DecisionStreams::new`] keys them.
-pub const PURPOSES: [&str; 6] = ["cem-candidates", "ev-samples", "particles", "tree-expansion", "tree-rollout", "random-action"];
+pub const PURPOSES: [&str; 7] = ["cem-candidates", "ev-samples", "particles", "tree-expansion", "tree-rollout", "random-action", "rollout-ev-samples"];
 
 pub struct DecisionStreams {
     /// CEM's candidate action sequences.
@@ -26,6 +26,9 @@ pub struct DecisionStreams {
     pub rollout: ChaCha8Rng,
     /// A uniform random action (the `random` planner, seed episodes).
     pub action: ChaCha8Rng,
+    /// The information gain's draws inside the tree's rollouts (`rollout_info_gain`): a stream
+    /// of their own, so switching it on moves no other draw.
+    pub rollout_ev_samples: ChaCha8Rng,
 }
 
 impl DecisionStreams {
@@ -37,13 +40,13 @@ impl DecisionStreams {
             stream(&parts)
         });
         let mut next = || streams.next().expect("one stream per purpose");
-        Self { candidates: next(), ev_samples: next(), particles: next(), expansion: next(), rollout: next(), action: next() }
+        Self { candidates: next(), ev_samples: next(), particles: next(), expansion: next(), rollout: next(), action: next(), rollout_ev_samples: next() }
     }
 
     /// How many 32-bit words each stream has handed out, in [`PURPOSES`] order: what a test
     /// compares to show two decisions consumed the same draws.
-    pub fn positions(&self) -> [u128; 6] {
-        [&self.candidates, &self.ev_samples, &self.particles, &self.expansion, &self.rollout, &self.action].map(|r| r.get_word_pos())
+    pub fn positions(&self) -> [u128; 7] {
+        [&self.candidates, &self.ev_samples, &self.particles, &self.expansion, &self.rollout, &self.action, &self.rollout_ev_samples].map(|r| r.get_word_pos())
     }
 }
 
@@ -57,10 +60,11 @@ mod tests {
         let mut a = DecisionStreams::new(&["env", "planner", "0", "3", "7"]);
         let mut b = DecisionStreams::new(&["env", "planner", "0", "3", "8"]);
         let firsts = |s: &mut DecisionStreams| {
-            [&mut s.candidates, &mut s.ev_samples, &mut s.particles, &mut s.expansion, &mut s.rollout, &mut s.action].map(|r| r.next_u64())
+            [&mut s.candidates, &mut s.ev_samples, &mut s.particles, &mut s.expansion, &mut s.rollout, &mut s.action, &mut s.rollout_ev_samples]
+                .map(|r| r.next_u64())
         };
         let (fa, fb) = (firsts(&mut a), firsts(&mut b));
-        for i in 0..6 {
+        for i in 0..PURPOSES.len() {
             assert_ne!(fa[i], fb[i], "{}: another step, another stream", PURPOSES[i]);
             for j in 0..i {
                 assert_ne!(fa[i], fa[j], "{} and {} differ", PURPOSES[i], PURPOSES[j]);

@@ -42,6 +42,12 @@ pub struct TreeConfig {
     /// Add λ·EV of the expansion to the edge reward (MCTS-CEM only; off by default).
     #[serde(default)]
     pub tree_info_gain: bool,
+    /// Add γ^t·λ·EV_t to the rollout return G = Σ_t γ^t r_t (MCTS-CEM only; off by default; λ
+    /// and the estimator the root fit's). With `tree_info_gain` every step of a simulation
+    /// carries the epistemic value: the reading of the paper's prose (abstract, §4), where
+    /// Algorithm 1 backs up rewards only. Left out of the configuration hash when off.
+    #[serde(default, skip_serializing_if = "TreeConfig::is_off")]
+    pub rollout_info_gain: bool,
     /// Simulations whose expansions and rollouts are evaluated together, in one model call per
     /// step (1: Algorithm 1 exactly, one simulation at a time). Within a batch each selection
     /// sees the earlier ones' visits (a virtual visit of value 0), backups come after.
@@ -75,6 +81,9 @@ impl TreeConfig {
     /// option existed keep theirs.
     fn is_one(n: &usize) -> bool {
         *n == 1
+    }
+    fn is_off(b: &bool) -> bool {
+        !*b
     }
 
     /// Matmul FLOPs of one search: every simulation's rollout of `horizon` steps through every member.

@@ -1,0 +1,163 @@
+//! Readings: a manifest that names a `base` inherits what it does not give, runs only the
+//! planners it lists, and is paired per seed with the base's trials of the others. The pairing
+//! is valid because a trial's streams never name its manifest: a reading whose one change is a
+//! no-op reproduces its base's trial byte for byte.
+
+use crate::common::*;
+use mcts_cem::experiment::Manifest;
+use mcts_cem::plan::MctsCemConfig;
+
+const BASE: &str = r#"
+name = "base"
+seeds = [4, 9]
+planned_episodes = 2
+seed_episodes = 1
+
+[[envs]]
+name = "pendulum"
+episode_steps = 30
+action_repeat = 3
+
+[model]
+ensemble_size = 3
+hidden = 8
+epochs = 2
+batch_size = 8
+
+[[planners]]
+kind = "cem"
+label = "cem"
+horizon = 3
+iterations = 2
+candidates = 12
+top_k = 3
+
+[[planners]]
+kind = "mcts-cem"
+label = "mcts-cem"
+[planners.cem]
+horizon = 3
+iterations = 2
+candidates = 12
+top_k = 3
+[planners.tree]
+simulations = 6
+children = 2
+max_depth = 2
+"#;
+
+/// `experiments/base.toml` and a reading in `experiments/readings/` naming it from the root.
+fn layout(reading: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("experiments/readings")).unwrap();
+    write_manifest(&dir.path().join("experiments"), "base.toml", BASE);
+    let path = write_manifest(&dir.path().join("experiments/readings"), "r.toml", reading);
+    (dir, path)
+}
+
+const SIMS: &str = r#"
+name = "r"
+base = "experiments/base.toml"
+[[planners]]
+kind = "mcts-cem"
+label = "mcts-cem"
+[planners.cem]
+horizon = 3
+iterations = 2
+candidates = 12
+top_k = 3
+[planners.tree]
+simulations = 9
+children = 2
+max_depth = 2
+"#;
+
+#[test]
+fn a_reading_inherits_what_it_does_not_give_and_runs_only_its_planners() {
+    let (_dir, path) = layout(SIMS);
+    let reading = Manifest::load(&path).unwrap();
+    let base = reading.base.as_deref().expect("the base is resolved");
+    assert_eq!(base.name, "base");
+    assert_eq!(base.path, std::path::Path::new("experiments/base.toml"), "named as written, from the repository root");
+    assert_eq!((reading.seeds.clone(), reading.planned_episodes, reading.seed_episodes), (vec![4, 9], 2, 1));
+    assert_eq!(reading.envs.len(), 1);
+    assert_eq!(reading.envs[0].config, base.envs[0].config);
+    assert_eq!(reading.model.as_ref().unwrap().config, base.model.as_ref().unwrap().config);
+    let trials = reading.trials().unwrap();
+    let ids: Vec<String> = trials.iter().map(|t| t.id()).collect();
+    assert_eq!(ids, ["pendulum/mcts-cem/seed-4", "pendulum/mcts-cem/seed-9"], "only the reading's planners run");
+    assert!(trials.iter().all(|t| t.manifest == "r"), "its results go to results/r/");
+    assert_eq!(trials[0].planner.get::<MctsCemConfig>().unwrap().tree.simulations, 9);
+    assert_eq!(reading.paired_labels(), ["mcts-cem", "cem"], "its own planners, then the base's it does not replace");
+}
+
+#[test]
+fn a_label_only_entry_is_the_base_planner_unchanged() {
+    let text = "name = \"r\"\nbase = \"experiments/base.toml\"\n[[envs]]\nname = \"pendulum\"\nepisode_steps = 30\naction_repeat = 2\n\
+                [[planners]]\nlabel = \"cem\"\n[[planners]]\nlabel = \"mcts-cem\"\n";
+    let (_dir, path) = layout(text);
+    let reading = Manifest::load(&path).unwrap();
+    let base = reading.base.as_deref().unwrap();
+    for (mine, theirs) in reading.planners.iter().zip(&base.planners) {
+        assert_eq!((&mine.label, &mine.config), (&theirs.label, &theirs.config));
+    }
+    assert_eq!(reading.envs[0].config.action_repeat(), 2, "the reading's own [[envs]] replaces the base's");
+}
+
+#[test]
+fn bad_readings_name_the_file_and_the_key() {
+    let cases = [
+        ("a base that does not exist", SIMS.replace("experiments/base.toml", "experiments/nope.toml"), "`base`"),
+        (
+            "a label the base does not have",
+            SIMS.replace("kind = \"mcts-cem\"\nlabel = \"mcts-cem\"\n[planners.cem]", "label = \"mcts-x\"\n[planners.cem]"),
+            "`kind`",
+        ),
+        (
+            "a label-only entry the base does not have",
+            "name = \"r\"\nbase = \"experiments/base.toml\"\n[[planners]]\nlabel = \"mcts-random\"\n".to_string(),
+            "names no planner of the base",
+        ),
+        (
+            "an environment change without every planner",
+            SIMS.replace("[[planners]]", "[[envs]]\nname = \"pendulum\"\nepisode_steps = 30\naction_repeat = 2\n[[planners]]"),
+            "missing: \"cem\"",
+        ),
+        ("a seed change without every planner", SIMS.replace("[[planners]]", "seeds = 1\n[[planners]]"), "key `base`"),
+        ("no base and no seeds", SIMS.replace("base = \"experiments/base.toml\"\n", ""), "`seeds`"),
+    ];
+    for (what, text, expected) in cases {
+        let (_dir, path) = layout(&text);
+        let err = Manifest::load(&path).expect_err(what).message;
+        assert!(err.starts_with(&path.display().to_string()), "{what}: the message names the file: {err}");
+        assert!(err.contains(expected), "{what}: {err}");
+    }
+}
+
+#[test]
+fn bases_cannot_form_a_cycle() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = "name = \"a\"\nbase = \"b.toml\"\n[[planners]]\nkind = \"random\"\n";
+    let b = "name = \"b\"\nbase = \"a.toml\"\n[[planners]]\nkind = \"random\"\n";
+    write_manifest(dir.path(), "b.toml", b);
+    let path = write_manifest(dir.path(), "a.toml", a);
+    let err = Manifest::load(&path).unwrap_err().message;
+    assert!(err.contains("cycle"), "{err}");
+}
+
+#[test]
+fn a_reading_whose_one_change_is_a_no_op_reproduces_its_base_trial_byte_for_byte() {
+    let noop = SIMS.replace("simulations = 9", "simulations = 6");
+    let (dir, path) = layout(&noop);
+    let results = dir.path().join("results");
+    let base_out = run(&dir.path().join("experiments/base.toml"), &results, &["--only", "seed-4"], &[]);
+    assert!(base_out.status.success(), "{}", stderr(&base_out));
+    let out = run(&path, &results, &["--only", "seed-4"], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!results.join("r/pendulum/cem").exists(), "the reading runs only its own planners");
+    for file in ["seed-4.csv", "trajectory-4.csv"] {
+        let mine = std::fs::read(results.join("r/pendulum/mcts-cem").join(file)).unwrap();
+        let theirs = std::fs::read(results.join("base/pendulum/mcts-cem").join(file)).unwrap();
+        assert!(mine == theirs, "{file}: the reading's trial differs from its base's");
+    }
+}
