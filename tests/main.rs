@@ -20,6 +20,7 @@ mod pendulum_oracle;
 mod planners;
 mod readings;
 mod resume;
+mod switches;
 mod toy_planner;
 mod trajectory;
 mod verify;

@@ -19,7 +19,7 @@ episode_steps = 30
 action_repeat = 3
 
 [model]
-ensemble_size = 3
+ensemble_size = 4
 hidden = 8
 epochs = 2
 batch_size = 8
@@ -46,18 +46,19 @@ children = 2
 max_depth = 2
 "#;
 
-/// `experiments/base.toml` and a reading in `experiments/readings/` naming it from the root.
+/// `experiments/paper/base.toml` and a reading in `experiments/readings/` naming it from the root.
 fn layout(reading: &str) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("experiments/readings")).unwrap();
-    write_manifest(&dir.path().join("experiments"), "base.toml", BASE);
+    std::fs::create_dir_all(dir.path().join("experiments/paper")).unwrap();
+    write_manifest(&dir.path().join("experiments/paper"), "base.toml", BASE);
     let path = write_manifest(&dir.path().join("experiments/readings"), "r.toml", reading);
     (dir, path)
 }
 
 const SIMS: &str = r#"
 name = "r"
-base = "experiments/base.toml"
+base = "experiments/paper/base.toml"
 [[planners]]
 kind = "mcts-cem"
 label = "mcts-cem"
@@ -78,7 +79,7 @@ fn a_reading_inherits_what_it_does_not_give_and_runs_only_its_planners() {
     let reading = Manifest::load(&path).unwrap();
     let base = reading.base.as_deref().expect("the base is resolved");
     assert_eq!(base.name, "base");
-    assert_eq!(base.path, std::path::Path::new("experiments/base.toml"), "named as written, from the repository root");
+    assert_eq!(base.path, std::path::Path::new("experiments/paper/base.toml"), "named as written, from the repository root");
     assert_eq!((reading.seeds.clone(), reading.planned_episodes, reading.seed_episodes), (vec![4, 9], 2, 1));
     assert_eq!(reading.envs.len(), 1);
     assert_eq!(reading.envs[0].config, base.envs[0].config);
@@ -93,7 +94,7 @@ fn a_reading_inherits_what_it_does_not_give_and_runs_only_its_planners() {
 
 #[test]
 fn a_label_only_entry_is_the_base_planner_unchanged() {
-    let text = "name = \"r\"\nbase = \"experiments/base.toml\"\n[[envs]]\nname = \"pendulum\"\nepisode_steps = 30\naction_repeat = 2\n\
+    let text = "name = \"r\"\nbase = \"experiments/paper/base.toml\"\n[[envs]]\nname = \"pendulum\"\nepisode_steps = 30\naction_repeat = 2\n\
                 [[planners]]\nlabel = \"cem\"\n[[planners]]\nlabel = \"mcts-cem\"\n";
     let (_dir, path) = layout(text);
     let reading = Manifest::load(&path).unwrap();
@@ -107,7 +108,7 @@ fn a_label_only_entry_is_the_base_planner_unchanged() {
 #[test]
 fn bad_readings_name_the_file_and_the_key() {
     let cases = [
-        ("a base that does not exist", SIMS.replace("experiments/base.toml", "experiments/nope.toml"), "`base`"),
+        ("a base that does not exist", SIMS.replace("experiments/paper/base.toml", "experiments/nope.toml"), "`base`"),
         (
             "a label the base does not have",
             SIMS.replace("kind = \"mcts-cem\"\nlabel = \"mcts-cem\"\n[planners.cem]", "label = \"mcts-x\"\n[planners.cem]"),
@@ -115,7 +116,7 @@ fn bad_readings_name_the_file_and_the_key() {
         ),
         (
             "a label-only entry the base does not have",
-            "name = \"r\"\nbase = \"experiments/base.toml\"\n[[planners]]\nlabel = \"mcts-random\"\n".to_string(),
+            "name = \"r\"\nbase = \"experiments/paper/base.toml\"\n[[planners]]\nlabel = \"mcts-random\"\n".to_string(),
             "names no planner of the base",
         ),
         (
@@ -124,7 +125,7 @@ fn bad_readings_name_the_file_and_the_key() {
             "missing: \"cem\"",
         ),
         ("a seed change without every planner", SIMS.replace("[[planners]]", "seeds = 1\n[[planners]]"), "key `base`"),
-        ("no base and no seeds", SIMS.replace("base = \"experiments/base.toml\"\n", ""), "`seeds`"),
+        ("no base and no seeds", SIMS.replace("base = \"experiments/paper/base.toml\"\n", ""), "`seeds`"),
     ];
     for (what, text, expected) in cases {
         let (_dir, path) = layout(&text);
@@ -150,7 +151,7 @@ fn a_reading_whose_one_change_is_a_no_op_reproduces_its_base_trial_byte_for_byte
     let noop = SIMS.replace("simulations = 9", "simulations = 6");
     let (dir, path) = layout(&noop);
     let results = dir.path().join("results");
-    let base_out = run(&dir.path().join("experiments/base.toml"), &results, &["--only", "seed-4"], &[]);
+    let base_out = run(&dir.path().join("experiments/paper/base.toml"), &results, &["--only", "seed-4"], &[]);
     assert!(base_out.status.success(), "{}", stderr(&base_out));
     let out = run(&path, &results, &["--only", "seed-4"], &[]);
     assert!(out.status.success(), "{}", stderr(&out));
@@ -160,4 +161,39 @@ fn a_reading_whose_one_change_is_a_no_op_reproduces_its_base_trial_byte_for_byte
         let theirs = std::fs::read(results.join("base/pendulum/mcts-cem").join(file)).unwrap();
         assert!(mine == theirs, "{file}: the reading's trial differs from its base's");
     }
+}
+
+#[test]
+fn a_reading_is_analysed_with_its_bases_trials_and_shown_beside_the_run() {
+    let (dir, path) = layout(SIMS);
+    let (results, report) = (dir.path().join("results"), dir.path().join("report"));
+    for manifest in [dir.path().join("experiments/paper/base.toml"), path] {
+        let out = run(&manifest, &results, &[], &[]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    for name in ["base", "r"] {
+        let out = bin().arg("analyze").arg(results.join(name)).arg("--report").arg(&report).output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let verdicts: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(report.join("r/verdicts.json")).unwrap()).unwrap();
+    let base: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(report.join("base/verdicts.json")).unwrap()).unwrap();
+    assert_eq!(verdicts["kind"], "reading");
+    assert_eq!(verdicts["bases"], serde_json::json!(["base"]));
+    assert_eq!(verdicts["budget"], "the paper's", "a reading takes its budget words from its base");
+    // The reading's CEM seeds are the base's, read from results/base/.
+    let cem = |v: &serde_json::Value| -> Vec<serde_json::Value> { v["seeds"].as_array().unwrap().iter().filter(|s| s["planner"] == "cem").cloned().collect() };
+    assert_eq!(cem(&verdicts).len(), 2);
+    assert_eq!(cem(&verdicts), cem(&base));
+    let no_better = |v: &serde_json::Value| v["claims"].as_array().unwrap().iter().find(|c| c["claim"] == "mcts-cem not significantly > cem").cloned().unwrap();
+    let (mine, theirs) = (no_better(&verdicts), no_better(&base));
+    assert_eq!(mine["difference"]["n"], 2, "paired over both seeds: {mine}");
+    assert_ne!(mine["difference"], theirs["difference"], "9 simulations are not 6");
+    let windows: Vec<&str> = mine["windows"].as_array().unwrap().iter().map(|w| w["window"].as_str().unwrap()).collect();
+    assert_eq!(windows, ["last half", "all planned"]);
+    let front = std::fs::read_to_string(report.join("README.md")).unwrap();
+    let table = front.split("### base and its readings").nth(1).expect("a readings table for the run");
+    let row = table.lines().find(|l| l.contains("mcts-cem not significantly > cem")).expect("the claim's row");
+    assert_eq!(row.matches("n = 2").count(), 2, "the run's cell and the reading's: {row}");
+    let claims = front.split("## Readings").next().unwrap();
+    assert!(!claims.contains("[r/pendulum.svg]"), "the claims table stays the run's own");
 }

@@ -15,9 +15,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::metrics::{Comparison, PlannerRow, METRICS};
-use super::stats::{Difference, Interval};
-use super::success::SUCCESS_METRICS;
+use super::metrics::{paired, Comparison, PlannerRow, SeedMetrics, METRICS, RETURN_WINDOWS};
+use super::stats::{t_interval, Difference, Interval};
+use super::success::{SUCCESS_METRICS, SUCCESS_WINDOW};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Relation {
@@ -118,6 +118,46 @@ pub struct TestedClaim {
     pub difference: Option<Difference>,
     /// The equivalence margin M, where the claim has one.
     pub margin: Option<f64>,
+    /// The same paired difference over other windows of planned episodes: shown beside the
+    /// verdict, never used for it (the rule stays as pre-stated).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub windows: Vec<WindowDifference>,
+}
+
+/// A − B of a claim's figure over another window ("last half", "all planned").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowDifference {
+    pub window: String,
+    pub difference: Difference,
+}
+
+/// Every trial's figures over the other windows: returns ([`super::metrics::window_metrics`])
+/// and Sparse Mountain Car's success ([`super::success::window_success`]).
+#[derive(Default)]
+pub struct Windows {
+    pub returns: Vec<SeedMetrics>,
+    pub success: Vec<SeedMetrics>,
+}
+
+impl Windows {
+    /// A − B in `env` of `metric` over each other window that has paired seeds.
+    fn differences(&self, env: &str, a: &str, b: &str, metric: &str) -> Vec<WindowDifference> {
+        let sets: Vec<(&str, &[SeedMetrics], usize)> = if metric == LAST_20 {
+            RETURN_WINDOWS.iter().enumerate().map(|(k, w)| (*w, self.returns.as_slice(), k)).collect()
+        } else if metric == EARLY || metric == LATE {
+            vec![(SUCCESS_WINDOW, self.success.as_slice(), 0)]
+        } else if metric == LATE_STEPS {
+            vec![(SUCCESS_WINDOW, self.success.as_slice(), 1)]
+        } else {
+            Vec::new()
+        };
+        sets.into_iter()
+            .filter_map(|(window, set, k)| {
+                let d = paired(set, env, a, b, k);
+                (!d.is_empty()).then(|| WindowDifference { window: window.into(), difference: t_interval(&d).into() })
+            })
+            .collect()
+    }
 }
 
 /// The verdict of one relation on an interval; `margin` is M for [`Relation::Within`].
@@ -161,8 +201,8 @@ fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, Str
 }
 
 /// Every test of every claim about `envs`, judged on `comparisons` (paired differences) and
-/// `rows` (per planner means, for margins).
-pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerRow]) -> Vec<TestedClaim> {
+/// `rows` (per planner means, for margins); each shown over the other `windows` too.
+pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerRow], windows: &Windows) -> Vec<TestedClaim> {
     let mut out = Vec::new();
     for claim in CLAIMS.iter().filter(|c| envs.contains(&c.env)) {
         for &(a, b, relation, metric) in claim.tests {
@@ -179,6 +219,7 @@ pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerR
                 Relation::Within(fraction) => format!("{a} ≈ {b} (within ±M, M = {:.0}% of the magnitude of {b}'s mean)", fraction * 100.0),
             };
             let found = comparisons.iter().find(|c| c.env == claim.env && c.a == a && c.b == b && c.metric == metric);
+            let windows = windows.differences(claim.env, a, b, metric);
             let tested = match found {
                 None => TestedClaim {
                     env: claim.env.into(),
@@ -188,10 +229,20 @@ pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerR
                     reason: "no complete trials of both planners".into(),
                     difference: None,
                     margin,
+                    windows,
                 },
                 Some(c) => {
                     let (verdict, reason) = judge(relation, &c.interval, margin);
-                    TestedClaim { env: claim.env.into(), claim: text, metric: metric.into(), verdict, reason, difference: Some(c.interval.into()), margin }
+                    TestedClaim {
+                        env: claim.env.into(),
+                        claim: text,
+                        metric: metric.into(),
+                        verdict,
+                        reason,
+                        difference: Some(c.interval.into()),
+                        margin,
+                        windows,
+                    }
                 }
             };
             out.push(tested);
@@ -203,6 +254,14 @@ pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerR
 /// "mean [low, high] (n = …)", or "–" when not run.
 pub fn difference_words(t: &TestedClaim) -> String {
     t.difference.map_or("–".into(), |d| d.words(2, false))
+}
+
+/// "last half: mean [low, high]; all planned: …", or "–" where there are none.
+pub fn window_words(t: &TestedClaim) -> String {
+    if t.windows.is_empty() {
+        return "–".into();
+    }
+    t.windows.iter().map(|w| format!("{}: {}", w.window, w.difference.words(2, false))).collect::<Vec<_>>().join("; ")
 }
 
 /// Markdown paragraphs, one per claim with tests in `tested`.
@@ -275,7 +334,7 @@ mod tests {
             interval: t_interval(&diffs),
             method: "",
         }];
-        let t = tested_claims(&["halfcheetah-flip", "halfcheetah-run"], &comparisons, &rows);
+        let t = tested_claims(&["halfcheetah-flip", "halfcheetah-run"], &comparisons, &rows, &Windows::default());
         assert_eq!(t[0].env, "halfcheetah-run");
         assert_eq!((t[0].verdict, t[1].verdict), (Verdict::NotRun, Verdict::NotRun));
         let flip = &t[2];

@@ -10,7 +10,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use super::ablation::VariantComparison;
-use super::claims::{difference_words, tested_claims, TestedClaim, CLAIMS};
+use super::claims::{difference_words, tested_claims, window_words, TestedClaim, CLAIMS};
 use super::metrics::{SeedMetrics, METRICS};
 use super::stats::{t_interval, Difference, Interval};
 
@@ -27,6 +27,9 @@ pub enum ManifestKind {
     Reduced,
     /// `experiments/ablations/`: one finding line per ablation.
     Ablation,
+    /// `experiments/readings/`: the claims tested again under one of the paper's open readings
+    /// (or the reduced budget's choices), paired with the base's trials; shown beside the base.
+    Reading,
     Other,
 }
 
@@ -37,12 +40,13 @@ impl ManifestKind {
             Some("paper") => ManifestKind::Paper,
             Some("paper-2core") => ManifestKind::Reduced,
             Some("ablations") => ManifestKind::Ablation,
+            Some("readings") => ManifestKind::Reading,
             _ => ManifestKind::Other,
         }
     }
 
     pub fn tests_claims(self) -> bool {
-        matches!(self, ManifestKind::Paper | ManifestKind::Reduced)
+        matches!(self, ManifestKind::Paper | ManifestKind::Reduced | ManifestKind::Reading)
     }
 }
 
@@ -95,9 +99,45 @@ pub struct Verdicts {
     pub seeds: Vec<SeedValue>,
     /// The seeds the manifest asks for, when it is readable here.
     pub expected_seeds: Option<usize>,
+    /// A reading's chain of bases, nearest first, by manifest name; the last is the run whose
+    /// claims table rows the reading is shown beside.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bases: Vec<String>,
+}
+
+/// What a reading's analysis knows of its manifest: its bases' names, nearest first, and the
+/// budget words of the run at the root of the chain.
+pub struct ReadingOf {
+    pub bases: Vec<String>,
+    pub budget: String,
+}
+
+impl ReadingOf {
+    /// The root base's budget words (the paper's, or the reduced values its text marks), less
+    /// the values the reading's own text marks `# THE READING`.
+    pub fn new(manifest: &crate::experiment::Manifest, reading_text: &str) -> ReadingOf {
+        let bases: Vec<String> = manifest.bases().map(|b| b.name.clone()).collect();
+        let root = manifest.bases().last().expect("a reading has a base");
+        let changed = marked_values(reading_text, "THE READING");
+        let budget = match ManifestKind::of(&root.path.to_string_lossy()) {
+            ManifestKind::Reduced => {
+                let text = std::fs::read_to_string(&root.path).unwrap_or_default();
+                let kept: Vec<String> = marked_values(&text, "REDUCED").into_iter().filter(|v| !changed.iter().any(|c| key(c) == key(v))).collect();
+                format!("reduced, its base's: {}", kept.join(", "))
+            }
+            _ => "the paper's".into(),
+        };
+        ReadingOf { bases, budget }
+    }
+}
+
+/// The setting's key in "key value".
+fn key(value: &str) -> &str {
+    value.split(' ').next().unwrap_or("")
 }
 
 impl Verdicts {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         manifest: &str,
         manifest_file: &str,
@@ -106,6 +146,7 @@ impl Verdicts {
         claims: Vec<TestedClaim>,
         ablations: &[VariantComparison],
         metrics: &[SeedMetrics],
+        reading: Option<ReadingOf>,
     ) -> Verdicts {
         let kind = ManifestKind::of(manifest_file);
         let last_20 = METRICS[1];
@@ -115,29 +156,37 @@ impl Verdicts {
             Vec::new()
         };
         let seeds = metrics.iter().map(|m| SeedValue { env: m.env.clone(), planner: m.planner.clone(), seed: m.seed, last_20: m.values[1] }).collect();
-        let budget = match kind {
-            ManifestKind::Reduced => manifest_text.map(reduced_values).map_or("reduced (see the manifest)".into(), |v| format!("reduced: {v}")),
-            _ => "the paper's".into(),
+        let (budget, bases) = match (kind, reading) {
+            (_, Some(r)) => (r.budget, r.bases),
+            (ManifestKind::Reduced, None) => {
+                (manifest_text.map(reduced_values).map_or("reduced (see the manifest)".into(), |v| format!("reduced: {v}")), Vec::new())
+            }
+            _ => ("the paper's".into(), Vec::new()),
         };
-        Verdicts { manifest: manifest.into(), manifest_file: manifest_file.into(), kind, budget, claims, ablations, seeds, expected_seeds }
+        Verdicts { manifest: manifest.into(), manifest_file: manifest_file.into(), kind, budget, claims, ablations, seeds, expected_seeds, bases }
     }
 }
 
 /// The values a reduced-budget manifest's text marks `# REDUCED` ("planned_episodes 30, epochs
 /// 25"), each once, in the file's order.
 fn reduced_values(text: &str) -> String {
+    marked_values(text, "REDUCED").join(", ")
+}
+
+/// "key value" of every setting whose comment starts with `marker`, each once, in order.
+fn marked_values(text: &str, marker: &str) -> Vec<String> {
     let mut values: Vec<String> = Vec::new();
     for line in text.lines() {
         let Some((setting, comment)) = line.split_once('#') else { continue };
         let Some((key, value)) = setting.split_once('=') else { continue };
-        if comment.trim_start().starts_with("REDUCED") {
+        if comment.trim_start().starts_with(marker) {
             let v = format!("{} {}", key.trim(), value.trim());
             if !values.contains(&v) {
                 values.push(v);
             }
         }
     }
-    values.join(", ")
+    values
 }
 
 fn read_verdicts(dir: &Path) -> Option<Verdicts> {
@@ -150,18 +199,21 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
     out.push_str(
         "\n## The paper's claims\n\nOne row per test of a claim (`analysis/claims.rs` says how each relation is judged). \
          The difference is A − B of the figure named, over paired seeds (planners meet the same initial states), with \
-         its 95% t interval.\n\n",
+         its 95% t interval. *Other windows* shows the same paired difference over other spans of the planned \
+         episodes (the last half and all of them; for Sparse Mountain Car's success and steps all of them): shown for \
+         how much the verdict leans on its window, never used for it (the rule stays as pre-stated). Readings of \
+         the paper's open choices are in the next section; this table is the runs' own.\n\n",
     );
-    out.push_str("| environment | the paper's claim, as tested | metric | verdict | A − B: mean [95% CI] | budget | figure |\n");
-    out.push_str("|---|---|---|---|---|---|---|\n");
+    out.push_str("| environment | the paper's claim, as tested | metric | verdict | A − B: mean [95% CI] | other windows (not judged) | budget | figure |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|\n");
     for claim in CLAIMS {
         let mut rows: Vec<(&str, &Verdicts, &TestedClaim)> = Vec::new();
-        for (name, v) in analysed {
+        for (name, v) in analysed.iter().filter(|(_, v)| v.kind != ManifestKind::Reading) {
             rows.extend(v.claims.iter().filter(|t| t.env == claim.env).map(|t| (name.as_str(), v, t)));
         }
         if rows.is_empty() {
-            for t in tested_claims(&[claim.env], &[], &[]) {
-                writeln!(out, "| {} | {} | {} | {} | – | – | – |", t.env, t.claim, t.metric, t.verdict.words()).unwrap();
+            for t in tested_claims(&[claim.env], &[], &[], &Default::default()) {
+                writeln!(out, "| {} | {} | {} | {} | – | – | – | – |", t.env, t.claim, t.metric, t.verdict.words()).unwrap();
             }
             continue;
         }
@@ -173,13 +225,14 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
             }
             writeln!(
                 out,
-                "| {} | {}{margin} | {} | **{}**: {} | {} | {budget} | [{name}/{}.svg]({name}/{}.svg) |",
+                "| {} | {}{margin} | {} | **{}**: {} | {} | {} | {budget} | [{name}/{}.svg]({name}/{}.svg) |",
                 t.env,
                 t.claim,
                 t.metric,
                 t.verdict.words(),
                 t.reason,
                 difference_words(t),
+                window_words(t),
                 t.env,
                 t.env
             )
@@ -189,6 +242,53 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
     out.push('\n');
     for claim in CLAIMS {
         writeln!(out, "- **{}**: {}", claim.env, claim.text).unwrap();
+    }
+}
+
+/// The readings tables: per run that has analysed readings (the root of their chains of bases),
+/// one row per test of its claims, one column per reading (the run first), each cell the
+/// verdict and the paired difference, so which verdicts hold under every reading shows at once.
+fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
+    let readings: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Reading).collect();
+    out.push_str("\n## Readings\n\n");
+    if readings.is_empty() {
+        out.push_str("None analysed yet (the manifests of `experiments/readings/`).\n");
+        return;
+    }
+    out.push_str(
+        "Each claim tested again under one of the paper's open readings or the reduced budget's choices \
+         (`experiments/readings/`; each manifest's header says what it changes, why, and what it predicted before \
+         the run). A reading runs only the planners it changes and is paired per seed with its base's trials of the \
+         others (the same resets, seed episodes and model streams). One table per run, its own verdicts first; a \
+         cell is the verdict and A − B, mean [95% CI] (n). The claims table above stays the runs' own.\n",
+    );
+    let mut roots: Vec<&str> = readings.iter().filter_map(|(_, v)| v.bases.last().map(String::as_str)).collect();
+    roots.sort();
+    roots.dedup();
+    for root in roots {
+        let columns: Vec<&(String, Verdicts)> = analysed
+            .iter()
+            .filter(|(name, _)| name == root)
+            .chain(readings.iter().copied().filter(|(_, v)| v.bases.last().map(String::as_str) == Some(root)))
+            .collect();
+        // The rows: the run's claim tests (a reading's, where the run itself is not analysed here).
+        let Some((_, first)) = columns.first() else { continue };
+        let rows: Vec<&TestedClaim> = first.claims.iter().collect();
+        writeln!(out, "\n### {root} and its readings\n").unwrap();
+        let head: Vec<String> = columns.iter().map(|(name, v)| format!("[{name}]({})", Path::new("..").join(&v.manifest_file).display())).collect();
+        writeln!(out, "| environment | claim, as tested | metric | {} |", head.join(" | ")).unwrap();
+        writeln!(out, "|---|---|---|{}", "---|".repeat(columns.len())).unwrap();
+        for t in rows {
+            let cells: Vec<String> = columns
+                .iter()
+                .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.claim == t.claim && c.metric == t.metric) {
+                    Some(c) if c.difference.is_some() => format!("**{}**: {}", c.verdict.words(), difference_words(c)),
+                    Some(c) => c.verdict.words().to_string(),
+                    None => "–".into(),
+                })
+                .collect();
+            writeln!(out, "| {} | {} | {} | {} |", t.env, t.claim, t.metric, cells.join(" | ")).unwrap();
+        }
     }
 }
 
@@ -256,6 +356,7 @@ pub fn report_index(report: &Path) -> anyhow::Result<String> {
     dirs.sort();
     let analysed: Vec<(String, Verdicts)> = dirs.iter().filter_map(|d| Some((d.file_name()?.to_string_lossy().into_owned(), read_verdicts(d)?))).collect();
     claims_table(&mut out, &analysed);
+    readings_tables(&mut out, &analysed);
     ablation_lines(&mut out, &analysed);
     let explanations = report.parent().unwrap_or(Path::new("")).join("experiments").join("explanations.md");
     if let Ok(text) = std::fs::read_to_string(&explanations) {

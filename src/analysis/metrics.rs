@@ -28,6 +28,27 @@ pub const PAIRS: [(&str, &str); 2] = [("mcts-cem", "cem"), ("mcts-cem", "mcts-ra
 /// env, planner, seed. The last 20% of a trial's planned episodes are its last
 /// ⌈planned / 5⌉ (at least one).
 pub fn seed_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
+    per_trial(results, |r| {
+        let tail = &r[r.len() - r.len().div_ceil(5).max(1)..];
+        [r[r.len() - 1], tail.iter().sum::<f64>() / tail.len() as f64, r.iter().copied().fold(f64::NEG_INFINITY, f64::max)]
+    })
+}
+
+/// The windows a return claim is also shown over, beside its verdict (never judged: the rule
+/// stays the last 20%), in the order of [`window_metrics`]' values.
+pub const RETURN_WINDOWS: [&str; 2] = ["last half", "all planned"];
+
+/// Every trial's mean return over its last ⌈P/2⌉ planned episodes and over all P of them.
+pub fn window_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
+    per_trial(results, |r| {
+        let half = &r[r.len() - r.len().div_ceil(2)..];
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        [mean(half), mean(r), f64::NAN]
+    })
+}
+
+/// `figures` of each trial's planned returns in episode order, sorted by env, planner, seed.
+fn per_trial(results: &DataFrame, figures: impl Fn(&[f64]) -> [f64; 3]) -> PolarsResult<Vec<SeedMetrics>> {
     let by = ["env", "planner", "seed", "episode"].map(String::from).to_vec();
     let sorted = planned_only(results)?.sort(by, SortMultipleOptions::default())?;
     let (envs, planners) = (strings(&sorted, "env")?, strings(&sorted, "planner")?);
@@ -37,9 +58,7 @@ pub fn seed_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
     while start < envs.len() {
         let same = |i: usize| envs[i] == envs[start] && planners[i] == planners[start] && seeds[i] == seeds[start];
         let end = (start..envs.len()).find(|&i| !same(i)).unwrap_or(envs.len());
-        let r = &returns[start..end];
-        let tail = &r[r.len() - r.len().div_ceil(5).max(1)..];
-        let values = [r[r.len() - 1], tail.iter().sum::<f64>() / tail.len() as f64, r.iter().copied().fold(f64::NEG_INFINITY, f64::max)];
+        let values = figures(&returns[start..end]);
         out.push(SeedMetrics { env: envs[start].clone(), planner: planners[start].clone(), seed: seeds[start], values });
         start = end;
     }
@@ -85,7 +104,7 @@ pub const POOLED: &str =
     "range-normalised paired differences, environments pooled: 95% percentile bootstrap, 10,000 resamples stratified by environment, fixed seed";
 
 /// Paired differences of `a` − `b` in `env`, metric `k`, over their common seeds.
-fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<f64> {
+pub(super) fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<f64> {
     let in_env = |p: &str, m: &SeedMetrics| m.env == env && m.planner == p;
     metrics
         .iter()

@@ -37,7 +37,19 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     }
     let manifest =
         results_dir.file_name().and_then(|n| n.to_str()).ok_or_else(|| InputError::new(format!("{}: cannot tell the manifest name", results_dir.display())))?;
-    let results = load_results(results_dir)?;
+    let own = load_results(results_dir)?;
+    // A reading is analysed with its base's trials of the planners it does not run.
+    let reading_file = own.provenance.first().map(|p| p.manifest_file.clone()).filter(|f| index::ManifestKind::of(f) == index::ManifestKind::Reading);
+    let reading = match &reading_file {
+        Some(file) => Some(crate::experiment::Manifest::load(Path::new(file)).map_err(|e| {
+            InputError::new(format!("{}: a reading's analysis pairs it with its base, so its manifest must load: {}", results_dir.display(), e.message))
+        })?),
+        None => None,
+    };
+    let results = match &reading {
+        Some(manifest) => load::load_paired(results_dir, manifest)?,
+        None => own,
+    };
     if results.frame.height() == 0 {
         return Err(InputError::new(format!("{}: no finished trials to analyze", results_dir.display())).into());
     }
@@ -61,11 +73,13 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let (rows, mut comparisons) = (planner_rows(&metrics), comparisons(&metrics));
     comparisons.extend(metrics::success_comparisons(&success::seed_success(&results.frame)?));
     let success = success::success_rows(&results.frame)?;
-    // The manifest the trials ran from, read once (tolerantly: the report never needs it).
+    // The manifest the trials ran from, read once (tolerantly: the report never needs it, but
+    // for a reading's pairing above).
     let manifest_text = results.provenance.first().and_then(|p| std::fs::read_to_string(&p.manifest_file).ok());
     let manifest_table: Option<toml::Table> = manifest_text.as_deref().and_then(|t| toml::from_str(t).ok());
     let groups = ablation::groups(&metrics, manifest_table.as_ref());
-    let expected = manifest_table.as_ref().and_then(expected_seeds);
+    // A reading inherits its seeds from its base.
+    let expected = manifest_table.as_ref().and_then(expected_seeds).or(reading.as_ref().map(|m| m.seeds.len()));
     let ablations: Vec<ablation::VariantComparison> = groups.iter().flat_map(|g| g.comparisons(&metrics)).collect();
     let mut written = Vec::new();
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
@@ -114,11 +128,13 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let claims = if index::ManifestKind::of(manifest_file).tests_claims() {
         let mut envs: Vec<&str> = rows.iter().map(|r| r.env.as_str()).collect();
         envs.dedup();
-        claims::tested_claims(&envs, &comparisons, &rows)
+        let windows = claims::Windows { returns: metrics::window_metrics(&results.frame)?, success: success::window_success(&results.frame)? };
+        claims::tested_claims(&envs, &comparisons, &rows, &windows)
     } else {
         Vec::new()
     };
-    let verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics);
+    let reading = reading.as_ref().filter(|m| m.base.is_some()).map(|m| index::ReadingOf::new(m, manifest_text.as_deref().unwrap_or("")));
+    let verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
     let summary = summary::Summary {
         manifest,
         claims: &verdicts.claims,

@@ -54,6 +54,35 @@ pub const SUCCESS_METRICS: [&str; 3] = ["early success rate", "late success rate
 
 /// Per Sparse Mountain Car trial: [early success rate, late success rate, late mean raw steps].
 pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
+    per_trial(results, |rows| {
+        let (early, late) = rows.split_at(rows.len().div_ceil(2));
+        [rate(early), rate(late), mean_steps(late)]
+    })
+}
+
+/// The window the success and steps claims are also shown over, beside their verdicts (never
+/// judged).
+pub const SUCCESS_WINDOW: &str = "all planned";
+
+/// Per Sparse Mountain Car trial over all its planned episodes: [success rate, mean raw steps, NaN].
+pub fn window_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
+    per_trial(results, |rows| [rate(rows), mean_steps(rows), f64::NAN])
+}
+
+/// A planned episode: (episode, reached the goal, raw steps).
+type Row = (i64, f64, f64);
+
+fn rate(rows: &[Row]) -> f64 {
+    rows.iter().map(|r| r.1).sum::<f64>() / rows.len().max(1) as f64
+}
+
+/// Mean raw steps (a miss counts the episode's length).
+fn mean_steps(rows: &[Row]) -> f64 {
+    rows.iter().map(|r| r.2).sum::<f64>() / rows.len().max(1) as f64
+}
+
+/// `figures` of each Sparse Mountain Car trial's planned episodes in episode order.
+fn per_trial(results: &DataFrame, figures: impl Fn(&[Row]) -> [f64; 3]) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
     if results.column("reached_goal").is_err() {
         return Ok(Vec::new());
     }
@@ -61,8 +90,6 @@ pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::See
     let (envs, planners) = (strings(&planned, "env")?, strings(&planned, "planner")?);
     let (seeds, episodes) = (ints(&planned, "seed")?, ints(&planned, "episode")?);
     let (reached, steps) = (floats(&planned, "reached_goal")?, floats(&planned, "steps")?);
-    /// A planned episode: (episode, reached the goal, raw steps).
-    type Row = (i64, f64, f64);
     let mut trials: BTreeMap<(String, i64), Vec<Row>> = BTreeMap::new();
     for i in (0..envs.len()).filter(|&i| envs[i] == ENV && !reached[i].is_nan()) {
         trials.entry((planners[i].clone(), seeds[i])).or_default().push((episodes[i], reached[i], steps[i]));
@@ -71,10 +98,7 @@ pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::See
         .into_iter()
         .map(|((planner, seed), mut rows)| {
             rows.sort_by_key(|r| r.0);
-            let (early, late) = rows.split_at(rows.len().div_ceil(2));
-            let rate = |half: &[Row]| half.iter().map(|r| r.1).sum::<f64>() / half.len().max(1) as f64;
-            let mean_steps = late.iter().map(|r| r.2).sum::<f64>() / late.len().max(1) as f64;
-            super::metrics::SeedMetrics { env: ENV.into(), planner, seed, values: [rate(early), rate(late), mean_steps] }
+            super::metrics::SeedMetrics { env: ENV.into(), planner, seed, values: figures(&rows) }
         })
         .collect())
 }

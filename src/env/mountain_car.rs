@@ -33,7 +33,8 @@ pub struct MountainCarConfig {
     #[serde(default = "MountainCarConfig::default_action_repeat")]
     pub action_repeat: usize,
     /// Reward of every step that does not reach the goal. 0.0 in Tschantz's code and in the seed
-    /// author's public fork of it; the paper's prose describes a negative one (an ablation).
+    /// author's public fork of it; the paper's prose describes a negative one (a reading,
+    /// `experiments/readings/sparse_mountain_car-step-cost.toml`).
     #[serde(default)]
     pub step_reward: f64,
 }

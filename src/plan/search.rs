@@ -343,8 +343,9 @@ mod tests {
         }
     }
 
-    /// Three members that disagree by a fixed amount whatever the state or action: Δ_m = a + 0.1·m,
-    /// variance 0 (so each EV sample is its member's mean and EV one constant); reward a.
+    /// Three members that disagree by a fixed amount whatever the state or action: Δ_m = m/4
+    /// (exact in f32), variance 0 (so each EV sample is its member's mean and EV one constant);
+    /// reward a.
     struct Disagree;
 
     impl Dynamics for Disagree {
@@ -354,8 +355,8 @@ mod tests {
         fn state_dim(&self) -> usize {
             1
         }
-        fn step(&self, _states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
-            Ok(((0..3 * n).map(|i| actions[i % n] + 0.1 * (i / n) as f32).collect(), vec![0.0; 3 * n]))
+        fn step(&self, _states: &[f32], _actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
+            Ok(((0..3 * n).map(|i| 0.25 * (i / n) as f32).collect(), vec![0.0; 3 * n]))
         }
         fn reward(&self, _states: &[f32], actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
             Ok((0..3 * n).map(|i| actions[i % n]).collect())
@@ -383,13 +384,14 @@ mod tests {
         let ((off, off_pos), (on, on_pos), (zero, _)) = (go(None), go(Some((lambda, &cem))), go(Some((0.0, &cem))));
         let mut gain = InfoGain::new(cem.estimator, cem.samples_per_member);
         for m in 0..3 {
-            gain.push_member(&[0.5 + 0.1 * m as f32], &[0.0], &DeltaNormalizer::identity(1));
+            gain.push_member(&[0.25 * m as f32], &[0.0], &DeltaNormalizer::identity(1));
         }
         let ev = gain.value(1, &mut crate::rng::stream(&["unused"]));
         assert!(ev.abs() > 0.1, "the members disagree: EV {ev}");
         let child = NodeId(1);
         let expected = gamma * lambda * ev * (1.0 + gamma + gamma * gamma);
-        assert!((on.tree.q(child) - off.tree.q(child) - expected).abs() < 1e-9, "Q gains γ·Σ_t γ^t·λ·EV = {expected}");
+        let gained = on.tree.q(child) - off.tree.q(child);
+        assert!((gained - expected).abs() < 1e-9, "Q gains γ·Σ_t γ^t·λ·EV = {expected}, got {gained}");
         assert!((on.tree.q_ev(child) - expected).abs() < 1e-9, "and that is Q's λ·EV part");
         assert_eq!(off.tree.q_ev(child), 0.0);
         assert_eq!(zero.tree.q(child).to_bits(), off.tree.q(child).to_bits(), "λ = 0: the same returns, bit for bit");
