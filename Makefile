@@ -17,7 +17,7 @@ THREADS ?= 2
 PAPER_ORDER := pendulum sparse_mountain_car halfcheetah_run halfcheetah_flip
 paper = $(wildcard $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml)) $(filter-out $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml),$(sort $(wildcard $(1)/*.toml)))
 
-.PHONY: build smoke test bench replicate replicate-2core run-manifests report verify check-figures check-slurm fixtures mujoco
+.PHONY: build smoke test bench replicate replicate-2core readings run-manifests report verify check-figures check-slurm fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
@@ -50,6 +50,14 @@ replicate: build
 ## replicate-2core: the reduced budgets of experiments/paper-2core/ (about a night each here)
 replicate-2core: build
 	@$(MAKE) --no-print-directory run-manifests MANIFESTS="$(call paper,experiments/paper-2core)"
+
+## readings: the manifests of experiments/readings/ in the order their bases need (resumes, like
+## replicate): the claims tested again under the paper's open readings, paired with their bases
+READINGS_ORDER := halfcheetah_run-2core-sims100 halfcheetah_flip-2core-sims100 sparse_mountain_car-step-cost \
+  halfcheetah_run-2core-clip halfcheetah_flip-2core-clip sparse_mountain_car-tree-info-gain
+readings: build
+	@$(MAKE) --no-print-directory run-manifests MANIFESTS="$(wildcard $(foreach m,$(READINGS_ORDER),experiments/readings/$(m).toml)) \
+	  $(filter-out $(foreach m,$(READINGS_ORDER),experiments/readings/$(m).toml),$(sort $(wildcard experiments/readings/*.toml)))"
 
 run-manifests:
 	@set -e; [ -n "$(MANIFESTS)" ] || { echo "no manifests to run" >&2; exit 2; }; \
