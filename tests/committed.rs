@@ -81,4 +81,41 @@ fn committed_trials_that_run_the_same_thing_agree_byte_for_byte_whatever_their_m
         }
     }
     eprintln!("{pairs} pair(s) of committed trials run the same configuration");
+    // Today's count (raise it as trials are added): a key that drifted would make it 0 silently.
+    assert!(pairs >= PAIRS_AT_LEAST, "only {pairs} cross-trial pairs: did a configuration key drift?");
+}
+
+/// The cross-trial pairs the committed results held when this was last raised (2026-12-18).
+const PAIRS_AT_LEAST: usize = 200;
+
+#[test]
+fn the_committed_report_is_what_analysing_the_committed_results_gives() {
+    // Every results tree re-analysed into a scratch report: its verdicts, summary table and
+    // markdown must be the committed ones, so a change to the analysis that moves a verdict fails
+    // here until the report is regenerated (and the change said), and a commit that adds trials
+    // regenerates that tree's report with them.
+    let repo = crate::common::repo();
+    let dir = tempfile::tempdir().unwrap();
+    // The front page includes experiments/explanations.md from beside the report directory.
+    std::fs::create_dir_all(dir.path().join("experiments")).unwrap();
+    std::fs::copy(repo.join("experiments/explanations.md"), dir.path().join("experiments/explanations.md")).unwrap();
+    let scratch = dir.path().join("report");
+    let out = crate::common::bin().current_dir(&repo).arg("analyze").arg("results").arg("--report").arg(&scratch).output().unwrap();
+    assert!(out.status.success(), "{}", crate::common::stderr(&out));
+    let mut checked = 0;
+    for entry in std::fs::read_dir(repo.join("results")).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !entry.path().is_dir() || name == "bench" {
+            continue;
+        }
+        for file in ["verdicts.json", "summary.csv", "summary.md"] {
+            let fresh = std::fs::read_to_string(scratch.join(&name).join(file)).unwrap_or_else(|e| panic!("{name}/{file}: not written: {e}"));
+            let committed = std::fs::read_to_string(repo.join("report").join(&name).join(file)).unwrap_or_else(|e| panic!("report/{name}/{file}: {e}"));
+            assert!(fresh == committed, "report/{name}/{file} is not what `mcts-cem analyze results/{name}` gives: regenerate the report");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 3 * 15, "every committed tree's tables: {checked}");
+    let front = |dir: &Path| std::fs::read_to_string(dir.join("README.md")).unwrap();
+    assert!(front(&scratch) == front(&repo.join("report")), "report/README.md is not what analysing results/ gives: regenerate it");
 }

@@ -19,18 +19,37 @@ fn same_manifest_gives_byte_identical_results_with_one_and_two_threads() {
 }
 
 #[test]
-fn the_smoke_manifest_is_deterministic() {
+fn the_smoke_manifest_reproduces_the_committed_smoke_results_on_this_cpu_with_one_thread_or_two() {
+    // `results/smoke` was committed from another machine (its provenance names the CPU): a fresh
+    // run here must give the same deterministic files, byte for byte, whatever the thread count.
+    // (Never the `.json` or `timing-<k>.csv`, which hold the commit, the CPU and wall time.)
     let dir = tempfile::tempdir().unwrap();
     let manifest = repo().join("experiments/smoke.toml");
-    let a = dir.path().join("a");
-    let b = dir.path().join("b");
-    for (results, threads) in [(&a, "1"), (&b, "2")] {
-        let out = run(&manifest, results, &["--threads", threads], &[]);
+    let deterministic = |root: &std::path::Path| -> std::collections::BTreeMap<String, Vec<u8>> {
+        tree(root)
+            .into_iter()
+            .filter(|(path, _)| {
+                let name = path.rsplit('/').next().unwrap();
+                (name.starts_with("seed-") || name.starts_with("trajectory-")) && name.ends_with(".csv")
+            })
+            .collect()
+    };
+    let committed = deterministic(&repo().join("results"));
+    let committed: std::collections::BTreeMap<String, Vec<u8>> = committed.into_iter().filter(|(p, _)| p.starts_with("smoke/")).collect();
+    assert_eq!(committed.len(), 64, "2 envs × 4 planners × 2 action repeats × 2 seeds, results and trajectories");
+    for threads in ["1", "2"] {
+        let results = dir.path().join(format!("threads-{threads}"));
+        let out = run(&manifest, &results, &["--threads", threads], &[]);
         assert!(out.status.success(), "{}", stderr(&out));
+        let fresh = deterministic(&results);
+        assert_eq!(fresh.keys().collect::<Vec<_>>(), committed.keys().collect::<Vec<_>>(), "{threads} thread(s)");
+        for (path, bytes) in &committed {
+            assert!(&fresh[path] == bytes, "{path}: differs from the committed results/{path} ({threads} thread(s))");
+        }
+        let provenance = std::fs::read_to_string(results.join("smoke/pendulum/random__action_repeat-1/seed-0.json")).unwrap();
+        let cpu: serde_json::Value = serde_json::from_str(&provenance).unwrap();
+        eprintln!("smoke reproduced with {threads} thread(s) on CPU features {}", cpu["cpu_features"]);
     }
-    let (a, b) = (result_csvs(&a), result_csvs(&b));
-    assert_eq!(a.len(), 32, "2 envs × 4 planners × 2 action repeats × 2 seeds");
-    assert_eq!(a, b);
 }
 
 #[test]

@@ -282,7 +282,13 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
             let cells: Vec<String> = columns
                 .iter()
                 .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.claim == t.claim && c.metric == t.metric) {
-                    Some(c) if c.difference.is_some() => format!("**{}**: {}", c.verdict.words(), difference_words(c)),
+                    Some(c) if c.difference.is_some() => {
+                        let so_far = match v.expected_seeds.zip(c.difference) {
+                            Some((n, d)) if d.n < n => format!("; **{} of {n} seeds so far**", d.n),
+                            _ => String::new(),
+                        };
+                        format!("**{}**: {}{so_far}", c.verdict.words(), difference_words(c))
+                    }
                     Some(c) => c.verdict.words().to_string(),
                     None => "–".into(),
                 })
