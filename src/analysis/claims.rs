@@ -179,16 +179,7 @@ fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, Str
         (Relation::NoBetter, Some(false)) => (Verdict::Supported, "the interval lies below 0: no improvement (significantly worse)"),
         (Relation::NoBetter, None) if degenerate => (Verdict::Supported, "the sign test is not significant: no significant improvement"),
         (Relation::NoBetter, None) => (Verdict::Supported, "the interval contains 0: no significant improvement (absence of a detected difference)"),
-        (Relation::Within(_), _) => {
-            let m = margin.unwrap_or(f64::NAN);
-            return if i.low >= -m && i.high <= m {
-                (Verdict::Supported, format!("the interval lies within ±{m:.2}"))
-            } else if i.low > m || i.high < -m {
-                (Verdict::Contradicted, format!("the interval lies wholly outside ±{m:.2}"))
-            } else {
-                (Verdict::NotResolved, format!("the interval reaches beyond ±{m:.2}"))
-            };
-        }
+        (Relation::Within(_), _) => return judge_within(i, margin),
     };
     let mut why = why.to_string();
     if degenerate {
@@ -198,6 +189,34 @@ fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, Str
         why.push_str(&format!(" (all {} paired differences are 0)", i.n));
     }
     (v, why)
+}
+
+/// Equivalence within ±M. The interval must lie within ±M (ends included) to support it, wholly
+/// beyond it to contradict it. When every paired difference is equal the zero-width interval says
+/// nothing of their spread; the exact sign test of each bound stands in (two one-sided tests: all
+/// n differences strictly inside ±M, p = 2^(−n) per side, significant from n = 5; all beyond one
+/// bound likewise). No margin (B's mean unknown) resolves nothing.
+fn judge_within(i: &Interval, margin: Option<f64>) -> (Verdict, String) {
+    let Some(m) = margin.filter(|m| m.is_finite() && *m >= 0.0) else {
+        return (Verdict::NotResolved, "no equivalence margin: B's mean is not known".into());
+    };
+    if i.std == 0.0 {
+        let p = 0.5f64.powi(i.n as i32);
+        let significant = p < 0.05;
+        let all = format!("all {} paired differences equal {:.2}, a zero-width t interval; sign test p = {p:.3} per bound", i.n, i.mean);
+        return match (i.mean.abs() < m, i.mean.abs() > m, significant) {
+            (true, _, true) => (Verdict::Supported, format!("every difference lies within ±{m:.2} ({all})")),
+            (_, true, true) => (Verdict::Contradicted, format!("every difference lies beyond ±{m:.2} ({all})")),
+            _ => (Verdict::NotResolved, format!("the sign test against ±{m:.2} is not significant ({all})")),
+        };
+    }
+    if i.low >= -m && i.high <= m {
+        (Verdict::Supported, format!("the interval lies within ±{m:.2}"))
+    } else if i.low > m || i.high < -m {
+        (Verdict::Contradicted, format!("the interval lies wholly outside ±{m:.2}"))
+    } else {
+        (Verdict::NotResolved, format!("the interval reaches beyond ±{m:.2}"))
+    }
 }
 
 /// Every test of every claim about `envs`, judged on `comparisons` (paired differences) and
@@ -293,6 +312,63 @@ mod tests {
 
     fn interval(low: f64, high: f64) -> Interval {
         Interval { n: 5, mean: (low + high) / 2.0, std: 1.0, low, high }
+    }
+
+    /// Every relation against every kind of interval, each cell's intended verdict written first
+    /// (from the rules in the module comment), then checked against `judge`.
+    #[test]
+    fn every_relation_against_every_kind_of_interval() {
+        use Verdict::*;
+        let (above, below, straddle) = (interval(0.5, 3.0), interval(-3.0, -0.5), interval(-0.5, 3.0));
+        let equal = |d: f64, n: usize| t_interval(&vec![d; n]);
+        let one = t_interval(&[1.0]);
+        let cases: Vec<(&str, Relation, Interval, Option<f64>, Verdict)> = vec![
+            ("better, above 0", Relation::Better, above, None, Supported),
+            ("better, below 0", Relation::Better, below, None, Contradicted),
+            ("better, straddling 0", Relation::Better, straddle, None, NotResolved),
+            ("better, equal positive ×5 (p = 1/16)", Relation::Better, equal(0.2, 5), None, NotResolved),
+            ("better, equal positive ×6 (p = 1/32)", Relation::Better, equal(0.2, 6), None, Supported),
+            ("better, equal negative ×6", Relation::Better, equal(-0.2, 6), None, Contradicted),
+            ("better, equal negative ×5", Relation::Better, equal(-0.2, 5), None, NotResolved),
+            ("better, all zero", Relation::Better, equal(0.0, 5), None, NotResolved),
+            ("better, one seed", Relation::Better, one, None, NotTestable),
+            ("lower, above 0", Relation::Lower, above, None, Contradicted),
+            ("lower, below 0", Relation::Lower, below, None, Supported),
+            ("lower, straddling 0", Relation::Lower, straddle, None, NotResolved),
+            ("lower, equal negative ×6", Relation::Lower, equal(-3.0, 6), None, Supported),
+            ("lower, equal positive ×6", Relation::Lower, equal(3.0, 6), None, Contradicted),
+            ("lower, equal negative ×5", Relation::Lower, equal(-3.0, 5), None, NotResolved),
+            ("lower, one seed", Relation::Lower, one, None, NotTestable),
+            ("no better, above 0", Relation::NoBetter, above, None, Contradicted),
+            ("no better, below 0", Relation::NoBetter, below, None, Supported),
+            ("no better, straddling 0", Relation::NoBetter, straddle, None, Supported),
+            ("no better, equal positive ×5 (not significant)", Relation::NoBetter, equal(0.2, 5), None, Supported),
+            ("no better, equal positive ×6 (significant)", Relation::NoBetter, equal(0.2, 6), None, Contradicted),
+            ("no better, equal negative ×6", Relation::NoBetter, equal(-0.2, 6), None, Supported),
+            ("no better, all zero", Relation::NoBetter, equal(0.0, 4), None, Supported),
+            ("no better, one seed", Relation::NoBetter, one, None, NotTestable),
+            ("within, inside ±M", Relation::Within(0.1), interval(-9.0, 9.5), Some(10.0), Supported),
+            ("within, exactly ±M", Relation::Within(0.1), interval(-10.0, 10.0), Some(10.0), Supported),
+            ("within, straddling M", Relation::Within(0.1), interval(-5.0, 12.0), Some(10.0), NotResolved),
+            ("within, containing 0 but wider than ±M", Relation::Within(0.1), interval(-30.0, 25.0), Some(10.0), NotResolved),
+            ("within, wholly above M", Relation::Within(0.1), interval(11.0, 40.0), Some(10.0), Contradicted),
+            ("within, wholly below −M", Relation::Within(0.1), interval(-40.0, -10.5), Some(10.0), Contradicted),
+            ("within, touching M from outside", Relation::Within(0.1), interval(10.0, 20.0), Some(10.0), NotResolved),
+            ("within, equal inside ±M ×4 (p = 1/16 per bound)", Relation::Within(0.1), equal(1.0, 4), Some(10.0), NotResolved),
+            ("within, equal inside ±M ×5 (p = 1/32)", Relation::Within(0.1), equal(1.0, 5), Some(10.0), Supported),
+            ("within, all zero ×5", Relation::Within(0.1), equal(0.0, 5), Some(10.0), Supported),
+            ("within, equal beyond M ×5", Relation::Within(0.1), equal(12.0, 5), Some(10.0), Contradicted),
+            ("within, equal beyond M ×2", Relation::Within(0.1), equal(12.0, 2), Some(10.0), NotResolved),
+            ("within, M = 0, all zero", Relation::Within(0.1), equal(0.0, 6), Some(0.0), NotResolved),
+            ("within, M = 0, an interval", Relation::Within(0.1), interval(-0.5, 0.5), Some(0.0), NotResolved),
+            ("within, no margin", Relation::Within(0.1), interval(-1.0, 1.0), None, NotResolved),
+            ("within, one seed", Relation::Within(0.1), one, Some(10.0), NotTestable),
+        ];
+        for (what, relation, i, margin, intended) in cases {
+            let (verdict, why) = judge(relation, &i, margin);
+            assert_eq!(verdict, intended, "{what}: {why}");
+            assert!(!why.contains("NaN"), "{what}: {why}");
+        }
     }
 
     #[test]

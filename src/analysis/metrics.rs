@@ -158,3 +158,52 @@ pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polars::prelude::*;
+
+    /// One planner's trials: a seed episode returning a lucky 1000 (it must count for nothing),
+    /// then the planned returns given.
+    fn trials(planner: &str, seeds: &[(i64, &[f64])]) -> DataFrame {
+        let (mut env, mut pl, mut seed, mut episode, mut phase, mut ret) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for (s, returns) in seeds {
+            for (e, r) in std::iter::once(&1000.0).chain(returns.iter()).enumerate() {
+                env.push("pendulum");
+                pl.push(planner.to_string());
+                seed.push(*s as f64);
+                episode.push(e as f64);
+                phase.push(if e == 0 { "seed" } else { "plan" });
+                ret.push(*r);
+            }
+        }
+        df!("env" => env, "planner" => pl, "seed" => seed, "episode" => episode, "phase" => phase, "return" => ret).unwrap()
+    }
+
+    #[test]
+    fn ten_planned_non_monotone_returns_give_three_different_figures_and_two_windows() {
+        // P = 10: the last 20% is the last 2 episodes, the last half the last 5.
+        let returns = [3.0, 9.0, 1.0, 4.0, 7.0, 2.0, 8.0, 5.0, 6.0, 0.0];
+        let m = &seed_metrics(&trials("cem", &[(0, &returns)])).unwrap()[0];
+        let [final_return, last_20, best] = m.values;
+        assert_eq!(METRICS, ["final return", "last-20% mean return", "best return"]);
+        assert_eq!(final_return, 0.0, "the last planned episode");
+        assert_eq!(last_20, 3.0, "(6 + 0) / 2");
+        assert_eq!(best, 9.0, "the best planned episode, not the seed episode's 1000");
+        let w = &window_metrics(&trials("cem", &[(0, &returns)])).unwrap()[0];
+        assert_eq!(RETURN_WINDOWS, ["last half", "all planned"]);
+        assert_eq!((w.values[0], w.values[1]), ((2.0 + 8.0 + 5.0 + 6.0 + 0.0) / 5.0, 45.0 / 10.0));
+    }
+
+    #[test]
+    fn pairing_is_by_seed_id_whatever_the_order_and_skips_a_seed_one_planner_lacks() {
+        let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v, v, v] };
+        // mcts-cem has seeds 2, 0, 1 (in that order); cem has 0, 1, 3: seeds 0 and 1 pair.
+        let metrics = vec![m("mcts-cem", 2, 100.0), m("mcts-cem", 0, 5.0), m("mcts-cem", 1, 7.0), m("cem", 0, 1.0), m("cem", 1, 2.0), m("cem", 3, -50.0)];
+        assert_eq!(paired(&metrics, "pendulum", "mcts-cem", "cem", 1), [4.0, 5.0]);
+        let c = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == METRICS[1]).unwrap();
+        assert_eq!((c.interval.n, c.interval.mean), (2, 4.5));
+        assert!(comparisons(&metrics).iter().all(|c| c.b != "mcts-random"), "no pair without MCTS-Random trials");
+    }
+}

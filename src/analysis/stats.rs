@@ -102,6 +102,35 @@ mod tests {
     }
 
     #[test]
+    fn the_pooled_bootstrap_matches_the_exact_bootstrap_distribution_of_a_small_case() {
+        // Two strata of three values: every resample of a stratum is one of 3³ = 27 equally likely
+        // draws, so the statistic (the mean of the strata's means) has an exact bootstrap
+        // distribution over 27² outcomes. The 10,000-sample percentiles must sit at its 2.5% and
+        // 97.5% quantiles, give or take the Monte Carlo error (the exact CDF there within ±1%).
+        let groups = vec![vec![0.0, 1.0, 5.0], vec![-2.0, 0.5, 4.0]];
+        let means = |g: &[f64]| -> Vec<f64> {
+            let mut out = Vec::new();
+            for i in 0..3 {
+                for j in 0..3 {
+                    for k in 0..3 {
+                        out.push((g[i] + g[j] + g[k]) / 3.0);
+                    }
+                }
+            }
+            out
+        };
+        let (a, b) = (means(&groups[0]), means(&groups[1]));
+        let exact: Vec<f64> = a.iter().flat_map(|x| b.iter().map(move |y| (x + y) / 2.0)).collect();
+        let cdf = |v: f64| exact.iter().filter(|&&x| x <= v + 1e-12).count() as f64 / exact.len() as f64;
+        let below = |v: f64| exact.iter().filter(|&&x| x < v - 1e-12).count() as f64 / exact.len() as f64;
+        let i = pooled_bootstrap(&groups, "exact");
+        assert!((i.mean - (2.0 + 2.5 / 3.0) / 2.0).abs() < 1e-12, "{i:?}");
+        // The exact distribution puts its 2.5% quantile at `low`: P(X < low) ≤ 3.5% and P(X ≤ low) ≥ 1.5%.
+        assert!(below(i.low) <= 0.035 && cdf(i.low) >= 0.015, "low {}: P(<) {} P(≤) {}", i.low, below(i.low), cdf(i.low));
+        assert!(below(i.high) <= 0.985 && cdf(i.high) >= 0.965, "high {}: P(<) {} P(≤) {}", i.high, below(i.high), cdf(i.high));
+    }
+
+    #[test]
     fn the_bootstrap_is_deterministic_and_covers_the_mean() {
         let groups = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![-1.0, 0.0, 1.0, 2.0, 3.0]];
         let (a, again) = (pooled_bootstrap(&groups, "t"), pooled_bootstrap(&groups, "t"));

@@ -108,6 +108,52 @@ mod tests {
     use super::*;
     use polars::prelude::*;
 
+    /// Sparse Mountain Car trials: a seed episode (a success that must count for nothing), then
+    /// the planned episodes' (reached the goal, raw steps).
+    fn trials(rows: &[(&str, i64, &[(f64, f64)])]) -> DataFrame {
+        let (mut env, mut planner, mut seed, mut episode, mut phase, mut reached, mut steps) = (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+        for (p, s, planned) in rows {
+            for (e, (r, st)) in std::iter::once(&(1.0, 10.0)).chain(planned.iter()).enumerate() {
+                env.push(ENV);
+                planner.push(p.to_string());
+                seed.push(*s as f64);
+                episode.push(e as f64);
+                phase.push(if e == 0 { "seed" } else { "plan" });
+                reached.push(*r);
+                steps.push(*st);
+            }
+        }
+        df!("env" => env, "planner" => planner, "seed" => seed, "episode" => episode, "phase" => phase, "reached_goal" => reached, "steps" => steps).unwrap()
+    }
+
+    #[test]
+    fn early_and_late_halves_and_steps_with_misses_at_the_limit() {
+        // P = 5 planned: the early half is the first ⌈5/2⌉ = 3, the late the last 2; a miss
+        // counts the episode's 500 raw steps.
+        let cem: &[(f64, f64)] = &[(1.0, 100.0), (0.0, 500.0), (1.0, 200.0), (0.0, 500.0), (1.0, 300.0)];
+        let mcts: &[(f64, f64)] = &[(0.0, 500.0), (0.0, 500.0), (0.0, 500.0), (1.0, 50.0), (1.0, 70.0)];
+        let frame = trials(&[("cem", 0, cem), ("mcts-cem", 0, mcts), ("cem", 1, mcts), ("mcts-cem", 1, cem)]);
+        let seeds = seed_success(&frame).unwrap();
+        let of = |p: &str, s: i64| seeds.iter().find(|m| m.planner == p && m.seed == s).unwrap().values;
+        assert_eq!(SUCCESS_METRICS, ["early success rate", "late success rate", "late mean steps (500 when missed)"]);
+        assert_eq!(of("cem", 0), [2.0 / 3.0, 0.5, 400.0]);
+        assert_eq!(of("mcts-cem", 0), [0.0, 1.0, 60.0]);
+        let all = window_success(&frame).unwrap();
+        let cem0 = all.iter().find(|m| m.planner == "cem" && m.seed == 0).unwrap().values;
+        assert_eq!((cem0[0], cem0[1]), (3.0 / 5.0, 1600.0 / 5.0), "over all planned episodes");
+        // The pairs: mcts-cem − cem on every figure, and cem − mcts-cem on the early one only.
+        let c = super::super::metrics::success_comparisons(&seeds);
+        let find = |a: &str, b: &str, metric: &str| c.iter().find(|x| x.a == a && x.b == b && x.metric == metric).map(|x| x.interval);
+        let late_steps = find("mcts-cem", "cem", SUCCESS_METRICS[2]).unwrap();
+        assert_eq!((late_steps.n, late_steps.mean), (2, 0.0), "seed 0: 60 − 400; seed 1: 400 − 60");
+        let early = find("cem", "mcts-cem", SUCCESS_METRICS[0]).unwrap();
+        assert_eq!(early.mean, 0.0);
+        assert!(find("cem", "mcts-cem", SUCCESS_METRICS[1]).is_none(), "CEM against MCTS-CEM: early only");
+        assert!(find("mcts-cem", "mcts-random", SUCCESS_METRICS[1]).is_none(), "no MCTS-Random trials, no pair");
+        let late = find("mcts-cem", "cem", SUCCESS_METRICS[1]).unwrap();
+        assert_eq!((late.n, late.mean), (2, 0.0), "seed 0: 1 − 0.5; seed 1: 0.5 − 1");
+    }
+
     #[test]
     fn success_comes_from_the_reached_goal_column_alone() {
         // Two seeds of one planner, two episodes; Pendulum rows (no goal) are ignored.
