@@ -104,6 +104,19 @@ mod tests {
     use crate::env::Pendulum;
 
     #[test]
+    fn a_goal_reached_inside_a_repeat_ends_the_decision_there() {
+        // Sparse Mountain Car with the paper's step cost (−1), repeat 3, from x = 0.44, v = 0.004
+        // at full throttle: the first raw step ends at x ≈ 0.4449 (no goal, −1), the second at
+        // x ≈ 0.4507 ≥ 0.45 with v > 0 (the goal, +1): two raw steps, terminated, reward 0.
+        let mut env = AgentEnv::new(Box::new(crate::env::MountainCar::new(-1.0)), 3, 500);
+        env.reset_to(&[0.44, 0.004]);
+        let step = env.step(&[1.0]);
+        assert_eq!((step.raw_steps, step.terminated, step.truncated, step.reward), (2, true, false, 0.0));
+        assert!(step.obs[0] >= 0.45 && step.obs[1] >= 0.0, "{:?}", step.obs);
+        assert_eq!(env.elapsed(), 2);
+    }
+
+    #[test]
     fn repeat_sums_raw_rewards_and_cuts_the_last_decision_at_the_time_limit() {
         let state = [0.7, -0.3];
         let mut inner = Pendulum::new();

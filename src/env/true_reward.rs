@@ -71,6 +71,32 @@ mod tests {
     }
 
     #[test]
+    fn with_a_repeat_pendulum_scores_k_times_its_first_raw_step_and_halfcheetah_k_times_its_last() {
+        // The documented approximation (module comment), against the environments' raw steps.
+        let mut rng = crate::rng::stream(&["true-reward-repeat"]);
+        let mut names = vec!["pendulum"];
+        if cfg!(feature = "mujoco") {
+            names.extend(["halfcheetah-run", "halfcheetah-flip"]);
+        }
+        for name in names {
+            let repeat = if name == "pendulum" { 3 } else { 2 };
+            let reward = config(name, &format!("action_repeat = {repeat}")).true_reward();
+            let mut env = config(name, "action_repeat = 1").build();
+            let bounds = env.action_bounds().clone();
+            let mut obs = env.reset(&mut rng);
+            for _ in 0..20 {
+                let action = bounds.sample(&mut rng);
+                let raw: Vec<crate::env::Step> = (0..repeat).map(|_| env.step(&action)).collect();
+                let end = &raw[repeat - 1].obs;
+                let expected = if name == "pendulum" { raw[0].reward } else { raw[repeat - 1].reward } * repeat as f64;
+                let ours = reward.reward(&obs, &action, end);
+                assert!((ours - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{name}: {ours} vs {expected}");
+                obs = end.clone();
+            }
+        }
+    }
+
+    #[test]
     fn mountain_car_pays_only_at_the_goal() {
         let r = config("sparse-mountain-car", "step_reward = -0.01").true_reward();
         assert_eq!(r.reward(&[0.4, 0.05], &[1.0], &[0.46, 0.05]), 1.0);

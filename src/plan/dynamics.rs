@@ -149,3 +149,41 @@ impl Dynamics for RewardOnNextState<'_> {
         self.0.delta_normalizer()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One member; reward = the first state coordinate it is given, whatever the action.
+    struct StateReward;
+
+    impl Dynamics for StateReward {
+        fn members(&self) -> usize {
+            1
+        }
+        fn state_dim(&self) -> usize {
+            1
+        }
+        fn step(&self, _states: &[f32], actions: &[f32], n: usize) -> Result<(Vec<f32>, Vec<f32>), PlanError> {
+            Ok((actions[..n].to_vec(), vec![0.0; n]))
+        }
+        fn reward(&self, states: &[f32], _actions: &[f32], _next: &[f32], n: usize) -> Result<Vec<f32>, PlanError> {
+            Ok(states[..n].to_vec())
+        }
+        fn delta_normalizer(&self) -> DeltaNormalizer {
+            DeltaNormalizer::identity(1)
+        }
+    }
+
+    #[test]
+    fn reward_on_next_state_scores_the_predicted_next_state_instead_of_the_current_one() {
+        // rl-inference's r(s_{t+1}, a_t): from s = 2 with Δ = a = 0.5, the learned reward of the
+        // state is 2 and of the next state 2.5.
+        let (states, actions) = ([2.0f32], [0.5f32]);
+        let (delta, _) = StateReward.step(&states, &actions, 1).unwrap();
+        let next = next_states(&states, &delta);
+        assert_eq!(StateReward.reward(&states, &actions, &next, 1).unwrap(), [2.0]);
+        assert_eq!(RewardOnNextState(&StateReward).reward(&states, &actions, &next, 1).unwrap(), [2.5]);
+        assert_eq!(RewardOnNextState(&StateReward).shared_reward(&states, &actions, &next, 1).unwrap(), [2.5]);
+    }
+}

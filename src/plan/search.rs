@@ -403,6 +403,47 @@ mod tests {
         }
     }
 
+    #[test]
+    fn tree_information_gain_puts_lambda_ev_on_each_expanded_edge() {
+        // One simulation, no rollout: Q(child) = r_edge (+ λ·EV with the setting), and the EV
+        // part is recorded on the edge and in Q's split.
+        let cem = CemConfig { samples_per_member: 2, ..CemConfig::default() };
+        let config = TreeConfig { simulations: 1, children: 1, max_depth: 1, rollout_horizon: Some(0), ..TreeConfig::default() };
+        let source = Uniform(ActionBounds { low: vec![-1.0], high: vec![1.0] });
+        let go = |tree_info_gain: Option<(f64, &CemConfig)>| {
+            let spec = SearchSpec { config: &config, horizon: 4, model: &Disagree, source: &source, tree_info_gain, rollout_info_gain: None };
+            search(&spec, &[0.0], 1, &mut DecisionStreams::new(&["edge-ev"])).unwrap()
+        };
+        let (off, on) = (go(None), go(Some((0.7, &cem))));
+        let mut gain = InfoGain::new(cem.estimator, cem.samples_per_member);
+        for m in 0..3 {
+            gain.push_member(&[0.25 * m as f32], &[0.0], &DeltaNormalizer::identity(1));
+        }
+        let ev = 0.7 * gain.value(1, &mut crate::rng::stream(&["unused"]));
+        let child = NodeId(1);
+        assert_eq!(off.tree.action(child), on.tree.action(child), "the same expansion draw");
+        assert!((on.tree.edge_reward[1] - off.tree.edge_reward[1] - ev).abs() < 1e-12 && on.tree.edge_ev[1] == ev, "edge gains λ·EV = {ev}");
+        assert!((on.tree.q(child) - off.tree.q(child) - ev).abs() < 1e-12 && (on.tree.q_ev(child) - ev).abs() < 1e-12);
+        assert_eq!(off.tree.edge_ev[1], 0.0);
+    }
+
+    #[test]
+    fn min_max_normalisation_lets_the_exploration_bonus_weigh_against_q_on_any_scale() {
+        // The root's two children: one visited 9 times with Q = 100, one once with Q = 0 (N = 10).
+        // UCB on raw Q (C = 1): 100 + √(ln 10 / 9) vs 0 + √(ln 10): the first. Min-max scaled over
+        // the tree's Q (to 1 and 0): 1 + 0.506 vs 0 + 1.517: the less-visited second.
+        let mut tree = Tree::new(&[0.0], 1, 2);
+        let (a, b) = (tree.add_child(ROOT, &[0.5], &[0.5], 0.0), tree.add_child(ROOT, &[-0.5], &[-0.5], 0.0));
+        tree.visits = vec![10, 9, 1];
+        tree.value_sum = vec![900.0, 900.0, 0.0];
+        let pick = |q_normalization: QNormalization| {
+            let config = TreeConfig { children: 2, max_depth: 1, c: 1.0, q_normalization, ..TreeConfig::default() };
+            select(&tree, &config)[1]
+        };
+        assert_eq!(pick(QNormalization::None), a);
+        assert_eq!(pick(QNormalization::Minmax), b);
+    }
+
     fn tree_config(simulations: usize, children: usize, max_depth: usize) -> TreeConfig {
         TreeConfig { simulations, children, max_depth, c: 1.0, gamma: 0.5, rollout_horizon: Some(0), ..TreeConfig::default() }
     }
