@@ -172,64 +172,76 @@ fn the_fused_adam_is_adam_after_pytorch_style_clipping() {
 
 #[test]
 fn the_planners_forward_pass_agrees_with_candle_and_not_with_the_thread_count() {
-    use candle_core::{Device, Tensor};
-    use mcts_cem::plan::Dynamics;
     let data = pendulum_data(300, "inference");
-    let (s, a) = (3, 1);
     // Hidden 200 at Mountain Car's width; row counts that are and are not multiples of the
     // microkernel's 16, and 1 (a tree node's step).
     let model = trained(&data, &config("ensemble_size = 5\nhidden = 200\nepochs = 1\nbatch_size = 50"), "inference");
-    let e = 5;
     for n in [1usize, 7, 37, 64] {
-        let mut rng = stream(&["inference-inputs", &n.to_string()]);
-        let states: Vec<f32> = (0..e * n * s).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
-        let actions: Vec<f32> = (0..n * a).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
-        let broadcast: Vec<f32> = (0..e).flat_map(|_| actions.iter().copied()).collect();
-        let candle = mcts_cem::model::CandleModel::new(&model.params, &model.norm, &Device::Cpu).unwrap();
-        let states_t = Tensor::from_vec(states.clone(), (e, n, s), &Device::Cpu).unwrap();
-        let (delta, var) = candle.propagate(&states_t, &Tensor::from_vec(broadcast, (e, n, a), &Device::Cpu).unwrap()).unwrap();
-        let next = (states_t + delta).unwrap();
-        let values = |t: Tensor| t.flatten_all().unwrap().to_vec1::<f32>().unwrap();
-        let (next, var) = (values(next), values(var));
-        let mut x = Vec::new();
-        for m in 0..e {
-            for c in 0..n {
-                x.extend_from_slice(&states[(m * n + c) * s..(m * n + c + 1) * s]);
-                x.extend_from_slice(&actions[c * a..(c + 1) * a]);
-            }
-        }
-        let reward = values(candle.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
-        // The fused path's e^x is within 2 ulp of candle's libm one (model::elementwise): the
-        // outputs agree to a few f32 ulp, relative; across thread counts they agree bit for bit.
-        let close = |fast: &[f32], reference: &[f32], what: &str| {
-            for (i, (f, r)) in fast.iter().zip(reference).enumerate() {
-                assert!((f - r).abs() <= 2e-6 * r.abs().max(1.0), "{what}, n = {n}, entry {i}: fused {f}, candle {r}");
-            }
-        };
-        let mut by_threads = Vec::new();
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let (fast_next, fast_var, fast_reward) = pool.install(|| {
-                let (delta, v) = model.step(&states, &actions, n).unwrap();
-                let nx = mcts_cem::plan::next_states(&states, &delta);
-                let r = model.reward(&states, &actions, &nx, n).unwrap();
-                (nx, v, r)
-            });
-            close(&fast_next, &next, "next states");
-            close(&fast_var, &var, "variances");
-            close(&fast_reward, &reward, "rewards");
-            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
-            by_threads.push((bits(&fast_next), bits(&fast_var), bits(&fast_reward)));
-        }
-        assert_eq!(by_threads[0], by_threads[1], "n = {n}: 1 and 2 threads, the same bits");
+        forward_agrees_with_candle(&model, 3, 1, n);
     }
+}
+
+/// The fused planning path against candle on `n` random (state, action) rows of a model with
+/// `s`-dimensional states and `a`-dimensional actions: next states, variances and rewards agree
+/// to 2e-6 relative (the fused e^x is within 2 ulp of libm's, `model::elementwise`), and the
+/// fused outputs are the same bits on 1 thread and 2.
+fn forward_agrees_with_candle(model: &LearnedModel, s: usize, a: usize, n: usize) {
+    use candle_core::{Device, Tensor};
+    use mcts_cem::plan::Dynamics;
+    let e = model.members();
+    let mut rng = stream(&["inference-inputs", &n.to_string(), &s.to_string()]);
+    let states: Vec<f32> = (0..e * n * s).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
+    let actions: Vec<f32> = (0..n * a).map(|_| 2.0 * mcts_cem::rng::standard_normal(&mut rng) as f32).collect();
+    let broadcast: Vec<f32> = (0..e).flat_map(|_| actions.iter().copied()).collect();
+    let candle = mcts_cem::model::CandleModel::new(&model.params, &model.norm, &Device::Cpu).unwrap();
+    let states_t = Tensor::from_vec(states.clone(), (e, n, s), &Device::Cpu).unwrap();
+    let (delta, var) = candle.propagate(&states_t, &Tensor::from_vec(broadcast, (e, n, a), &Device::Cpu).unwrap()).unwrap();
+    let next = (states_t + delta).unwrap();
+    let values = |t: Tensor| t.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+    let (next, var) = (values(next), values(var));
+    let mut x = Vec::new();
+    for m in 0..e {
+        for c in 0..n {
+            x.extend_from_slice(&states[(m * n + c) * s..(m * n + c + 1) * s]);
+            x.extend_from_slice(&actions[c * a..(c + 1) * a]);
+        }
+    }
+    let reward = values(candle.reward.as_ref().unwrap().forward(&Tensor::from_vec(x, (e * n, s + a), &Device::Cpu).unwrap()).unwrap());
+    let shape = format!("E {e}, S {s}, A {a}, n = {n}");
+    let close = |fast: &[f32], reference: &[f32], what: &str| {
+        for (i, (f, r)) in fast.iter().zip(reference).enumerate() {
+            assert!((f - r).abs() <= 2e-6 * r.abs().max(1.0), "{what}, {shape}, entry {i}: fused {f}, candle {r}");
+        }
+    };
+    let mut by_threads = Vec::new();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let (fast_next, fast_var, fast_reward) = pool.install(|| {
+            let (delta, v) = model.step(&states, &actions, n).unwrap();
+            let nx = mcts_cem::plan::next_states(&states, &delta);
+            let r = model.reward(&states, &actions, &nx, n).unwrap();
+            (nx, v, r)
+        });
+        close(&fast_next, &next, "next states");
+        close(&fast_var, &var, "variances");
+        close(&fast_reward, &reward, "rewards");
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+        by_threads.push((bits(&fast_next), bits(&fast_var), bits(&fast_reward)));
+    }
+    assert_eq!(by_threads[0], by_threads[1], "{shape}: 1 and 2 threads, the same bits");
 }
 
 #[test]
 fn hand_written_gradients_match_candle_autograd() {
+    gradients_agree_with_candle_autograd(3, 7, 3, 2, 8);
+}
+
+/// The hand-written ensemble NLL and reward MSE gradients against candle's autograd on random
+/// data, E members × b rows of s-dimensional states and a-dimensional actions, hidden width
+/// `hidden`: losses within 1e-5 relative, every gradient within 1e-5 of the largest.
+fn gradients_agree_with_candle_autograd(e: usize, b: usize, s: usize, a: usize, hidden: usize) {
     use candle_core::{Device, Tensor};
     use mcts_cem::model::{reward_loss_and_grad, Ensemble, EnsembleLoss, EnsembleShape, Parameters, RewardModel, Workspace};
-    let (e, b, s, a, hidden) = (3, 7, 3, 2, 8);
     let shape = EnsembleShape { members: e, input: s + a, output: s, hidden, min_logvar: -5.0, max_logvar: -1.0 };
     let model = Parameters::init(shape, true, &mut stream(&["grad-init"]));
     let ensemble = Ensemble::from_parameters(&model, &Device::Cpu).unwrap();
@@ -268,14 +280,69 @@ fn hand_written_gradients_match_candle_autograd() {
     let got_mse = reward_loss_and_grad(reward_arch, reward_values, &x, &ry, &mut got_reward, &mut Workspace::default(), 2);
 
     for (m, (ours, theirs)) in losses.iter().zip(per_member.to_vec1::<f32>().unwrap()).enumerate() {
-        assert!((ours - theirs as f64).abs() < 1e-5 * (theirs as f64).abs().max(1.0), "member {m} loss: {ours} vs candle {theirs}");
+        assert!((ours - theirs as f64).abs() < 1e-5 * (theirs as f64).abs().max(1.0), "E {e} h {hidden}: member {m} loss: {ours} vs candle {theirs}");
     }
     let theirs = mse.to_scalar::<f32>().unwrap() as f64;
-    assert!((got_mse - theirs).abs() < 1e-5 * theirs.max(1.0), "reward MSE {got_mse} vs candle {theirs}");
+    assert!((got_mse - theirs).abs() < 1e-5 * theirs.max(1.0), "E {e} h {hidden}: reward MSE {got_mse} vs candle {theirs}");
     for (what, got, expected) in [("ensemble", &got_ensemble, &expected_ensemble), ("reward model", &got_reward, &expected_reward)] {
         let scale = expected.iter().fold(0f32, |m, g| m.max(g.abs()));
         let worst = got.iter().zip(expected.iter()).map(|(g, x)| (g - x).abs()).fold(0f32, f32::max);
-        assert!(scale > 0.0 && worst <= 1e-5 * scale, "{what}: worst gradient difference {worst} (largest gradient {scale})");
+        assert!(scale > 0.0 && worst <= 1e-5 * scale, "E {e} h {hidden} S {s} A {a}: {what}: worst gradient difference {worst} (largest gradient {scale})");
+    }
+}
+
+/// Every model architecture a manifest in experiments/ trains: (members, hidden, state and
+/// action sizes, batch size), each once.
+fn manifest_architectures() -> Vec<(usize, usize, usize, usize, usize)> {
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|x| x == "toml") {
+                out.push(path);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("experiments"), &mut files);
+    let mut out = Vec::new();
+    for file in files {
+        for trial in mcts_cem::experiment::Manifest::load(&file).unwrap().trials().unwrap() {
+            let Some(model) = &trial.model else { continue };
+            let env = trial.env.build_agent_env();
+            let arch = (model.ensemble_size, model.hidden, env.observation_size(), env.action_bounds().dim(), model.batch_size);
+            if !out.contains(&arch) {
+                out.push(arch);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_fused_executor_agrees_with_candle_at_every_manifests_architecture() {
+    // The manifests' own sizes (Pendulum E 10 h 64, Sparse Mountain Car E 25 h 200 and E 10,
+    // HalfCheetah E 15 / 5 h 400, the smoke run's small ones): the planning forward pass on a
+    // tree node's single row and on 37 rows, and training's gradients on one batch per member.
+    let archs = manifest_architectures();
+    assert!(archs.iter().any(|&(e, h, s, ..)| (e, h, s) == (15, 400, 19)) && archs.iter().any(|&(e, h, ..)| (e, h) == (25, 200)), "{archs:?}");
+    for (e, hidden, s, a, batch) in archs {
+        let shape = mcts_cem::model::EnsembleShape { members: e, input: s + a, output: s, hidden, min_logvar: -5.0, max_logvar: -1.0 };
+        let params = mcts_cem::model::Parameters::init(shape, true, &mut stream(&["arch-init", &format!("{e}-{hidden}-{s}")]));
+        let mut rng = stream(&["arch-data", &format!("{e}-{hidden}-{s}")]);
+        let mut buffer = ReplayBuffer::default();
+        for _ in 0..64 {
+            let mut v = |n: usize| -> Vec<f64> { (0..n).map(|_| mcts_cem::rng::standard_normal(&mut rng)).collect() };
+            let (state, action, next) = (v(s), v(a), v(s));
+            buffer.push(Transition { state, action, reward: v(1)[0], next_state: next });
+        }
+        let norm = mcts_cem::model::Normalization::of(&buffer);
+        let model = LearnedModel::new(norm, params, mcts_cem::model::ExecutorKind::Fused, &candle_core::Device::Cpu).unwrap();
+        for n in [1, 37] {
+            forward_agrees_with_candle(&model, s, a, n);
+        }
+        gradients_agree_with_candle_autograd(e, batch, s, a, hidden);
     }
 }
 
