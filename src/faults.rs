@@ -8,6 +8,7 @@
 //! | `MCTS_CEM_HALT_AFTER=N` | the process exits (code 99, no clean-up) right after its N-th checkpoint |
 //! | `MCTS_CEM_STALL=POINT:N` | the process stops for good at the N-th time it reaches POINT, after saying so on stderr: `write` (an atomic write's temporary file synced, not yet renamed), `train` (a training epoch begun) |
 //! | `MCTS_CEM_NAN_RETURNS=1` | every CEM fit sees its first candidate's return as NaN |
+//! | `MCTS_CEM_AWAIT_SIGNAL=N` | before the process's N-th decision (all episodes, all trials, counted from 1), say so on stderr and wait until a Ctrl-C or SIGTERM is asked for (`interrupt::requested`), then go on: a signal lands inside an episode whatever the machine's speed |
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
@@ -39,6 +40,18 @@ static HALT_AFTER: Nth = Nth::new();
 static STALL_WRITE: Nth = Nth::new();
 static STALL_TRAIN: Nth = Nth::new();
 static NAN_RETURNS: OnceLock<bool> = OnceLock::new();
+static AWAIT_SIGNAL: Nth = Nth::new();
+
+/// Before a decision: on the one `MCTS_CEM_AWAIT_SIGNAL` chose, announce it and wait for a stop
+/// to be asked for.
+pub fn await_signal_before_decision() {
+    if let Some(n) = AWAIT_SIGNAL.hit(|| number("MCTS_CEM_AWAIT_SIGNAL")) {
+        eprintln!("awaiting a signal before decision {n}");
+        while !crate::interrupt::requested() {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+    }
+}
 
 /// `Some(n)` when this atomic write is the one `MCTS_CEM_FAIL_WRITE` chose.
 pub fn fail_this_write() -> Option<u64> {

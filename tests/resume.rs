@@ -287,43 +287,117 @@ fn merge_combines_shard_trees_and_refuses_gaps_and_conflicts() {
     assert!(stderr(&conflict).contains("seed-7") && stderr(&conflict).contains("different"), "{}", stderr(&conflict));
 }
 
-#[test]
-fn ctrl_c_abandons_the_episodes_in_flight_keeps_the_finished_ones_and_a_rerun_resumes_exactly() {
-    let dir = tempfile::tempdir().unwrap();
-    // Long enough episodes that the signal lands inside one.
-    let text = TINY_CEM
-        .replace("episode_steps = 30", "episode_steps = 300")
-        .replace("planned_episodes = 2", "planned_episodes = 1")
-        .replace("horizon = 2\niterations = 2\ncandidates = 12", "horizon = 10\niterations = 3\ncandidates = 300");
-    let manifest = write_manifest(dir.path(), "tiny.toml", &text);
-    let (interrupted, whole) = (dir.path().join("interrupted"), dir.path().join("whole"));
-    assert!(run(&manifest, &whole, &[], &[]).status.success());
-
-    let child = bin().arg("run").arg(&manifest).arg("--results").arg(&interrupted).stderr(std::process::Stdio::piped()).spawn().unwrap();
-    let ckpt = interrupted.join("tiny/pendulum/cem/seed-1.ckpt");
-    let started = std::time::Instant::now();
-    while !ckpt.exists() {
-        assert!(started.elapsed().as_secs() < 120, "no checkpoint within 2 minutes");
-        std::thread::sleep(std::time::Duration::from_millis(20));
+/// A run of `manifest` into `results` whose stderr lines arrive on a channel, so a test can wait
+/// for a fault point's announcement (with a deadline) before it signals.
+fn spawn_watched(manifest: &std::path::Path, results: &std::path::Path, env: &[(&str, &str)]) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+    use std::io::BufRead;
+    let mut cmd = bin();
+    cmd.arg("run").arg(manifest).arg("--results").arg(results).args(["--threads", "1"]).stderr(std::process::Stdio::piped());
+    for (k, v) in env {
+        cmd.env(k, v);
     }
-    std::thread::sleep(std::time::Duration::from_millis(300)); // into the first planned episode
-    assert!(std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(130), "{err}");
-    assert!(err.contains("interrupted") && err.contains("again to resume"), "{err}");
-    let kept = mcts_cem::experiment::TrialState::load(&ckpt).expect("the checkpoint of the finished episodes is intact");
-    assert_eq!(kept.episodes_done(), 1, "the seed episode kept, the planned one abandoned");
-    let provenance = std::fs::read_to_string(interrupted.join("tiny/pendulum/cem/seed-1.json")).unwrap();
-    assert!(provenance.contains("\"status\": \"running\""), "an interrupted trial is not a failed one: {provenance}");
+    let mut child = cmd.spawn().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    (child, rx)
+}
 
-    let again = run(&manifest, &interrupted, &[], &[]);
-    assert!(again.status.success(), "{}", stderr(&again));
-    assert!(String::from_utf8_lossy(&again.stdout).contains("resumed)"), "{}", String::from_utf8_lossy(&again.stdout));
-    let deterministic = |t: std::collections::BTreeMap<String, Vec<u8>>| -> std::collections::BTreeMap<String, Vec<u8>> {
-        t.into_iter().filter(|(k, _)| k.contains("/seed-") && k.ends_with(".csv") || k.contains("/trajectory-")).collect()
-    };
-    assert_eq!(deterministic(tree(&interrupted)), deterministic(tree(&whole)), "resumed = uninterrupted, byte for byte");
+/// Lines until one contains `what` (all of them, that one last); fails after two minutes.
+fn wait_for(rx: &std::sync::mpsc::Receiver<String>, what: &str) -> Vec<String> {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    let mut seen = Vec::new();
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(line) => {
+                let found = line.contains(what);
+                seen.push(line);
+                if found {
+                    return seen;
+                }
+            }
+            Err(_) => panic!("no `{what}` on stderr within 2 minutes: {seen:?}"),
+        }
+    }
+}
+
+/// The child's exit, within `secs` seconds (killed and failed otherwise).
+fn exit_within(child: &mut std::process::Child, secs: u64) -> std::process::ExitStatus {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(secs);
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if std::time::Instant::now() > deadline {
+            child.kill().unwrap();
+            panic!("the run did not exit within {secs} s of the signal");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+fn signal(child: &std::process::Child, name: &str) {
+    assert!(std::process::Command::new("kill").args([&format!("-{name}"), &child.id().to_string()]).status().unwrap().success());
+}
+
+#[test]
+fn ctrl_c_or_sigterm_abandons_the_episode_in_flight_keeps_the_finished_ones_and_a_rerun_resumes_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    // 100 decisions an episode: decision 110 is the 10th of the first planned episode of seed 1
+    // (one trial at a time). The fault point waits there for the signal, so it always lands
+    // inside that episode, however fast the machine.
+    let text = TINY_CEM.replace("episode_steps = 30", "episode_steps = 300").replace("planned_episodes = 2", "planned_episodes = 1");
+    let manifest = write_manifest(dir.path(), "tiny.toml", &text);
+    let whole = dir.path().join("whole");
+    assert!(run(&manifest, &whole, &[], &[]).status.success());
+    for name in ["INT", "TERM"] {
+        let interrupted = dir.path().join(format!("interrupted-{name}"));
+        let (mut child, rx) = spawn_watched(&manifest, &interrupted, &[("MCTS_CEM_AWAIT_SIGNAL", "110")]);
+        wait_for(&rx, "awaiting a signal before decision 110");
+        signal(&child, name);
+        let status = exit_within(&mut child, 60);
+        let err: Vec<String> = rx.try_iter().collect();
+        let err = err.join("\n");
+        assert_eq!(status.code(), Some(130), "SIG{name}: {err}");
+        assert!(err.contains("interrupted") && err.contains("again to resume"), "SIG{name}: {err}");
+        let ckpt = interrupted.join("tiny/pendulum/cem/seed-1.ckpt");
+        let kept = mcts_cem::experiment::TrialState::load(&ckpt).expect("the checkpoint of the finished episodes is intact");
+        assert_eq!(kept.episodes_done(), 1, "SIG{name}: the seed episode kept, the planned one abandoned");
+        let provenance = std::fs::read_to_string(interrupted.join("tiny/pendulum/cem/seed-1.json")).unwrap();
+        assert!(provenance.contains("\"status\": \"running\""), "an interrupted trial is not a failed one: {provenance}");
+        assert!(!interrupted.join("tiny/pendulum/cem/seed-2.json").exists(), "SIG{name}: no new trial starts after the signal");
+
+        let again = run(&manifest, &interrupted, &[], &[]);
+        assert!(again.status.success(), "{}", stderr(&again));
+        assert!(String::from_utf8_lossy(&again.stdout).contains("resumed)"), "{}", String::from_utf8_lossy(&again.stdout));
+        let deterministic = |t: std::collections::BTreeMap<String, Vec<u8>>| -> std::collections::BTreeMap<String, Vec<u8>> {
+            t.into_iter().filter(|(k, _)| k.contains("/seed-") && k.ends_with(".csv") || k.contains("/trajectory-")).collect()
+        };
+        assert_eq!(deterministic(tree(&interrupted)), deterministic(tree(&whole)), "SIG{name}: resumed = uninterrupted, byte for byte");
+    }
+}
+
+#[test]
+fn a_second_signal_exits_at_once_even_where_the_first_cannot_be_heard() {
+    // Stalled inside training for good (MCTS_CEM_STALL parks the thread; training checks for an
+    // interrupt only between epochs): the first SIGINT is asked for but never acted on, the second
+    // exits with code 130 at once.
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "tiny.toml", TINY_CEM);
+    let (mut child, rx) = spawn_watched(&manifest, &dir.path().join("results"), &[("MCTS_CEM_STALL", "train:1")]);
+    wait_for(&rx, "stalled at train 1");
+    signal(&child, "INT");
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(child.try_wait().unwrap().is_none(), "the first signal cannot reach a parked thread");
+    signal(&child, "INT");
+    assert_eq!(exit_within(&mut child, 10).code(), Some(130), "the second signal exits at once");
 }
 
 #[test]

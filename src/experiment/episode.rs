@@ -66,6 +66,7 @@ pub fn run_episode(
     let mut stats = Vec::new();
     let mut trajectory = Vec::new();
     let terminated = loop {
+        crate::faults::await_signal_before_decision();
         if crate::interrupt::requested() {
             return Err(EpisodeError::Interrupted);
         }
