@@ -8,11 +8,15 @@
 use mcts_cem::experiment::{Manifest, Provenance, TrialConfig, TrialState, TrialStatusTag};
 use std::path::{Path, PathBuf};
 
+/// Every `seed-<k><suffix>` under `dir`; without the `mujoco` feature, none of a HalfCheetah
+/// environment's (this build cannot read their configurations).
 fn files(dir: &Path, suffix: &str, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
         let path = entry.path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if path.is_dir() && !name.starts_with("stale-") && name != "bench" {
+        if path.is_dir() && !cfg!(feature = "mujoco") && name.starts_with("halfcheetah-") {
+            eprintln!("{}: skipped, built without the `mujoco` feature", path.display());
+        } else if path.is_dir() && !name.starts_with("stale-") && name != "bench" {
             files(&path, suffix, out);
         } else if name.starts_with("seed-") && name.ends_with(suffix) {
             out.push(path);
@@ -26,8 +30,13 @@ fn every_committed_trial_resolves_to_the_hash_it_ran_under_and_every_checkpoint_
     let mut provenances = Vec::new();
     files(&repo.join("results"), ".json", &mut provenances);
     assert!(provenances.len() >= 15, "the committed Pendulum trials at least: {}", provenances.len());
+    let mut skipped = 0;
     for path in &provenances {
         let p: Provenance = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        if !crate::common::runnable_here(&repo.join(&p.manifest_file)) {
+            skipped += 1; // its manifest names HalfCheetah too: not parsable without MuJoCo
+            continue;
+        }
         let manifest = Manifest::load(&repo.join(&p.manifest_file)).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let trials = manifest.trials().unwrap();
         let trial = trials.iter().find(|t| t.id() == p.trial).unwrap_or_else(|| panic!("{}: {} is no trial of {}", path.display(), p.trial, p.manifest_file));
@@ -37,6 +46,9 @@ fn every_committed_trial_resolves_to_the_hash_it_ran_under_and_every_checkpoint_
             let state = TrialState::load(&checkpoint).unwrap_or_else(|e| panic!("{}: {e}", checkpoint.display()));
             assert_eq!(state.config_hash, p.config_hash, "{}", checkpoint.display());
         }
+    }
+    if skipped > 0 {
+        eprintln!("{skipped} trial(s) of manifests with HalfCheetah skipped: built without the `mujoco` feature");
     }
 }
 
@@ -82,12 +94,17 @@ fn committed_trials_that_run_the_same_thing_agree_byte_for_byte_whatever_their_m
     }
     eprintln!("{pairs} pair(s) of committed trials run the same configuration");
     // Today's count (raise it as trials are added): a key that drifted would make it 0 silently.
-    assert!(pairs >= PAIRS_AT_LEAST, "only {pairs} cross-trial pairs: did a configuration key drift?");
+    // (Without MuJoCo the HalfCheetah trials are skipped: the smoke run's pairs among them too.)
+    let at_least = if cfg!(feature = "mujoco") { PAIRS_AT_LEAST } else { PAIRS_AT_LEAST_WITHOUT_MUJOCO };
+    assert!(pairs >= at_least, "only {pairs} cross-trial pairs: did a configuration key drift?");
 }
 
 /// The cross-trial pairs the committed results held when this was last raised (2026-12-18).
 const PAIRS_AT_LEAST: usize = 200;
+const PAIRS_AT_LEAST_WITHOUT_MUJOCO: usize = 190;
 
+/// Every tree, HalfCheetah's included (a reading's analysis loads its manifest): MuJoCo builds only.
+#[cfg(feature = "mujoco")]
 #[test]
 fn the_committed_report_is_what_analysing_the_committed_results_gives() {
     // Every results tree re-analysed into a scratch report: its verdicts, summary table and

@@ -18,6 +18,8 @@ fn same_manifest_gives_byte_identical_results_with_one_and_two_threads() {
     assert_eq!(runs[1], runs[2], "two runs with 2 threads");
 }
 
+/// The smoke manifest runs HalfCheetah-Run too: MuJoCo builds only.
+#[cfg(feature = "mujoco")]
 #[test]
 fn the_smoke_manifest_reproduces_the_committed_smoke_results_on_this_cpu_with_one_thread_or_two() {
     // `results/smoke` was committed from another machine (its provenance names the CPU): a fresh

@@ -22,7 +22,7 @@ fn manifests(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
 fn every_shipped_manifest_parses_and_expands() {
     let all = manifests(&crate::common::repo().join("experiments"));
     assert!(all.len() >= 5, "{all:?}");
-    for path in all {
+    for path in crate::common::runnable(all, "every shipped manifest") {
         let manifest = Manifest::load(&path).unwrap_or_else(|e| panic!("{e}"));
         assert!(!manifest.trials().unwrap().is_empty(), "{}", path.display());
     }
@@ -30,8 +30,11 @@ fn every_shipped_manifest_parses_and_expands() {
 
 #[test]
 fn the_paper_manifests_compare_three_planners_with_one_horizon_and_budget() {
-    for name in ["pendulum", "sparse_mountain_car", "halfcheetah_run", "halfcheetah_flip"] {
-        let manifest = Manifest::load(&crate::common::repo().join(format!("experiments/paper/{name}.toml"))).unwrap();
+    let paper =
+        ["pendulum", "sparse_mountain_car", "halfcheetah_run", "halfcheetah_flip"].map(|n| crate::common::repo().join(format!("experiments/paper/{n}.toml")));
+    for path in crate::common::runnable(paper.to_vec(), "the paper's manifests") {
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let manifest = Manifest::load(&path).unwrap();
         assert_eq!(manifest.seeds.len(), 5, "{name}: five seeds");
         let kinds: Vec<&str> = manifest.planners.iter().map(|p| p.config.kind()).collect();
         assert_eq!(kinds, ["cem", "mcts-random", "mcts-cem"], "{name}");
@@ -86,7 +89,7 @@ fn every_ablation_has_a_pendulum_version() {
 fn every_reading_names_its_base_and_says_why() {
     let all = manifests(&crate::common::repo().join("experiments/readings"));
     assert!(all.len() >= 3, "{all:?}");
-    for path in all {
+    for path in crate::common::runnable(all, "the readings") {
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.starts_with("# READING"), "{}: the header opens with what the reading is", path.display());
         assert!(text.contains("Why"), "{}: the header says why", path.display());
@@ -107,7 +110,7 @@ fn every_reading_names_its_base_and_says_why() {
     for (mine, theirs) in step_cost.planners.iter().zip(&base.planners) {
         assert_eq!(mine.config, theirs.config, "{}: the paper's planner, unchanged", mine.label);
     }
-    for task in ["run", "flip"] {
+    for task in ["run", "flip"].into_iter().filter(|_| cfg!(feature = "mujoco")) {
         let sims = Manifest::load(&dir.join(format!("halfcheetah_{task}-2core-sims100.toml"))).unwrap();
         let base = sims.base.as_deref().unwrap();
         assert_eq!(base.path, std::path::Path::new(&format!("experiments/paper-2core/halfcheetah_{task}.toml")));

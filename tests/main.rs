@@ -11,6 +11,7 @@ mod estimate;
 mod experiments;
 mod explain;
 mod faults;
+#[cfg(feature = "mujoco")]
 mod half_cheetah_oracle;
 mod info_gain_oracle;
 mod manifest_validation;

@@ -307,7 +307,7 @@ fn manifest_architectures() -> Vec<(usize, usize, usize, usize, usize)> {
     let mut files = Vec::new();
     walk(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("experiments"), &mut files);
     let mut out = Vec::new();
-    for file in files {
+    for file in crate::common::runnable(files, "the manifests' architectures") {
         for trial in mcts_cem::experiment::Manifest::load(&file).unwrap().trials().unwrap() {
             let Some(model) = &trial.model else { continue };
             let env = trial.env.build_agent_env();
@@ -326,7 +326,8 @@ fn the_fused_executor_agrees_with_candle_at_every_manifests_architecture() {
     // HalfCheetah E 15 / 5 h 400, the smoke run's small ones): the planning forward pass on a
     // tree node's single row and on 37 rows, and training's gradients on one batch per member.
     let archs = manifest_architectures();
-    assert!(archs.iter().any(|&(e, h, s, ..)| (e, h, s) == (15, 400, 19)) && archs.iter().any(|&(e, h, ..)| (e, h) == (25, 200)), "{archs:?}");
+    let halfcheetah = !cfg!(feature = "mujoco") || archs.iter().any(|&(e, h, s, ..)| (e, h, s) == (15, 400, 19));
+    assert!(halfcheetah && archs.iter().any(|&(e, h, ..)| (e, h) == (25, 200)), "{archs:?}");
     for (e, hidden, s, a, batch) in archs {
         let shape = mcts_cem::model::EnsembleShape { members: e, input: s + a, output: s, hidden, min_logvar: -5.0, max_logvar: -1.0 };
         let params = mcts_cem::model::Parameters::init(shape, true, &mut stream(&["arch-init", &format!("{e}-{hidden}-{s}")]));

@@ -108,9 +108,12 @@ mod tests {
     use super::*;
     use polars::prelude::*;
 
+    /// A trial: planner, seed, each planned episode's (reached the goal, raw steps).
+    type Trial<'a> = (&'a str, i64, &'a [(f64, f64)]);
+
     /// Sparse Mountain Car trials: a seed episode (a success that must count for nothing), then
-    /// the planned episodes' (reached the goal, raw steps).
-    fn trials(rows: &[(&str, i64, &[(f64, f64)])]) -> DataFrame {
+    /// the planned episodes.
+    fn trials(rows: &[Trial]) -> DataFrame {
         let (mut env, mut planner, mut seed, mut episode, mut phase, mut reached, mut steps) = (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
         for (p, s, planned) in rows {
             for (e, (r, st)) in std::iter::once(&(1.0, 10.0)).chain(planned.iter()).enumerate() {

@@ -15,6 +15,18 @@ pub enum EpisodeError {
     Decision { step: usize, source: PlanError },
 }
 
+/// A `trajectory-<k>.csv` that cannot be read back.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrajectoryError {
+    #[error("empty file: no header")]
+    Empty,
+    #[error("not a trajectory file (unexpected header)")]
+    Header,
+    /// `line` is 1-based, the header being line 1.
+    #[error("line {line}: {why}")]
+    Line { line: usize, why: String },
+}
+
 /// A checkpoint (`seed-<k>.ckpt`) that cannot be trusted.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {

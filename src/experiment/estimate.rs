@@ -202,8 +202,11 @@ mod tests {
         assert_eq!(flops_per_eval(2, 1, 200, true), 2.0 * (600.0 + 40_000.0 * 2.0 + 800.0) + 2.0 * (600.0 + 40_000.0 + 200.0));
         // Each environment names the benchmark configuration that stands for it; rates missing
         // for one are an error naming it, never a silent stand-in.
-        let flip = crate::env::EnvConfig::from_table("halfcheetah-flip", toml::Table::new()).unwrap();
-        assert_eq!(flip.settings().bench_config(), "halfcheetah");
+        #[cfg(feature = "mujoco")]
+        {
+            let flip = crate::env::EnvConfig::from_table("halfcheetah-flip", toml::Table::new()).unwrap();
+            assert_eq!(flip.settings().bench_config(), "halfcheetah");
+        }
         assert!(Rates::default().seconds("halfcheetah", "cem", 1.0).unwrap_err().to_string().contains("halfcheetah"));
     }
 

@@ -35,7 +35,7 @@ pub fn explain(seed_json: &Path, episode: usize, step: usize) -> Result<Explaine
     let trial = provenance.config;
     let trajectory = trajectory_path(seed_json).ok_or_else(|| bad(seed_json, "expected a trial's seed-<k>.json".into()))?;
     let text = std::fs::read_to_string(&trajectory).map_err(|e| bad(&trajectory, e.to_string()))?;
-    let episodes = parse_trajectory(&text).map_err(|e| bad(&trajectory, e))?;
+    let episodes = parse_trajectory(&text).map_err(|e| bad(&trajectory, e.to_string()))?;
     let recorded = episodes.iter().find(|e| e.episode == episode).ok_or_else(|| bad(&trajectory, format!("no episode {episode}")))?;
     if recorded.phase != Phase::Plan {
         return Err(bad(&trajectory, format!("episode {episode} is a seed episode (random actions): choose a planned one")));

@@ -22,7 +22,7 @@ mod verify;
 pub use bench_report::bench_report;
 pub use checkpoint::{CodeChange, TrialState};
 pub use episode::{run_episode, EpisodeOutcome};
-pub use error::{CheckpointError, EpisodeError, TrialError};
+pub use error::{CheckpointError, EpisodeError, TrajectoryError, TrialError};
 pub use estimate::{epoch_flops, flops_per_eval, Rates};
 pub use explain::{explain, Explained};
 pub use manifest::Manifest;

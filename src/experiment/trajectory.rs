@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 
+use super::error::TrajectoryError;
 use super::records::Phase;
 use crate::model::{ReplayBuffer, Transition};
 
@@ -95,23 +96,23 @@ pub fn trajectory_csv(episodes: &[EpisodeTrajectory]) -> String {
 }
 
 /// Read a trajectory file back; the error names the line.
-pub fn parse_trajectory(text: &str) -> Result<Vec<EpisodeTrajectory>, String> {
+pub fn parse_trajectory(text: &str) -> Result<Vec<EpisodeTrajectory>, TrajectoryError> {
     let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().ok_or("empty file: no header")?.split(',').collect();
+    let head: Vec<&str> = lines.next().ok_or(TrajectoryError::Empty)?.split(',').collect();
     let count = |prefix: &str| head.iter().filter(|h| h.starts_with(prefix)).count();
     let (obs, action, state) = (count("obs_"), count("action_"), count("state_"));
     if head.len() != 5 + obs + action + state || head[..3] != ["episode", "phase", "step"] {
-        return Err("not a trajectory file (unexpected header)".into());
+        return Err(TrajectoryError::Header);
     }
     let mut out: Vec<EpisodeTrajectory> = Vec::new();
     for (i, line) in lines.enumerate() {
-        let at = |why: String| format!("line {}: {why}", i + 2);
+        let at = |why: String| TrajectoryError::Line { line: i + 2, why };
         let cells: Vec<&str> = line.split(',').collect();
         if cells.len() != head.len() {
             return Err(at(format!("{} cells, the header has {}", cells.len(), head.len())));
         }
         let float = |c: &str| c.parse::<f64>().map_err(|_| at(format!("`{c}` is not a number")));
-        let floats = |cs: &[&str]| cs.iter().map(|c| float(c)).collect::<Result<Vec<f64>, String>>();
+        let floats = |cs: &[&str]| cs.iter().map(|c| float(c)).collect::<Result<Vec<f64>, TrajectoryError>>();
         let episode: usize = cells[0].parse().map_err(|_| at(format!("episode `{}`", cells[0])))?;
         let phase = match cells[1] {
             "seed" => Phase::Seed,
@@ -155,6 +156,10 @@ mod tests {
         let text = trajectory_csv(&episodes);
         assert!(text.starts_with("episode,phase,step,obs_0,obs_1,action_0,reward,raw_steps,state_0,state_1\n"));
         assert_eq!(parse_trajectory(&text).unwrap(), episodes);
+        assert_eq!(parse_trajectory(""), Err(TrajectoryError::Empty));
+        assert_eq!(parse_trajectory("a,b\n"), Err(TrajectoryError::Header));
+        let torn = text.replacen("0.1,", "x,", 1);
+        assert_eq!(parse_trajectory(&torn).unwrap_err().to_string(), "line 2: `x` is not a number");
         let buffer = rebuild_buffer(&episodes, 1);
         assert_eq!(buffer.len(), 2, "episode 0's two transitions");
         assert_eq!(buffer.transitions()[1].next_state, vec![0.3, -1.0 / 3.0]);

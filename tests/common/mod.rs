@@ -136,3 +136,22 @@ iterations = 2
 candidates = 12
 top_k = 3
 "#;
+
+/// Whether this build can run the manifest at `path`: without the `mujoco` feature a manifest
+/// that names a HalfCheetah environment (or whose base does) cannot even be parsed.
+pub fn runnable_here(path: &Path) -> bool {
+    if cfg!(feature = "mujoco") {
+        return true;
+    }
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    !text.lines().map(str::trim_start).any(|l| (l.starts_with("name") || l.starts_with("base")) && l.contains("halfcheetah"))
+}
+
+/// `paths` this build can run; says on stderr how many it skipped and why.
+pub fn runnable(paths: Vec<PathBuf>, what: &str) -> Vec<PathBuf> {
+    let (kept, skipped): (Vec<PathBuf>, Vec<PathBuf>) = paths.into_iter().partition(|p| runnable_here(p));
+    if !skipped.is_empty() {
+        eprintln!("{what}: {} HalfCheetah manifest(s) skipped: built without the `mujoco` feature", skipped.len());
+    }
+    kept
+}
