@@ -30,12 +30,17 @@ fn experiments_readme_documents_every_manifest_key() {
     for name in EnvConfig::names() {
         assert!(readme.contains(&format!("`name = \"{name}\"`")), "section for env {name}");
         let err = EnvConfig::from_table(name, bogus_table()).unwrap_err();
-        missing.extend(expected_fields(&err.message).into_iter().filter(|k| !documented(k)));
+        let keys = expected_fields(&err.message);
+        assert!(keys.len() >= 2, "env {name}: the rejection lists its keys: {}", err.message);
+        missing.extend(keys.into_iter().filter(|k| !documented(k)));
     }
     for kind in mcts_cem::plan::BUILT_IN.iter().map(|k| k.name()) {
         assert!(readme.contains(&format!("`kind = \"{kind}\"`")), "section for planner {kind}");
         let err = PlannerConfig::from_table(kind, bogus_table()).unwrap_err();
-        missing.extend(expected_fields(&err.message).into_iter().filter(|k| !documented(k)));
+        let keys = expected_fields(&err.message);
+        // `random` has no settings: serde then lists none.
+        assert!(kind == "random" || !keys.is_empty(), "planner {kind}: the rejection lists its keys: {}", err.message);
+        missing.extend(keys.into_iter().filter(|k| !documented(k)));
     }
     let model_err = mcts_cem::model::ModelConfig::from_table(bogus_table()).unwrap_err();
     let model_keys = expected_fields(&model_err.message);
@@ -48,6 +53,8 @@ fn experiments_readme_documents_every_manifest_key() {
     missing.extend(top_keys.into_iter().chain(sweep_keys).filter(|k| !documented(k)));
     missing.extend(["kind", "label"].into_iter().filter(|k| !documented(k)).map(str::to_string));
     let tree_err: Result<mcts_cem::plan::TreeConfig, _> = mcts_cem::settings::deserialize_table(bogus_table());
-    missing.extend(expected_fields(&tree_err.unwrap_err().message).into_iter().filter(|k| !documented(k)));
+    let tree_keys = expected_fields(&tree_err.unwrap_err().message);
+    assert!(tree_keys.contains(&"simulations".to_string()) && tree_keys.contains(&"rollout_info_gain".to_string()), "{tree_keys:?}");
+    missing.extend(tree_keys.into_iter().filter(|k| !documented(k)));
     assert!(missing.is_empty(), "undocumented manifest keys: {missing:?}");
 }

@@ -29,15 +29,19 @@ fn every_shipped_manifest_parses_and_expands() {
 }
 
 #[test]
-fn the_paper_manifests_compare_three_planners_with_one_horizon_and_budget() {
-    let paper =
-        ["pendulum", "sparse_mountain_car", "halfcheetah_run", "halfcheetah_flip"].map(|n| crate::common::repo().join(format!("experiments/paper/{n}.toml")));
-    for path in crate::common::runnable(paper.to_vec(), "the paper's manifests") {
+fn the_paper_manifests_and_their_reduced_budgets_compare_three_planners_with_one_horizon_and_budget() {
+    let names = ["pendulum", "sparse_mountain_car", "halfcheetah_run", "halfcheetah_flip"];
+    let paper: Vec<std::path::PathBuf> =
+        ["paper", "paper-2core"].iter().flat_map(|dir| names.map(|n| crate::common::repo().join(format!("experiments/{dir}/{n}.toml")))).collect();
+    for path in crate::common::runnable(paper, "the paper's manifests (and their reduced budgets)") {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let manifest = Manifest::load(&path).unwrap();
         assert_eq!(manifest.seeds.len(), 5, "{name}: five seeds");
         let kinds: Vec<&str> = manifest.planners.iter().map(|p| p.config.kind()).collect();
         assert_eq!(kinds, ["cem", "mcts-random", "mcts-cem"], "{name}");
+        // The claims (analysis::claims) find their planners by these labels.
+        let labels: Vec<&str> = manifest.planners.iter().map(|p| p.label.as_str()).collect();
+        assert_eq!(labels, ["cem", "mcts-random", "mcts-cem"], "{}: the labels the claims match on", path.display());
         let (mut horizons, mut simulations) = (Vec::new(), Vec::new());
         for p in &manifest.planners {
             if let Some(c) = p.config.get::<CemConfig>() {

@@ -222,6 +222,30 @@ fn a_run_and_its_analysis_write_only_inside_results_report_and_the_temp_dir() {
     }
     let work = root.join("work");
     write_manifest(&work, "tiny.toml", TINY_CEM);
+    // Beyond the scratch root, the repository the binary was built from (the one other place
+    // it knows): its files' sizes and times, less the build output and the committed results
+    // and report, which background runs of this checkout may be writing.
+    let repo_files = || -> std::collections::BTreeMap<String, (u64, std::time::SystemTime)> {
+        let mut out = std::collections::BTreeMap::new();
+        fn walk(dir: &Path, root: &Path, out: &mut std::collections::BTreeMap<String, (u64, std::time::SystemTime)>) {
+            for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+                let path = entry.path();
+                let rel = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                if ["target", ".git", "results", "report"].contains(&rel.as_str()) {
+                    continue;
+                }
+                let meta = entry.metadata().unwrap();
+                if meta.is_dir() {
+                    walk(&path, root, out);
+                } else {
+                    out.insert(rel, (meta.len(), meta.modified().unwrap()));
+                }
+            }
+        }
+        walk(&repo(), &repo(), &mut out);
+        out
+    };
+    let repo_before = repo_files();
     let before = tree(root);
     let env = |cmd: &mut Command| {
         cmd.current_dir(&work).env("HOME", root.join("home")).env("TMPDIR", root.join("tmp"));
@@ -240,4 +264,7 @@ fn a_run_and_its_analysis_write_only_inside_results_report_and_the_temp_dir() {
     let outside: Vec<&&String> = new.iter().filter(|k| !(k.starts_with("work/results/") || k.starts_with("work/report/") || k.starts_with("tmp/"))).collect();
     assert!(outside.is_empty(), "written outside results/, report/ and the temp dir: {outside:?}");
     assert_eq!(after["work/tiny.toml"], before["work/tiny.toml"], "the manifest is untouched");
+    let repo_after = repo_files();
+    let touched: Vec<&String> = repo_after.keys().filter(|k| repo_before.get(*k) != repo_after.get(*k)).collect();
+    assert!(touched.is_empty(), "written in the repository: {touched:?}");
 }

@@ -188,6 +188,10 @@ mod tests {
         let d = mcts_cem(0.0).plan(&[0.5], Some(&model), &mut DecisionStreams::new(&["distance"])).unwrap();
         let s = &d.stats;
         let (mu0_distance, off_mean) = (s.mu0_distance.unwrap(), s.off_mean.unwrap());
+        // The distance from CEM's mean, in units of the action range ([−1, 1]: 2), worked here.
+        let mu0 = d.explanation.cem.as_ref().unwrap().gaussian.mean[0];
+        assert!((mu0_distance - ((d.action[0] - mu0) / 2.0).abs()).abs() < 1e-15, "{mu0_distance} vs |{} − {mu0}| / 2", d.action[0]);
+        assert!(mu0_distance > 0.0, "the tree's draw is not CEM's mean");
         assert_eq!(off_mean, mu0_distance > OFF_MEAN);
         assert!(s.sigma0.unwrap() > 0.0 && s.child_action_std.unwrap() > 0.0 && s.child_q_std.unwrap() >= 0.0, "{s:?}");
         assert_eq!(s.predicted_reward, s.predicted_return, "no EV in the tree without tree_info_gain");

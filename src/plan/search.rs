@@ -583,7 +583,9 @@ mod tests {
     }
 
     #[test]
-    fn a_batch_of_one_is_algorithm_1() {
+    fn leaf_batching_changes_the_search_but_counts_every_simulation() {
+        // A batch of one is the default, whose tree `golden_tree` pins; five at a time is another
+        // search of the same budget.
         let model = Line { reward: |s, a| -(s + a - 0.3).powi(2) - 0.1 * a * a };
         let bounds = ActionBounds { low: vec![-1.0], high: vec![1.0] };
         let config = TreeConfig { simulations: 50, children: 3, max_depth: 3, ..TreeConfig::default() };
