@@ -135,3 +135,71 @@ fn every_reading_names_its_base_and_says_why() {
         assert_eq!(&root.cem, cem, "{task}: the root fit is the base's CEM");
     }
 }
+
+/// A test-only cut of a manifest's sizes (never its own budget): one seed, one planned episode
+/// after at most one seed episode, short episodes, a tiny model, a tiny CEM and tree. Sweeps
+/// still apply on top, so every variant's code path runs.
+fn shrunk(mut m: Manifest) -> Manifest {
+    m.seeds.truncate(1);
+    m.planned_episodes = 1;
+    m.seed_episodes = m.seed_episodes.min(1);
+    for env in &mut m.envs {
+        let steps = if env.config.name() == "sparse-mountain-car" { 30 } else { 12 };
+        env.table.insert("episode_steps".into(), toml::Value::Integer(steps));
+    }
+    if let Some(model) = &mut m.model {
+        for (key, value) in [("ensemble_size", 4), ("hidden", 8), ("epochs", 1), ("batch_size", 8)] {
+            model.table.insert(key.into(), toml::Value::Integer(value));
+        }
+    }
+    let cem = |t: &mut toml::Table| {
+        for (key, value) in [("horizon", 2), ("iterations", 1), ("candidates", 8), ("top_k", 2)] {
+            t.insert(key.into(), toml::Value::Integer(value));
+        }
+    };
+    let tree = |t: &mut toml::Table| {
+        let tree = t.entry("tree").or_insert_with(|| toml::Value::Table(toml::Table::new())).as_table_mut().unwrap();
+        tree.insert("simulations".into(), toml::Value::Integer(4));
+    };
+    for p in &mut m.planners {
+        match p.config.kind() {
+            "cem" => cem(&mut p.table),
+            "mcts-cem" => {
+                cem(p.table.entry("cem").or_insert_with(|| toml::Value::Table(toml::Table::new())).as_table_mut().unwrap());
+                tree(&mut p.table);
+            }
+            "mcts-random" => {
+                p.table.insert("horizon".into(), toml::Value::Integer(2));
+                tree(&mut p.table);
+            }
+            _ => {}
+        }
+    }
+    m
+}
+
+#[test]
+fn every_manifest_outside_the_paper_runs_one_seed_end_to_end_at_a_cut_size() {
+    // The smoke run, the ablations and the readings (and whatever lands beside them): a manifest
+    // whose settings parse but fail at run time (a planner the model cannot serve, a sweep value
+    // a code path chokes on) fails here, not hours into a background run.
+    let root = crate::common::repo().join("experiments");
+    let all: Vec<std::path::PathBuf> =
+        manifests(&root).into_iter().filter(|p| !p.starts_with(root.join("paper")) && !p.starts_with(root.join("paper-2core"))).collect();
+    assert!(all.len() >= 20, "{all:?}");
+    let scratch = tempfile::tempdir().unwrap();
+    for path in crate::common::runnable(all, "one seed of every manifest") {
+        let manifest = shrunk(Manifest::load(&path).unwrap());
+        let opts = mcts_cem::experiment::RunOptions {
+            results: scratch.path().to_path_buf(),
+            threads: 1,
+            only: Vec::new(),
+            shard: None,
+            replace_stale: false,
+            allow_code_change: false,
+        };
+        let summary = mcts_cem::experiment::run(&manifest, &opts).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(summary.failed.is_empty(), "{}: {:?}", path.display(), summary.failed);
+        assert_eq!(summary.completed.len(), manifest.trials().unwrap().len(), "{}: every trial of the cut run completes", path.display());
+    }
+}
