@@ -43,8 +43,12 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     let (mean, std) = mean_std(&[last_return(3), last_return(7)]);
     let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
     assert!(summary.contains("Produced by 4 trial(s) of") && summary.contains("3 planned episodes per trial after 1 seed episodes, seeds 3, 7"), "{summary}");
+    // The cell of the `final return` column (by the table's header), not any cell of the row.
+    let cells = |l: &str| l.split('|').map(|c| c.trim().to_string()).collect::<Vec<String>>();
+    let header = summary.lines().find(|l| l.starts_with("| env | planner |")).expect("the planners table");
+    let column = cells(header).iter().position(|c| *c == "final return").expect("a final-return column");
     let row = summary.lines().find(|l| l.contains("| random__action_repeat-2 |")).expect("a row per planner");
-    assert!(row.contains(&format!("{mean:.2} ± {std:.2}")), "{row} vs {mean:.2} ± {std:.2}");
+    assert_eq!(cells(row)[column], format!("{mean:.2} ± {std:.2}"), "{row}");
 }
 
 #[test]
