@@ -35,7 +35,8 @@ pub struct Manifest {
     pub sweeps: Vec<Sweep>,
     /// A reading's base (`base = "..."`), resolved: the manifest whose values this one inherits
     /// where it gives none, and whose committed trials of the planners this one does not list
-    /// its own are paired with, per seed (DESIGN §5's common random numbers make that valid).
+    /// its own are paired with, per seed (the common random numbers of ARCHITECTURE.md,
+    /// "Determinism", make that valid).
     pub base: Option<Box<Manifest>>,
 }
 
