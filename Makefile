@@ -17,12 +17,18 @@ THREADS ?= 2
 PAPER_ORDER := pendulum sparse_mountain_car halfcheetah_run halfcheetah_flip
 paper = $(wildcard $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml)) $(filter-out $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml),$(sort $(wildcard $(1)/*.toml)))
 
-.PHONY: build smoke test bench replicate replicate-2core readings run-manifests report verify check-figures check-slurm fixtures mujoco
+.PHONY: build install smoke test bench replicate replicate-2core readings run-manifests report verify check-figures check-slurm fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
 build: $(MUJOCO)/.installed
 	$(CARGO) build --release --locked
+
+## install: `mcts-cem` on your PATH (cargo's bin directory, ~/.cargo/bin unless CARGO_INSTALL_ROOT
+## says otherwise), built in target/ like `build` (no second cold build). It finds MuJoCo in this
+## checkout's .cache/mujoco, so keep the checkout where it is.
+install: $(MUJOCO)/.installed
+	$(CARGO) install --path . --locked --target-dir $(or $(CARGO_TARGET_DIR),target)
 
 ## smoke: build, run experiments/smoke.toml from scratch, analyze it
 smoke: build
@@ -73,12 +79,10 @@ report: build
 
 ## verify: rerun the first episodes of committed trials and compare the bytes with results/
 ## (MANIFEST, EPISODES and ONLY to choose; by default one seed of each Pendulum planner,
-## through its first planned episode)
+## through its first planned episode: `mcts-cem verify`'s own default)
 MANIFEST ?= experiments/paper/pendulum.toml
-EPISODES ?= 6
-ONLY ?= seed-0
 verify: build
-	$(BIN) verify $(MANIFEST) --episodes $(EPISODES) $(foreach o,$(ONLY),--only $(o))
+	$(BIN) verify $(MANIFEST) $(if $(EPISODES),--episodes $(EPISODES)) $(foreach o,$(ONLY),--only $(o))
 
 ## check-slurm: a single-node Slurm cluster (installed with apt-get if missing) runs the committed
 ## job array contrib/slurm/replicate.sbatch on experiments/smoke.toml: per-task trees merged, one

@@ -1,6 +1,6 @@
 //! Stamps the binary with the last git commit that touched its code (`src/`, `build.rs`,
 //! `Cargo.*`, `benches/`; not HEAD, so committing a finished trial is no "code change" for the
-//! next resume) and whether that code was dirty, for every trial's provenance (DESIGN.md §5); with the `mujoco` feature (the default), finds MuJoCo 3.17.0 in `.cache/mujoco` (put
+//! next resume) and whether that code was dirty, for every trial's provenance (docs/design.md §5); with the `mujoco` feature (the default), finds MuJoCo 3.17.0 in `.cache/mujoco` (put
 //! there by `make mujoco`), sets the rpath so the binary runs with no extra environment, and
 //! points the build at `half_cheetah.xml`, which is embedded in the binary.
 

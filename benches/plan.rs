@@ -1,5 +1,5 @@
 //! Planning speed (`make bench`): seconds per decision of each planner at the Pendulum, Sparse
-//! Mountain Car and HalfCheetah configurations of DESIGN.md §2 (the tree at its defaults), with
+//! Mountain Car and HalfCheetah configurations of docs/design.md §2 (the tree at its defaults), with
 //! the FLOPs of the ensemble and reward-model matmuls on every member evaluation, as a fraction
 //! of the best f32 matmul of the same run, and the peak resident memory of each decision.
 //! MCTS-CEM is timed in its two parts: the root CEM fit and the tree search on top; both trees

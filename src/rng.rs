@@ -1,4 +1,4 @@
-//! All randomness: ChaCha8 streams derived from a key and a purpose (DESIGN.md §5).
+//! All randomness: ChaCha8 streams derived from a key and a purpose (docs/design.md §5).
 //!
 //! One stream per purpose, so that adding a draw in one component never shifts another
 //! (Sacred's rule). A stream is a pure function of its key, which makes resuming a trial

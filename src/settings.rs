@@ -27,12 +27,57 @@ impl fmt::Display for SettingError {
 
 impl SettingError {
     pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { key: key.into(), message: message.into() }
+        Self { key: key.into(), message: readable(&message.into()) }
     }
 
     pub fn unknown_variant(key: &str, value: &str, expected: &[&str]) -> Self {
         Self::new(key, format!("unknown value \"{value}\", expected one of {}", quoted_list(expected)))
     }
+}
+
+/// A deserializer's message in a manifest writer's words: Rust's type names become what to write
+/// (`expected usize` → `expected a whole number ≥ 0`), and an unknown field gets the nearest
+/// accepted one as "did you mean" when it is a likely misspelling.
+pub fn readable(message: &str) -> String {
+    let mut out = message.to_string();
+    for (rust, words) in [
+        ("usize", "a whole number ≥ 0"),
+        ("u64", "a whole number ≥ 0"),
+        ("u32", "a whole number ≥ 0"),
+        ("u16", "a whole number ≥ 0"),
+        ("u8", "a whole number ≥ 0"),
+        ("i64", "a whole number"),
+        ("i32", "a whole number"),
+        ("f64", "a number"),
+        ("f32", "a number"),
+    ] {
+        for lead in ["expected ", "expected an ", "expected a "] {
+            out = out.replace(&format!("{lead}{rust}"), &format!("expected {words}"));
+        }
+    }
+    if let Some(field) = unknown_field_name(&out) {
+        let accepted: Vec<&str> = out.split('`').skip(3).step_by(2).collect();
+        if let Some(nearest) = accepted.iter().map(|a| (edit_distance(&field, a), *a)).filter(|(d, a)| *d <= (a.len() / 3).max(1)).min() {
+            out.push_str(&format!("; did you mean `{}`?", nearest.1));
+        }
+    }
+    out
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1).min(row[j] + 1).min(diagonal + usize::from(ca != *cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
 }
 
 /// `"a", "b", "c"` — for messages that list what would have been accepted.
@@ -84,4 +129,22 @@ pub fn sweep_suffix(key: &str, value: &toml::Value) -> String {
     };
     let safe: String = text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.' | '_') { c } else { '_' }).collect();
     format!("__{key}-{safe}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_what_to_write_and_suggest_the_nearest_key() {
+        assert_eq!(readable("invalid type: string \"a\", expected usize"), "invalid type: string \"a\", expected a whole number ≥ 0");
+        assert_eq!(readable("invalid type: string \"x\", expected f64"), "invalid type: string \"x\", expected a number");
+        let unknown = readable("unknown field `horizn`, expected one of `horizon`, `iterations`, `candidates`");
+        assert!(unknown.ends_with("; did you mean `horizon`?"), "{unknown}");
+        let far = readable("unknown field `zzz`, expected one of `horizon`, `iterations`");
+        assert!(!far.contains("did you mean"), "{far}");
+        let two = readable("unknown field `lamda`, expected `lambda` or `estimator`");
+        assert!(two.ends_with("did you mean `lambda`?"), "{two}");
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
 }

@@ -42,7 +42,7 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     };
     let (mean, std) = mean_std(&[last_return(3), last_return(7)]);
     let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
-    assert!(summary.contains("Produced by 4 trial(s) of") && summary.contains("3 planned episodes per trial after 1 seed episodes, seeds 3, 7"), "{summary}");
+    assert!(summary.contains("Produced by 4 trial(s) of") && summary.contains("3 planned episodes per trial after 1 seed episode, seeds 3, 7"), "{summary}");
     // The cell of the `final return` column (by the table's header), not any cell of the row.
     let cells = |l: &str| l.split('|').map(|c| c.trim().to_string()).collect::<Vec<String>>();
     let header = summary.lines().find(|l| l.starts_with("| env | planner |")).expect("the planners table");
@@ -228,4 +228,31 @@ fn the_front_page_opens_with_the_claims_then_the_ablations_then_the_hand_written
     // The claims live in the paper's directory only.
     let verdicts = std::fs::read_to_string(report.join("small/verdicts.json")).unwrap();
     assert!(verdicts.contains("\"kind\": \"ablation\"") && verdicts.contains("\"claims\": []"), "{verdicts}");
+}
+
+#[test]
+fn analyze_of_a_tree_outside_results_without_report_is_refused_and_the_committed_report_untouched() {
+    // A scratch run of a committed manifest, named like the committed tree (`$T/pendulum`, as
+    // `run experiments/paper/pendulum.toml --results $T` would leave it), analysed from the
+    // repository root with no --report.
+    let scratch = tempfile::tempdir().unwrap();
+    let tree_of = |from: &std::path::Path, to: &std::path::Path| {
+        for (name, bytes) in tree(from) {
+            let path = to.join(name);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, bytes).unwrap();
+        }
+    };
+    tree_of(&repo().join("results/pendulum"), &scratch.path().join("pendulum"));
+    let before = tree(&repo().join("report"));
+    let out = bin().current_dir(repo()).arg("analyze").arg(scratch.path().join("pendulum")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--report") && stderr(&out).contains("not inside ./results/"), "{}", stderr(&out));
+    assert!(tree(&repo().join("report")) == before, "report/ changed");
+    // With --report it goes where it is told.
+    let elsewhere = scratch.path().join("report");
+    let out = bin().current_dir(repo()).arg("analyze").arg(scratch.path().join("pendulum")).arg("--report").arg(&elsewhere).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(elsewhere.join("pendulum/summary.md").is_file());
+    assert!(tree(&repo().join("report")) == before, "report/ changed");
 }

@@ -1,4 +1,4 @@
-//! Same manifest ⇒ byte-identical `seed-<k>.csv`, whatever the thread count (DESIGN.md §5).
+//! Same manifest ⇒ byte-identical `seed-<k>.csv`, whatever the thread count (docs/design.md §5).
 
 use crate::common::*;
 

@@ -58,3 +58,51 @@ fn experiments_readme_documents_every_manifest_key() {
     missing.extend(tree_keys.into_iter().filter(|k| !documented(k)));
     assert!(missing.is_empty(), "undocumented manifest keys: {missing:?}");
 }
+
+/// Every tracked text file (results aside) outside `target/`, for the citation checks.
+fn tracked_text_files() -> Vec<(String, String)> {
+    let out = std::process::Command::new("git").args(["ls-files", "-z"]).output().expect("git ls-files");
+    String::from_utf8_lossy(&out.stdout)
+        .split('\0')
+        .filter(|p| !p.is_empty() && !p.starts_with("results/"))
+        .filter_map(|p| std::fs::read_to_string(p).ok().map(|text| (p.to_string(), text)))
+        .collect()
+}
+
+#[test]
+fn every_design_citation_names_a_section_of_docs_design_md_and_none_points_outside_the_repository() {
+    let design = std::fs::read_to_string("docs/design.md").unwrap();
+    let sections: Vec<String> = design.lines().filter_map(|l| l.strip_prefix("## ")).filter_map(|h| h.split('.').next().map(str::to_string)).collect();
+    let mut cited = 0;
+    for (path, text) in tracked_text_files() {
+        // The names of the notes a clone does not have, built here so this file does not cite them.
+        for outside in [["DESIGN", ".md"].concat(), ["../", "shared"].concat()] {
+            assert!(!text.contains(&outside), "{path} cites `{outside}`, which is not in the repository");
+        }
+        let citation = ["docs/design.md ", "§"].concat(); // (not written whole, so this file cites nothing)
+        for (at, _) in text.match_indices(&citation) {
+            let n: String = text[at + citation.len()..].chars().take_while(char::is_ascii_digit).collect();
+            assert!(sections.contains(&n), "{path} cites {citation}{n}, which has no such section ({sections:?})");
+            cited += 1;
+        }
+    }
+    assert!(cited > 50, "the code cites docs/design.md {cited} times");
+}
+
+#[test]
+fn the_readme_opens_with_the_generated_headline_of_the_report() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let report = std::fs::read_to_string("report/README.md").unwrap();
+    let (open, close) = ("<!-- headline:", "<!-- /headline -->");
+    let start = readme.find(open).expect("README.md has the headline block");
+    let block = &readme[start..readme.find(close).expect("the block is closed")];
+    let copied = block.split_once("-->\n").map_or("", |(_, rest)| rest).trim();
+    let copied = copied.strip_prefix("**What the replication found** (from `report/README.md`, generated):").unwrap_or(copied).trim();
+    let heading = "## What the replication found\n";
+    let generated = report.split_once(heading).expect("report/README.md has the headline").1;
+    let generated = generated[..generated.find("\n## ").unwrap_or(generated.len())].trim();
+    assert!(!generated.is_empty());
+    assert_eq!(copied, generated, "README.md's headline is not report/README.md's: copy the generated one");
+    let first_screen: String = readme.lines().take(40).collect::<Vec<_>>().join("\n");
+    assert!(first_screen.contains(generated.lines().next().unwrap()), "the headline is on the README's first screen");
+}

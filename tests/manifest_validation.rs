@@ -60,6 +60,11 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
             format!("{ok}{}\n[[sweeps]]\nkey = \"planner.horizon\"\nvalues = [2, 3]\n", cem("horizon = 2")),
             "\"random\" has no `horizon`: name the planners that have it, `planners = [\"cem\"]`",
         ),
+        ("a misspelt key gets the nearest one", format!("{ok}{}", cem("horizn = 3")), "unknown field `horizn`, expected one of"),
+        ("a misspelt key gets the nearest one", format!("{ok}{}", cem("horizn = 3")), "; did you mean `horizon`?"),
+        ("a misspelt top-level key too", replace("planned_episodes = 3", "planned_episods = 3"), "did you mean `planned_episodes`?"),
+        ("a type in the user's words, not Rust's", format!("{ok}{}", cem("horizon = \"long\"")), "expected a whole number ≥ 0"),
+        ("a number where a number is expected", format!("{ok}{}", cem("lambda = \"big\"")), "expected a number"),
     ]
 }
 

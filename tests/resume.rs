@@ -163,6 +163,7 @@ fn a_changed_manifest_does_not_reuse_old_results() {
     let refused = run(&changed, &results, &[], &[]);
     assert_eq!(refused.status.code(), Some(2));
     assert!(stderr(&refused).contains("--replace-stale"), "{}", stderr(&refused));
+    assert!(stderr(&refused).contains("episode_steps` 60 → 30"), "the refusal names the setting that changed: {}", stderr(&refused));
     assert_eq!(tree(&results), before);
 
     let replaced = run(&changed, &results, &["--replace-stale"], &[]);
@@ -211,10 +212,13 @@ fn only_runs_the_matching_trials_and_an_unmatched_pattern_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let manifest = write_manifest(dir.path(), "small.toml", SMALL);
     let results = dir.path().join("results");
-    let out = run(&manifest, &results, &["--only", "action_repeat-2/seed-7"], &[]);
+    let out = run(&manifest, &results, &["--only", "random__action_repeat-2/seed-7"], &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     let csvs: Vec<String> = result_csvs(&results).into_keys().collect();
     assert_eq!(csvs, ["small/pendulum/random__action_repeat-2/seed-7.csv"]);
+    // Whole path components only: a part of a label matches nothing.
+    let part = run(&manifest, &results, &["--only", "action_repeat-2/seed-7"], &[]);
+    assert_eq!(part.status.code(), Some(2), "{}", stderr(&part));
     let none = run(&manifest, &results, &["--only", "no-such-trial"], &[]);
     assert_eq!(none.status.code(), Some(2));
     assert!(stderr(&none).contains("no-such-trial"));
@@ -367,11 +371,17 @@ fn ctrl_c_or_sigterm_abandons_the_episode_in_flight_keeps_the_finished_ones_and_
         let err = err.join("\n");
         assert_eq!(status.code(), Some(130), "SIG{name}: {err}");
         assert!(err.contains("interrupted") && err.contains("again to resume"), "SIG{name}: {err}");
+        // The hint repeats the command as given, so pasted back it resumes *these* results.
+        let given = format!("run {} --results {} --threads 1` again to resume", manifest.display(), interrupted.display());
+        assert!(err.contains(&given), "SIG{name}: the hint is not the command given ({given}): {err}");
         let ckpt = interrupted.join("tiny/pendulum/cem/seed-1.ckpt");
         let kept = mcts_cem::experiment::TrialState::load(&ckpt).expect("the checkpoint of the finished episodes is intact");
         assert_eq!(kept.episodes_done(), 1, "SIG{name}: the seed episode kept, the planned one abandoned");
         let provenance = std::fs::read_to_string(interrupted.join("tiny/pendulum/cem/seed-1.json")).unwrap();
-        assert!(provenance.contains("\"status\": \"running\""), "an interrupted trial is not a failed one: {provenance}");
+        assert!(provenance.contains("\"status\": \"interrupted\""), "an interrupted trial says so, and is not a failed one: {provenance}");
+        let dry = bin().arg("run").arg(&manifest).arg("--results").arg(&interrupted).arg("--dry-run").output().unwrap();
+        let listing = String::from_utf8_lossy(&dry.stdout);
+        assert!(listing.lines().any(|l| l.starts_with("interrupted") && l.ends_with("pendulum/cem/seed-1")), "SIG{name}: --dry-run: {listing}");
         assert!(!interrupted.join("tiny/pendulum/cem/seed-2.json").exists(), "SIG{name}: no new trial starts after the signal");
 
         let again = run(&manifest, &interrupted, &[], &[]);

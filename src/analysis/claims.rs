@@ -3,8 +3,10 @@
 //! - *A beats B* ([`Relation::Better`], or [`Relation::Lower`] for steps to the goal): supported
 //!   when the interval lies on the claimed side of zero, contradicted when it lies on the other,
 //!   not resolved when it contains zero;
-//! - *A brings no significant improvement over B* ([`Relation::NoBetter`], Pendulum's words):
-//!   supported when the interval does not lie above zero, contradicted when it does;
+//! - *A brings no significant improvement over B* ([`Relation::NoBetter`], Pendulum's words): a
+//!   null claim, which no interval can *support*: it is [`Verdict::Consistent`] when the interval
+//!   does not lie above zero (it contains zero: no difference detected; or it lies below: A is
+//!   significantly worse), contradicted when it lies above;
 //! - *A ≈ B* ([`Relation::Within`], Flip's "nearly identical"), an equivalence test with a margin
 //!   M stated before the results: supported only when the interval lies within ±M, contradicted
 //!   when it lies wholly outside it, not resolved otherwise (an interval that merely contains 0).
@@ -82,7 +84,11 @@ pub const CLAIMS: &[Claim] = &[
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
+    /// A detected effect in the claimed direction, or an equivalence within a stated margin.
     Supported,
+    /// A null claim ("no significant improvement") that the results do not contradict: no
+    /// difference detected, or one against A. Not support: an absence of evidence.
+    Consistent,
     Contradicted,
     NotResolved,
     /// One paired seed: no interval.
@@ -95,6 +101,7 @@ impl Verdict {
     pub fn words(self) -> &'static str {
         match self {
             Verdict::Supported => "supported",
+            Verdict::Consistent => "consistent",
             Verdict::Contradicted => "contradicted",
             Verdict::NotResolved => "not resolved",
             Verdict::NotTestable => "not testable (one seed)",
@@ -176,9 +183,9 @@ fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, Str
         (Relation::Better | Relation::Lower, None) if degenerate => (Verdict::NotResolved, "the sign test is not significant"),
         (Relation::Better | Relation::Lower, None) => (Verdict::NotResolved, "the interval contains 0"),
         (Relation::NoBetter, Some(true)) => (Verdict::Contradicted, "the interval lies above 0: a significant improvement"),
-        (Relation::NoBetter, Some(false)) => (Verdict::Supported, "the interval lies below 0: no improvement (significantly worse)"),
-        (Relation::NoBetter, None) if degenerate => (Verdict::Supported, "the sign test is not significant: no significant improvement"),
-        (Relation::NoBetter, None) => (Verdict::Supported, "the interval contains 0: no significant improvement (absence of a detected difference)"),
+        (Relation::NoBetter, Some(false)) => (Verdict::Consistent, "the interval lies below 0: A is significantly worse"),
+        (Relation::NoBetter, None) if degenerate => (Verdict::Consistent, "the sign test is not significant: no difference detected"),
+        (Relation::NoBetter, None) => (Verdict::Consistent, "the interval contains 0: no difference detected"),
         (Relation::Within(_), _) => return judge_within(i, margin),
     };
     let mut why = why.to_string();
@@ -340,12 +347,12 @@ mod tests {
             ("lower, equal negative ×5", Relation::Lower, equal(-3.0, 5), None, NotResolved),
             ("lower, one seed", Relation::Lower, one, None, NotTestable),
             ("no better, above 0", Relation::NoBetter, above, None, Contradicted),
-            ("no better, below 0", Relation::NoBetter, below, None, Supported),
-            ("no better, straddling 0", Relation::NoBetter, straddle, None, Supported),
-            ("no better, equal positive ×5 (not significant)", Relation::NoBetter, equal(0.2, 5), None, Supported),
+            ("no better, below 0", Relation::NoBetter, below, None, Consistent),
+            ("no better, straddling 0", Relation::NoBetter, straddle, None, Consistent),
+            ("no better, equal positive ×5 (not significant)", Relation::NoBetter, equal(0.2, 5), None, Consistent),
             ("no better, equal positive ×6 (significant)", Relation::NoBetter, equal(0.2, 6), None, Contradicted),
-            ("no better, equal negative ×6", Relation::NoBetter, equal(-0.2, 6), None, Supported),
-            ("no better, all zero", Relation::NoBetter, equal(0.0, 4), None, Supported),
+            ("no better, equal negative ×6", Relation::NoBetter, equal(-0.2, 6), None, Consistent),
+            ("no better, all zero", Relation::NoBetter, equal(0.0, 4), None, Consistent),
             ("no better, one seed", Relation::NoBetter, one, None, NotTestable),
             ("within, inside ±M", Relation::Within(0.1), interval(-9.0, 9.5), Some(10.0), Supported),
             ("within, exactly ±M", Relation::Within(0.1), interval(-10.0, 10.0), Some(10.0), Supported),
@@ -387,14 +394,14 @@ mod tests {
         assert_eq!(judge(Relation::Better, &interval(0.5, 3.0), None).0, Verdict::Supported);
         assert_eq!(judge(Relation::Better, &interval(-0.5, 3.0), None).0, Verdict::NotResolved);
         assert_eq!(judge(Relation::Lower, &interval(0.5, 3.0), None).0, Verdict::Contradicted);
-        assert_eq!(judge(Relation::NoBetter, &interval(-0.5, 3.0), None).0, Verdict::Supported);
+        assert_eq!(judge(Relation::NoBetter, &interval(-0.5, 3.0), None).0, Verdict::Consistent);
         assert_eq!(judge(Relation::NoBetter, &interval(0.5, 3.0), None).0, Verdict::Contradicted);
         assert_eq!(judge(Relation::Better, &t_interval(&[1.0]), None).0, Verdict::NotTestable);
         // Equal differences: a sign test, p = 2^(1 − n): 5 seeds are not enough, 6 are.
         assert_eq!(judge(Relation::Better, &t_interval(&[0.2; 5]), None).0, Verdict::NotResolved);
         assert_eq!(judge(Relation::Better, &t_interval(&[0.2; 6]), None).0, Verdict::Supported);
         assert_eq!(judge(Relation::Lower, &t_interval(&[0.2; 6]), None).0, Verdict::Contradicted);
-        assert_eq!(judge(Relation::NoBetter, &t_interval(&[0.2; 2]), None).0, Verdict::Supported);
+        assert_eq!(judge(Relation::NoBetter, &t_interval(&[0.2; 2]), None).0, Verdict::Consistent);
         assert_eq!(judge(Relation::Better, &t_interval(&[0.0; 3]), None).0, Verdict::NotResolved);
     }
 

@@ -193,6 +193,83 @@ fn read_verdicts(dir: &Path) -> Option<Verdicts> {
     serde_json::from_str(&std::fs::read_to_string(dir.join(VERDICTS)).ok()?).ok()
 }
 
+/// The headline: how many tests of the paper's claims each verdict has, and per claimed relation
+/// (`mcts-cem > cem`, …) what became of it on each environment that claims it, from the runs'
+/// own claim rows only (never the readings'), at the budgets that produced them.
+fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
+    use super::claims::Verdict;
+    let mut rows: Vec<(&Verdicts, &TestedClaim)> =
+        analysed.iter().filter(|(_, v)| v.kind != ManifestKind::Reading).flat_map(|(_, v)| v.claims.iter().map(move |t| (v, t))).collect();
+    // In the paper's order of environments (a stable sort keeps each one's tests in order).
+    rows.sort_by_key(|(_, t)| CLAIMS.iter().position(|c| c.env == t.env));
+    let planned: usize = CLAIMS.iter().map(|c| c.tests.len()).sum();
+    out.push_str("\n## What the replication found\n\n");
+    if rows.is_empty() {
+        writeln!(out, "No claim tested yet: none of the paper's {planned} claim tests has results here.").unwrap();
+        return;
+    }
+    let count = |v: Verdict| rows.iter().filter(|(_, t)| t.verdict == v).count();
+    let reduced = rows.iter().filter(|(v, t)| v.kind == ManifestKind::Reduced && t.verdict != Verdict::NotRun).count();
+    let tested = rows.len() - count(Verdict::NotRun);
+    let mut counts: Vec<String> = [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable]
+        .into_iter()
+        .filter(|v| count(*v) > 0)
+        .map(|v| format!("{} {}", count(v), v.words()))
+        .collect();
+    if count(Verdict::NotRun) > 0 {
+        counts.push(format!("{} with no results yet", count(Verdict::NotRun)));
+    }
+    let budgets = match reduced {
+        0 => "all at the paper's budget".to_string(),
+        r if r == tested => "all at reduced budgets".to_string(),
+        r => format!("{r} of them at reduced budgets"),
+    };
+    writeln!(
+        out,
+        "{tested} test{} of the paper's §5 claims ({budgets}): {}. *Supported*: an effect detected in the claimed \
+         direction, or an equivalence within its stated margin; *consistent*: a claim of no improvement that the \
+         results do not contradict (no difference detected is not evidence of none); *not resolved*: the interval \
+         contains 0 (or reaches beyond the margin).\n",
+        if tested == 1 { "" } else { "s" },
+        counts.join(", ")
+    )
+    .unwrap();
+    let mut claims: Vec<&str> = Vec::new();
+    for (_, t) in &rows {
+        if !claims.contains(&t.claim.as_str()) {
+            claims.push(&t.claim);
+        }
+    }
+    for claim in claims {
+        let on: Vec<&(&Verdicts, &TestedClaim)> = rows.iter().filter(|(_, t)| t.claim == claim).collect();
+        let mut verdicts: Vec<Verdict> = on.iter().map(|(_, t)| t.verdict).collect();
+        verdicts.dedup();
+        let place = |(v, t): &&(&Verdicts, &TestedClaim)| {
+            let metric = if t.metric == METRICS[1] { String::new() } else { format!(", {}", t.metric) };
+            let budget = if v.kind == ManifestKind::Reduced { ", reduced budget" } else { "" };
+            format!("{}{metric}{budget}", t.env)
+        };
+        let said = if verdicts.len() == 1 {
+            let all = match on.len() {
+                1 => format!("on {}", place(&on[0])),
+                2 => format!("on both ({})", on.iter().map(place).collect::<Vec<_>>().join("; ")),
+                n => format!("on all {n} ({})", on.iter().map(place).collect::<Vec<_>>().join("; ")),
+            };
+            format!("**{}** {all}", verdicts[0].words())
+        } else {
+            let mut parts = Vec::new();
+            for v in [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable, Verdict::NotRun] {
+                let these: Vec<String> = on.iter().filter(|(_, t)| t.verdict == v).map(place).collect();
+                if !these.is_empty() {
+                    parts.push(format!("**{}** on {}", v.words(), these.join("; ")));
+                }
+            }
+            parts.join(", ")
+        };
+        writeln!(out, "- `{claim}`: {said}.").unwrap();
+    }
+}
+
 /// The claims table: one row per test of each claim, per directory that tested it; every
 /// environment the paper makes a claim about appears, "no results yet" where no directory has it.
 fn claims_table(out: &mut String, analysed: &[(String, Verdicts)]) {
@@ -361,6 +438,7 @@ pub fn report_index(report: &Path) -> anyhow::Result<String> {
     let mut dirs: Vec<std::path::PathBuf> = std::fs::read_dir(report)?.flatten().map(|e| e.path()).filter(|p| p.join("summary.md").is_file()).collect();
     dirs.sort();
     let analysed: Vec<(String, Verdicts)> = dirs.iter().filter_map(|d| Some((d.file_name()?.to_string_lossy().into_owned(), read_verdicts(d)?))).collect();
+    headline(&mut out, &analysed);
     claims_table(&mut out, &analysed);
     readings_tables(&mut out, &analysed);
     ablation_lines(&mut out, &analysed);

@@ -10,9 +10,9 @@ use super::provenance::TrialRecord;
 pub struct Results {
     /// Columns of `seed-<k>.csv` plus `env`, `planner`, `seed`; trials in path order.
     pub frame: DataFrame,
-    /// Trials left out because they are not complete (running, interrupted or failed), with
-    /// the failure their provenance records, if any.
-    pub incomplete: Vec<(PathBuf, Option<String>)>,
+    /// Trials left out because they are not complete, with what their provenance says of them
+    /// ("interrupted", "running (or killed)", "**failed**: why").
+    pub incomplete: Vec<(PathBuf, String)>,
     /// Provenance of every trial in the frame, in the same order.
     pub provenance: Vec<TrialRecord>,
     /// Where each (env, planner)'s trials were read from: `<dir>/<env>/<planner>`, or for a
@@ -79,7 +79,7 @@ fn load_planners(dir: &Path, keep: &dyn Fn(&str) -> bool) -> anyhow::Result<Resu
             for (seed, csv) in seed_files(&planner_dir)? {
                 let json = planner_dir.join(format!("seed-{seed}.json"));
                 let Some(provenance) = complete_provenance(&json) else {
-                    incomplete.push((csv, failure(&json)));
+                    incomplete.push((csv, not_complete(&json)));
                     continue;
                 };
                 provenances.push(provenance);
@@ -122,9 +122,15 @@ fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
     Ok(frame)
 }
 
-fn failure(path: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(path).ok()?;
-    TrialRecord::parse(&text)?.failure
+/// What an incomplete trial's provenance says of it, in words.
+fn not_complete(path: &Path) -> String {
+    let record = std::fs::read_to_string(path).ok().and_then(|t| TrialRecord::parse(&t));
+    match record {
+        None => "no readable provenance".into(),
+        Some(r) if r.status == "failed" => format!("**failed**: {}", r.failure.unwrap_or_default()),
+        Some(r) if r.status == "running" => "running (or killed)".into(),
+        Some(r) => r.status,
+    }
 }
 
 fn complete_provenance(path: &Path) -> Option<TrialRecord> {

@@ -2,7 +2,7 @@
 //! trial's final-episode return, mean return over its last 20% of episodes and best return;
 //! per (env, planner) their mean with a 95% t interval over seeds; MCTS-CEM against CEM and
 //! against MCTS-Random as paired differences per seed (planners share initial states,
-//! DESIGN.md §5), and pooled across environments by a stratified bootstrap.
+//! docs/design.md §5), and pooled across environments by a stratified bootstrap.
 
 use polars::prelude::{DataFrame, PolarsResult, SortMultipleOptions};
 
@@ -113,6 +113,22 @@ pub(super) fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: us
         .collect()
 }
 
+/// [`PAIRS`] as the trials label them: each pair itself, and in a manifest with sweeps each
+/// pair at every sweep value both planners ran (`mcts-cem__simulations-25` against
+/// `mcts-random__simulations-25`), so a swept manifest keeps its cross-planner comparison.
+fn swept_pairs(metrics: &[SeedMetrics]) -> Vec<(String, String)> {
+    let mut labels: Vec<&str> = metrics.iter().map(|m| m.planner.as_str()).collect();
+    labels.sort();
+    labels.dedup();
+    let mut out = Vec::new();
+    for (a, b) in PAIRS {
+        out.push((a.to_string(), b.to_string()));
+        let suffixes = labels.iter().filter_map(|l| l.strip_prefix(a)).filter(|s| s.starts_with("__"));
+        out.extend(suffixes.filter(|s| labels.contains(&format!("{b}{s}").as_str())).map(|s| (format!("{a}{s}"), format!("{b}{s}"))));
+    }
+    out
+}
+
 /// The paired comparisons of [`PAIRS`] (and CEM against MCTS-CEM) on Sparse Mountain Car's
 /// success figures ([`super::success::SUCCESS_METRICS`], one trial's per [`SeedMetrics`]).
 pub fn success_comparisons(success: &[SeedMetrics]) -> Vec<Comparison> {
@@ -135,7 +151,8 @@ pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
     let mut envs: Vec<&str> = metrics.iter().map(|m| m.env.as_str()).collect();
     envs.dedup();
     let mut out = Vec::new();
-    for (a, b) in PAIRS {
+    for (a, b) in swept_pairs(metrics) {
+        let (a, b) = (a.as_str(), b.as_str());
         for (k, metric) in METRICS.iter().enumerate() {
             let mut pooled = Vec::new();
             for &env in &envs {
@@ -205,5 +222,24 @@ mod tests {
         let c = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == METRICS[1]).unwrap();
         assert_eq!((c.interval.n, c.interval.mean), (2, 4.5));
         assert!(comparisons(&metrics).iter().all(|c| c.b != "mcts-random"), "no pair without MCTS-Random trials");
+    }
+
+    #[test]
+    fn a_swept_manifest_compares_the_planners_at_each_sweep_value_both_ran() {
+        let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v; 3] };
+        let metrics = vec![
+            m("mcts-cem__simulations-25", 0, 5.0),
+            m("mcts-cem__simulations-25", 1, 7.0),
+            m("mcts-random__simulations-25", 0, 1.0),
+            m("mcts-random__simulations-25", 1, 2.0),
+            m("mcts-cem__simulations-100", 0, 9.0),
+        ];
+        let pairs = swept_pairs(&metrics);
+        assert!(pairs.contains(&("mcts-cem__simulations-25".into(), "mcts-random__simulations-25".into())), "{pairs:?}");
+        assert!(!pairs.iter().any(|(a, _)| a == "mcts-cem__simulations-100"), "no partner at 100: {pairs:?}");
+        let all = comparisons(&metrics);
+        let found: Vec<&Comparison> = all.iter().filter(|c| c.metric == METRICS[1]).collect();
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!((found[0].a.as_str(), found[0].interval.mean), ("mcts-cem__simulations-25", 4.5));
     }
 }

@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct TrialRecord {
-    /// `running`, `complete` or `failed`.
+    /// `running`, `interrupted`, `complete` or `failed`.
     pub status: String,
     /// Why the trial failed, when it did.
     #[serde(default)]

@@ -42,12 +42,14 @@ fn pm(mean: f64, std: f64) -> String {
 
 /// The "Produced by" line: manifest, budget, seeds and code of the trials.
 pub fn produced_by(provenance: &[TrialRecord]) -> String {
+    // "1 seed episode", "5 seed episodes", "5, 10 planned episodes".
+    let episodes = |counts: String, what: &str| format!("{counts} {what} episode{}", if counts == "1" { "" } else { "s" });
     format!(
-        "Produced by {} trial(s) of `{}`: {} planned episodes per trial after {} seed episodes, seeds {}; code {}.",
+        "Produced by {} trial(s) of `{}`: {} per trial after {}, seeds {}; code {}.",
         provenance.len(),
         distinct(provenance.iter().map(|p| p.manifest_file.clone())),
-        distinct(provenance.iter().map(|p| p.config.planned_episodes.to_string())),
-        distinct(provenance.iter().map(|p| p.config.seed_episodes.to_string())),
+        episodes(distinct(provenance.iter().map(|p| p.config.planned_episodes.to_string())), "planned"),
+        episodes(distinct(provenance.iter().map(|p| p.config.seed_episodes.to_string())), "seed"),
         distinct(provenance.iter().map(|p| p.config.seed.to_string())),
         distinct(provenance.iter().map(|p| format!("{}{}", &p.git.commit[..p.git.commit.len().min(12)], if p.git.dirty { " (dirty)" } else { "" }))),
     )
@@ -108,7 +110,7 @@ pub struct Summary<'a> {
     pub rows: &'a [PlannerRow],
     pub comparisons: &'a [Comparison],
     pub success: &'a [SuccessRow],
-    pub incomplete: &'a [(PathBuf, Option<String>)],
+    pub incomplete: &'a [(PathBuf, String)],
     pub provenance: &'a [TrialRecord],
 }
 
@@ -131,7 +133,7 @@ impl Summary<'_> {
             writeln!(
                 out,
                 "\n## Comparisons\n\nMCTS-CEM minus each baseline (on Sparse Mountain Car also CEM minus MCTS-CEM, for the early success the paper gives CEM). Per environment: the paired difference per seed (planners meet the \
-                 same initial states and seed-episode data, DESIGN.md §5), its mean and 95% t interval. *Pooled*: each \
+                 same initial states and seed-episode data, docs/design.md §5), its mean and 95% t interval. *Pooled*: each \
                  environment's differences divided by that environment's range of the metric (all planners and seeds), \
                  averaged over environments; 95% percentile bootstrap, 10,000 resamples of the seeds within each environment, \
                  fixed seed (as rliable).\n"
@@ -190,11 +192,8 @@ impl Summary<'_> {
         }
         if !self.incomplete.is_empty() {
             writeln!(out, "\nLeft out of every figure and table, not complete ({}):\n", self.incomplete.len()).unwrap();
-            for (path, failure) in self.incomplete {
-                match failure {
-                    Some(why) => writeln!(out, "- `{}`: **failed**: {why}", path.display()).unwrap(),
-                    None => writeln!(out, "- `{}` (running or interrupted)", path.display()).unwrap(),
-                }
+            for (path, state) in self.incomplete {
+                writeln!(out, "- `{}`: {state}", path.display()).unwrap();
             }
         }
         out

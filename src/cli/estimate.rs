@@ -73,7 +73,10 @@ pub fn estimate(args: EstimateArgs) -> anyhow::Result<i32> {
     }
     println!();
     for (m, n, seconds) in &totals {
-        println!("{m:<wm$}  {n:>4} trial(s) to run, projected {} on {threads} thread(s)", human(*seconds));
+        match n {
+            0 => println!("{m:<wm$}  nothing left to run"),
+            _ => println!("{m:<wm$}  {n:>4} trial(s) to run, projected {} on {threads} thread(s)", human(*seconds)),
+        }
     }
     let wall = wall_seconds(&all, threads, cores);
     println!(

@@ -77,11 +77,13 @@ struct RunArgs {
     /// List the trials (identity, config hash, done / partial / new) without running.
     #[arg(long)]
     dry_run: bool,
-    /// Run only the trials whose id (`env/planner/seed-k`) contains PATTERN (repeatable).
+    /// Run only the trials PATTERN matches (repeatable): whole components of the id
+    /// `env/planner/seed-k`, e.g. `cem/seed-1` or `seed-3` (never `mcts-cem/seed-1` or `seed-30`).
     #[arg(long, value_name = "PATTERN")]
     only: Vec<String>,
-    /// Run only the I-th of N disjoint slices of the trial list (I from 0), e.g. a Slurm
-    /// array's `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+    /// Run only the I-th of N disjoint slices of the trial list (I from 0), e.g. in a Slurm
+    /// array `--shard $SLURM_ARRAY_TASK_ID/N` with N written out (never
+    /// `$SLURM_ARRAY_TASK_COUNT`: a resubmitted single task sees a count of 1).
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     shard: Option<(usize, usize)>,
     /// Move results of a changed configuration to `stale-<hash>/` and run the trial anew.
@@ -108,13 +110,15 @@ struct MergeArgs {
 struct VerifyArgs {
     /// The manifest whose results to check.
     manifest: PathBuf,
-    /// Episodes to rerun per trial (from the first).
-    #[arg(long, default_value_t = 2)]
-    episodes: usize,
+    /// Episodes to rerun per trial, from the first (by default: the seed episodes and the first
+    /// planned episode, so a planner always runs).
+    #[arg(long)]
+    episodes: Option<usize>,
     /// Root of the results tree.
     #[arg(long, default_value = "results")]
     results: PathBuf,
-    /// Only the trials whose id (`env/planner/seed-k`) contains PATTERN (repeatable).
+    /// Only the trials PATTERN matches (repeatable): whole components of the id
+    /// `env/planner/seed-k`, e.g. `cem/seed-1`. Without it, one seed per planner.
     #[arg(long, value_name = "PATTERN")]
     only: Vec<String>,
 }
@@ -141,9 +145,11 @@ struct BenchReportArgs {
 struct AnalyzeArgs {
     /// A manifest's results directory, e.g. results/smoke, or the results root (every manifest under it).
     results: PathBuf,
-    /// Where figures and tables go (`<report>/<manifest>/`).
-    #[arg(long, default_value = "report")]
-    report: PathBuf,
+    /// Where figures and tables go (`<report>/<manifest>/`). Without it, `./report/`, and only for
+    /// a results directory inside `./results/`: analysing anything else needs `--report`, so a
+    /// scratch tree never rewrites the committed report.
+    #[arg(long)]
+    report: Option<PathBuf>,
     /// Also draw this per-episode column of `seed-<k>.csv` (`model_error`, `info_gain`, `sigma0`,
     /// `mu0_distance`, …) like the return, as `<env>-<COLUMN>.svg`; repeatable.
     #[arg(long = "metric", value_name = "COLUMN")]
@@ -223,15 +229,15 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
     };
     if args.dry_run {
         let planned = plan_trials(&manifest, &opts)?;
-        println!("{:<8} {:>9} {:<12} trial", "status", "episodes", "config");
+        println!("{:<11} {:>9} {:<12} trial", "status", "episodes", "config");
         for p in &planned {
             let done = match &p.status {
                 TrialStatus::Done => p.config.episodes(),
-                TrialStatus::Partial { episodes_done } => *episodes_done,
+                TrialStatus::Partial { episodes_done, .. } => *episodes_done,
                 _ => 0,
             };
             let episodes = format!("{done}/{}", p.config.episodes());
-            println!("{:<8} {:>9} {:<12} {}", p.status.label(), episodes, &p.hash[..12], p.config.id());
+            println!("{:<11} {:>9} {:<12} {}", p.status.label(), episodes, &p.hash[..12], p.config.id());
         }
         return Ok(0);
     }
@@ -242,10 +248,10 @@ fn run_command(args: RunArgs) -> anyhow::Result<i32> {
     if !summary.interrupted.is_empty() {
         eprintln!(
             "interrupted: the episodes in flight were abandoned; every finished episode is saved. {} trial(s) are partial \
-             or not started: {}.\nRun `mcts-cem run {}` again to resume them.",
+             or not started: {}.\nRun `{}` again to resume them.",
             summary.interrupted.len(),
             summary.interrupted.join(", "),
-            manifest.path.display()
+            command_line()
         );
     }
     println!(
@@ -286,15 +292,26 @@ fn verify_command(args: VerifyArgs) -> anyhow::Result<i32> {
     let mut differ = 0;
     for v in &checked {
         match &v.difference {
-            None => println!("identical  {} (first {} episodes)", v.trial, v.episodes),
+            None => println!("identical  {} ({})", v.trial, episodes_words(v)),
             Some(d) => {
                 differ += 1;
-                println!("DIFFERENT  {} (first {} episodes): {d}", v.trial, v.episodes);
+                println!("DIFFERENT  {} ({}): {d}", v.trial, episodes_words(v));
             }
         }
     }
     println!("{} trial(s) checked against {}, {differ} different", checked.len(), args.results.join(&manifest.name).display());
     Ok(if differ == 0 { 0 } else { EXIT_TRIAL_FAILED })
+}
+
+/// "first 6 episodes: 5 seed, 1 planned".
+fn episodes_words(v: &crate::experiment::Verified) -> String {
+    let plural = |n: usize, what: &str| format!("{n} {what} episode{}", if n == 1 { "" } else { "s" });
+    let first = if v.episodes == 1 { "the first episode".to_string() } else { format!("the first {} episodes", v.episodes) };
+    match (v.episodes - v.planned, v.planned) {
+        (_, 0) => format!("{first}: seed episodes only, no planner ran"),
+        (0, p) => format!("{first}: {}", plural(p, "planned")),
+        (s, p) => format!("{first}: {}, {}", plural(s, "seed"), plural(p, "planned")),
+    }
 }
 
 fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
@@ -304,7 +321,19 @@ fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
 }
 
 fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
-    writable_dir(&args.report, "--report")?;
+    let report = match args.report {
+        Some(report) => report,
+        None if inside(&args.results, Path::new("results")) => PathBuf::from("report"),
+        None => {
+            return Err(InputError::new(format!(
+                "{}: not inside ./results/, so its figures would overwrite ./report/ (the report of the committed results); \
+                 say where they go with --report DIR",
+                args.results.display()
+            ))
+            .into())
+        }
+    };
+    writable_dir(&report, "--report")?;
     // `results/` itself: every manifest's tree under it, in name order.
     let trees: Vec<PathBuf> = if holds_trials(&args.results, 3) || !holds_trials(&args.results, 4) {
         vec![args.results.clone()]
@@ -314,7 +343,7 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
         dirs
     };
     for tree in &trees {
-        for path in crate::analysis::analyze(tree, &args.report, &args.metrics)? {
+        for path in crate::analysis::analyze(tree, &report, &args.metrics)? {
             println!("wrote {}", path.display());
         }
     }
@@ -364,6 +393,29 @@ fn holds_trials(dir: &Path, depth: usize) -> bool {
 
 /// `path` is, or can be made, a directory this process writes in: else one bad-input error that
 /// names the flag, before anything runs.
+/// The command as it was given, every argument shell-quoted where it needs to be, to paste back.
+fn command_line() -> String {
+    std::env::args()
+        .map(|a| {
+            if !a.is_empty() && a.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c)) {
+                a
+            } else {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Whether `path` is `dir` or lies inside it, both as they resolve on disk (false when either
+/// does not exist).
+fn inside(path: &Path, dir: &Path) -> bool {
+    match (path.canonicalize(), dir.canonicalize()) {
+        (Ok(path), Ok(dir)) => path.starts_with(dir),
+        _ => false,
+    }
+}
+
 fn writable_dir(path: &Path, flag: &str) -> Result<(), InputError> {
     let bad = |why: &str| InputError::new(format!("{flag} {}: {why}", path.display()));
     let existing = path.ancestors().find(|a| a.exists()).unwrap_or(Path::new("."));

@@ -1,5 +1,5 @@
 //! HalfCheetah on real MuJoCo 3.17.0 (gymnasium 1.4.0's `half_cheetah.xml`, embedded at build
-//! time): Tschantz's Run and Flip tasks, and gymnasium's HalfCheetah-v5 (DESIGN.md §4).
+//! time): Tschantz's Run and Flip tasks, and gymnasium's HalfCheetah-v5 (docs/design.md §4).
 //!
 //! One `MjModel`/`MjData` pair per environment, so per trial: no global state.
 
@@ -25,7 +25,7 @@ const RESET_NOISE: f64 = 0.1;
 /// Weight of the control cost Σa² in every task.
 const CTRL_COST: f64 = 0.1;
 
-/// Which reward and observation (DESIGN.md §4).
+/// Which reward and observation (docs/design.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Task {
     /// Tschantz's HalfCheetah-Run: reward `obs[0] − 0.1·Σa²`, 19-d observation.
@@ -214,7 +214,7 @@ impl HalfCheetah {
     }
 
     /// x of the torso's body frame (`xpos`, gym's `get_body_com`), as of the last kinematics
-    /// pass: after `mj_step` that is the start of the last substep (DESIGN.md §4).
+    /// pass: after `mj_step` that is the start of the last substep (docs/design.md §4).
     fn torso_x(&self) -> f64 {
         self.data.xpos()[self.torso][0]
     }

@@ -1,4 +1,4 @@
-//! Environments in gymnasium's terms (DESIGN.md §4).
+//! Environments in gymnasium's terms (docs/design.md §4).
 //!
 //! An [`Env`] steps one *raw* environment step at a time and knows nothing about episodes,
 //! models or planners. Action repeat and the episode's time limit live in one place,

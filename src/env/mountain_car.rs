@@ -1,5 +1,5 @@
 //! Sparse Mountain Car: gymnasium `MountainCarContinuous-v0` dynamics in f64, with the sparse
-//! reward of Tschantz et al. (DESIGN.md §4): +1 on reaching the goal, `step_reward` otherwise.
+//! reward of Tschantz et al. (docs/design.md §4): +1 on reaching the goal, `step_reward` otherwise.
 //!
 //! gymnasium stores the state as float32 after every step (and mixes float32 and float64
 //! arithmetic along the way, by numpy's promotion rules); Tschantz's environment, which the

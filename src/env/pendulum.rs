@@ -1,4 +1,4 @@
-//! gymnasium `Pendulum-v1`, exactly (DESIGN.md §4), in f64.
+//! gymnasium `Pendulum-v1`, exactly (docs/design.md §4), in f64.
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

@@ -52,7 +52,7 @@ fn summarise(stats: &[DecisionStats]) -> PlannerSummary {
 
 /// Run one episode with `planner` (planning through `model` if it has one), appending every
 /// agent-level transition to `buffer`. `reset_rng` draws the initial state; `streams(step)`
-/// gives the streams of the decision at agent step `step` (DESIGN.md §5: keyed per decision).
+/// gives the streams of the decision at agent step `step` (docs/design.md §5: keyed per decision).
 pub fn run_episode(
     env: &mut AgentEnv,
     planner: &dyn Planner,

@@ -136,7 +136,7 @@ pub fn project(manifest: &super::Manifest, results: Option<&Path>, rates: &Rates
                 .into_iter()
                 .filter_map(|p| match p.status {
                     TrialStatus::Done => None,
-                    TrialStatus::Partial { episodes_done } => Some((p.config, episodes_done)),
+                    TrialStatus::Partial { episodes_done, .. } => Some((p.config, episodes_done)),
                     _ => Some((p.config, 0)),
                 })
                 .collect()
@@ -186,6 +186,7 @@ pub fn makespan(seconds: &[f64], threads: usize) -> f64 {
 /// "3.2 h", "14 min", "2.1 days".
 pub fn human(seconds: f64) -> String {
     match seconds {
+        s if s < 1.0 => "under a second".to_string(),
         s if s < 120.0 => format!("{s:.0} s"),
         s if s < 2.0 * 3600.0 => format!("{:.0} min", s / 60.0),
         s if s < 3.0 * 86400.0 => format!("{:.1} h", s / 3600.0),

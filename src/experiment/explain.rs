@@ -42,7 +42,8 @@ pub fn explain(seed_json: &Path, episode: usize, step: usize) -> Result<Explaine
     }
     let row = recorded.steps.get(step).filter(|r| r.action.is_some()).ok_or_else(|| {
         let decisions = recorded.steps.iter().filter(|r| r.action.is_some()).count();
-        bad(&trajectory, format!("episode {episode} has decisions 0..{decisions}, not {step}"))
+        let range = if decisions == 0 { "none".to_string() } else { format!("steps 0 to {}", decisions - 1) };
+        bad(&trajectory, format!("episode {episode} has {decisions} decisions ({range}); there is no step {step}"))
     })?;
     let model_config = trial.model.as_ref().ok_or_else(|| bad(seed_json, "the trial has no [model]: nothing to explain".into()))?;
 

@@ -302,7 +302,7 @@ impl Ctx<'_> {
 
     /// A toml error as `file:line:column: key `k`: message`.
     fn toml_error(&self, err: &toml::de::Error, path: &str) -> InputError {
-        let message = err.message().trim().to_string();
+        let message = crate::settings::readable(err.message().trim());
         let (line, column) = match err.span() {
             Some(span) => line_col(self.source, span.start),
             None => (1, 1),

@@ -1,4 +1,4 @@
-//! `seed-<k>.json`: what ran, with what, on what (DESIGN.md §5).
+//! `seed-<k>.json`: what ran, with what, on what (docs/design.md §5).
 
 use serde::{Deserialize, Serialize};
 
@@ -58,7 +58,10 @@ impl Machine {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TrialStatusTag {
+    /// Started and not finished: running now, or killed (SIGKILL, a crash, a power cut).
     Running,
+    /// Stopped by Ctrl-C or SIGTERM: every finished episode is in its checkpoint.
+    Interrupted,
     Complete,
     Failed,
 }

@@ -18,13 +18,62 @@ pub struct RunOptions {
     /// Root of the results tree (`results/` by default).
     pub results: PathBuf,
     pub threads: usize,
-    /// Run only trials whose id (`env/planner/seed-k`) contains one of these.
+    /// Run only trials whose id (`env/planner/seed-k`) one of these matches ([`matches_only`]).
     pub only: Vec<String>,
     /// `Some((i, n))`: run only the i-th of n disjoint slices of the trial list (trial j belongs
     /// to slice j mod n), as a Slurm array task would.
     pub shard: Option<(usize, usize)>,
     pub replace_stale: bool,
     pub allow_code_change: bool,
+}
+
+/// " In planners/cem/seed-1: `planner.horizon` 5 → 6." — the settings whose values differ between
+/// the configuration a stale trial's provenance records and the one the manifest resolves to now
+/// (empty when the provenance is not readable).
+fn changed_settings(paths: &TrialPaths, now: &TrialConfig) -> String {
+    let then: Option<serde_json::Value> = std::fs::read_to_string(&paths.provenance)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|mut p| p.get_mut("config").map(serde_json::Value::take));
+    let (Some(then), Ok(now_value)) = (then, serde_json::to_value(now)) else { return String::new() };
+    let mut changed = Vec::new();
+    differences(&then, &now_value, "", &mut changed);
+    if changed.is_empty() {
+        return String::new();
+    }
+    let shown: Vec<&String> = changed.iter().take(5).collect();
+    format!(" In {}: {}{}.", now.id(), shown.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", "), if changed.len() > 5 { ", …" } else { "" })
+}
+
+/// "`key` old → new" for every leaf where `a` and `b` differ (a key on one side only included).
+fn differences(a: &serde_json::Value, b: &serde_json::Value, at: &str, out: &mut Vec<String>) {
+    use serde_json::Value;
+    let key = |k: &str| if at.is_empty() { k.to_string() } else { format!("{at}.{k}") };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                differences(x.get(k).unwrap_or(&Value::Null), y.get(k).unwrap_or(&Value::Null), &key(k), out);
+            }
+        }
+        (x, y) if x != y => {
+            let show = |v: &Value| if v.is_null() { "(absent)".to_string() } else { v.to_string() };
+            out.push(format!("`{at}` {} → {}", show(x), show(y)));
+        }
+        _ => {}
+    }
+}
+
+/// Whether `--only PATTERN` selects the trial `id` (`env/planner/seed-k`): the pattern's
+/// `/`-separated components are a run of whole components of the id, so `cem/seed-1` is
+/// `pendulum/cem/seed-1` and never `pendulum/mcts-cem/seed-1`, and `seed-1` is never `seed-10`.
+/// A planner's label also stands for its sweep variants (`mcts-cem` for `mcts-cem__lambda-0.1`).
+pub fn matches_only(id: &str, pattern: &str) -> bool {
+    let (id, pattern): (Vec<&str>, Vec<&str>) = (id.split('/').collect(), pattern.trim_matches('/').split('/').collect());
+    let component = |got: &str, want: &str| got == want || got.split_once("__").is_some_and(|(label, _)| label == want);
+    id.windows(pattern.len()).any(|w| w.iter().zip(&pattern).all(|(got, want)| component(got, want)))
 }
 
 /// One trial as the run saw it before starting.
@@ -56,7 +105,7 @@ pub fn plan_trials(manifest: &Manifest, opts: &RunOptions) -> Result<Vec<Planned
         .enumerate()
         .filter(|(j, _)| opts.shard.is_none_or(|(i, n)| j % n == i))
         .map(|(_, t)| t)
-        .filter(|t| opts.only.is_empty() || opts.only.iter().any(|p| t.id().contains(p.as_str())))
+        .filter(|t| opts.only.is_empty() || opts.only.iter().any(|p| matches_only(&t.id(), p)))
         .collect();
     if selected.is_empty() && opts.shard.is_some() && opts.only.is_empty() {
         return Ok(Vec::new());
@@ -80,8 +129,9 @@ fn preflight(manifest: &Manifest, planned: &[PlannedTrial], opts: &RunOptions) -
     let stale: Vec<&PlannedTrial> = planned.iter().filter(|p| matches!(p.status, TrialStatus::Stale { .. })).collect();
     if !stale.is_empty() && !opts.replace_stale {
         let list: Vec<String> = stale.iter().take(5).map(|p| p.config.id()).collect();
+        let changed = changed_settings(&TrialPaths::new(&opts.results, &stale[0].config), &stale[0].config);
         return Err(InputError::new(format!(
-            "{}: {} trial(s) have results from a different configuration (changed manifest?): {}{}. \
+            "{}: {} trial(s) have results from a different configuration (changed manifest?): {}{}.{changed} \
              Rerun with --replace-stale to move the old files to stale-<hash>/ beside them, \
              or give the manifest a new `name`",
             manifest.path.display(),
@@ -163,7 +213,7 @@ pub fn run(manifest: &Manifest, opts: &RunOptions) -> Result<RunSummary, InputEr
     summary.skipped = planned.iter().filter(|p| p.status == TrialStatus::Done).map(|p| p.config.id()).collect();
 
     let done_before = |p: &PlannedTrial| match p.status {
-        TrialStatus::Partial { episodes_done } => episodes_done,
+        TrialStatus::Partial { episodes_done, .. } => episodes_done,
         _ => 0,
     };
     let remaining: usize = todo.iter().map(|p| p.config.episodes() - done_before(p)).sum();
@@ -299,5 +349,28 @@ mod tests {
         let refs: Vec<&PlannedTrial> = planned.iter().collect();
         let ids: Vec<String> = seed_major(&refs, &manifest.seeds).iter().map(|p| p.config.id()).collect();
         assert_eq!(ids, ["pendulum/a/seed-4", "pendulum/b/seed-4", "pendulum/a/seed-2", "pendulum/b/seed-2"]);
+    }
+
+    #[test]
+    fn only_matches_runs_of_whole_path_components() {
+        let id = "pendulum/random__action_repeat-2/seed-7";
+        for yes in [
+            "seed-7",
+            "random__action_repeat-2",
+            "random__action_repeat-2/seed-7",
+            "pendulum/random__action_repeat-2",
+            id,
+            "/seed-7",
+            "random",
+            "random/seed-7",
+        ] {
+            assert!(matches_only(id, yes), "{yes}");
+        }
+        for no in ["action_repeat-2/seed-7", "action_repeat-2", "seed-", "seed-70", "pendulum/seed-7", "rand", "seed-7/pendulum", ""] {
+            assert!(!matches_only(id, no), "{no}");
+        }
+        assert!(matches_only("pendulum/cem/seed-1", "cem/seed-1"));
+        assert!(!matches_only("pendulum/mcts-cem/seed-1", "cem/seed-1"));
+        assert!(!matches_only("pendulum/cem/seed-10", "cem/seed-1"));
     }
 }

@@ -1,5 +1,5 @@
 //! The results tree: `results/<manifest>/<env>/<planner>/seed-<k>.{csv,json,ckpt}`,
-//! `timing-<k>.csv` and `trajectory-<k>.csv` (DESIGN.md §6), and what the files on disk say about a trial.
+//! `timing-<k>.csv` and `trajectory-<k>.csv` (docs/design.md §6), and what the files on disk say about a trial.
 
 use std::path::{Path, PathBuf};
 
@@ -59,7 +59,9 @@ pub enum TrialStatus {
     /// No files: the trial starts from episode 0.
     New,
     /// A valid checkpoint of the same configuration: resume after `episodes_done`.
-    Partial { episodes_done: usize },
+    /// `interrupted`: its provenance says a signal stopped it (otherwise it was killed, or is
+    /// running now); resumed alike.
+    Partial { episodes_done: usize, interrupted: bool },
     /// Finished under the same configuration: skipped.
     Done,
     /// Files from another configuration (`found` is its hash, when known): never reused.
@@ -76,6 +78,7 @@ impl TrialStatus {
     pub fn label(&self) -> &'static str {
         match self {
             TrialStatus::New => "new",
+            TrialStatus::Partial { interrupted: true, .. } => "interrupted",
             TrialStatus::Partial { .. } => "partial",
             TrialStatus::Done => "done",
             TrialStatus::Stale { .. } => "stale",
@@ -112,7 +115,10 @@ pub fn trial_status(paths: &TrialPaths, config_hash: &str) -> TrialStatus {
     if paths.checkpoint.exists() {
         return match TrialState::load(&paths.checkpoint) {
             Ok(state) if state.config_hash != config_hash => TrialStatus::Stale { found: state.config_hash },
-            Ok(state) => TrialStatus::Partial { episodes_done: state.episodes_done() },
+            Ok(state) => TrialStatus::Partial {
+                episodes_done: state.episodes_done(),
+                interrupted: matches!(&provenance, Some(Ok(p)) if p.status == TrialStatusTag::Interrupted),
+            },
             Err(why @ CheckpointError::Body(_)) => TrialStatus::Unreadable { path: paths.checkpoint.clone(), why: why.to_string() },
             Err(why) => TrialStatus::Corrupt { path: paths.checkpoint.clone(), why: why.to_string() },
         };

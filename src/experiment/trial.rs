@@ -23,7 +23,7 @@ pub struct TrialConfig {
     pub planner_label: String,
     /// For a sweep variant, the planner's label without the suffix (`mcts-cem`): the label its
     /// random streams are keyed on, so every variant of a planner draws the same model
-    /// initialisation, minibatches and decision streams (common random numbers, DESIGN.md §5).
+    /// initialisation, minibatches and decision streams (common random numbers, docs/design.md §5).
     /// Absent for an unswept planner, whose label is its own, and then left out of the hash.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant_of: Option<String>,

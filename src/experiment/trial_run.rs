@@ -50,7 +50,7 @@ pub struct TrialContext<'a> {
     pub on_episode: &'a (dyn Fn(&str, usize, f64) + Sync),
 }
 
-/// The streams of one episode and of its decisions (DESIGN.md §5). Env resets and
+/// The streams of one episode and of its decisions (docs/design.md §5). Env resets and
 /// seed-episode decisions are keyed on (seed, environment) only — common random numbers, so
 /// every planner of a seed meets the same initial states and the same seed data; the model's
 /// initialisation and minibatches and a planned decision's streams on (environment, planner
@@ -162,7 +162,11 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, Tr
             std::fs::remove_file(&paths.checkpoint).map_err(TrialError::io(&paths.checkpoint))?;
             Ok(TrialEnd::Complete)
         }
-        Err(_) if crate::interrupt::requested() => Ok(TrialEnd::Interrupted),
+        Err(_) if crate::interrupt::requested() => {
+            // Best effort, like a failure's: the finished episodes are checkpointed either way.
+            let _ = write_provenance(&provenance(TrialStatusTag::Interrupted, &state, None));
+            Ok(TrialEnd::Interrupted)
+        }
         Err(why) => {
             // Best effort: the failure itself may be that nothing can be written.
             let _ = write_provenance(&provenance(TrialStatusTag::Failed, &state, Some(why.to_string())));

@@ -1,7 +1,7 @@
 //! `mcts-cem verify`: rerun the first episodes of finished trials in a scratch directory and
 //! compare their rows of `seed-<k>.csv` and `trajectory-<k>.csv` byte for byte with the results tree, so a reader can
 //! check that committed figures came from this code. Every random stream is keyed on the
-//! episode index (DESIGN.md §5), so a trial cut to its first N episodes runs them exactly as
+//! episode index (docs/design.md §5), so a trial cut to its first N episodes runs them exactly as
 //! the whole trial did.
 
 use std::path::Path;
@@ -15,13 +15,17 @@ use crate::error::InputError;
 pub struct Verified {
     pub trial: String,
     pub episodes: usize,
+    /// Of those, the planned ones (the rest are seed episodes, which exercise no planner).
+    pub planned: usize,
     /// `None` when the rows are identical; otherwise the first differing line, both versions.
     pub difference: Option<String>,
 }
 
-/// Verify the finished trials of `manifest` in `results` whose id contains one of `only` (all
-/// when empty), each over its first `episodes` episodes.
-pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[String]) -> Result<Vec<Verified>, InputError> {
+/// Verify the finished trials of `manifest` in `results` that `only` selects, each over its first
+/// `episodes` episodes. By default (`only` empty) one trial per planner (its first finished seed),
+/// and (`episodes` none) through the first planned episode, whatever the seed episodes: the check
+/// always exercises a planner.
+pub fn verify(manifest: &Manifest, results: &Path, episodes: Option<usize>, only: &[String]) -> Result<Vec<Verified>, InputError> {
     let opts = RunOptions { results: results.to_path_buf(), threads: 1, only: only.to_vec(), shard: None, replace_stale: false, allow_code_change: false };
     // Finished trials, and finished trials whose rows no longer match their checksum (edited or
     // truncated since): those are what this compares.
@@ -36,6 +40,17 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
             _ => false,
         })
         .collect();
+    // One seed per planner unless `--only` chose the trials.
+    let mut seen: Vec<(String, String)> = Vec::new();
+    let done: Vec<_> = done
+        .into_iter()
+        .filter(|p| {
+            let key = (p.config.env.name().to_string(), p.config.planner_label.clone());
+            let first = !seen.contains(&key);
+            seen.push(key);
+            !only.is_empty() || first
+        })
+        .collect();
     if done.is_empty() {
         return Err(InputError::new(format!("{}: no finished trial of {} to verify", results.join(&manifest.name).display(), manifest.path.display())));
     }
@@ -43,7 +58,9 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
     let mut out = Vec::new();
     for planned in done {
         let mut trial = planned.config.clone();
-        // The first `episodes` episodes: seed episodes first, then planned ones.
+        // The first `episodes` episodes (by default through the first planned one): seed episodes
+        // first, then planned ones.
+        let episodes = episodes.unwrap_or(trial.seed_episodes + 1);
         trial.seed_episodes = episodes.min(trial.seed_episodes);
         trial.planned_episodes = episodes.min(trial.episodes()) - trial.seed_episodes;
         let ctx = TrialContext { results: scratch.path(), manifest_file: &manifest.path, threads: 1, on_episode: &|_, _, _| {} };
@@ -61,7 +78,7 @@ pub fn verify(manifest: &Manifest, results: &Path, episodes: usize, only: &[Stri
                 rows.map(|d| format!("seed-{}.csv {d}", trial.seed)).or(steps.map(|d| format!("trajectory-{}.csv {d}", trial.seed)))
             }
         };
-        out.push(Verified { trial: planned.config.id(), episodes: trial.episodes(), difference });
+        out.push(Verified { trial: planned.config.id(), episodes: trial.episodes(), planned: trial.planned_episodes, difference });
     }
     Ok(out)
 }

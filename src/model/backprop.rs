@@ -1,5 +1,5 @@
 //! Hand-written gradients of the two training losses for this fixed architecture: the
-//! ensemble's Gaussian NLL (DESIGN.md §2) and the reward model's MSE, forward and backward on
+//! ensemble's Gaussian NLL (docs/design.md §2) and the reward model's MSE, forward and backward on
 //! plain f32 buffers with gemm (`model::dense::matmul`), the ensemble's members in parallel.
 //! candle's autograd computes the same gradients and is the reference: tests/model.rs compares
 //! them, and candle's `Ensemble::nll_per_member` the losses.

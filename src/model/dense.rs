@@ -114,7 +114,7 @@ pub struct Architecture {
 }
 
 impl Architecture {
-    /// One member of Tschantz's ensemble (DESIGN.md §2): in → H → H → H → 2·out (delta mean and
+    /// One member of Tschantz's ensemble (docs/design.md §2): in → H → H → H → 2·out (delta mean and
     /// log-variance), swish on the hidden layers. The one definition of the network's shape.
     pub fn ensemble_member(input: usize, hidden: usize, output: usize) -> Self {
         Self { layers: vec![(input, hidden), (hidden, hidden), (hidden, hidden), (hidden, 2 * output)], hidden: Activation::Silu }

@@ -59,7 +59,7 @@ impl Ensemble {
         Ok((mean, logvar))
     }
 
-    /// Gaussian negative log-likelihood per member (DESIGN.md §2, constants dropped):
+    /// Gaussian negative log-likelihood per member (docs/design.md §2, constants dropped):
     /// mean over batch and dimensions of (μ − y)²/σ² + log σ². `x` [E, B, in], `y` [E, B, out];
     /// returns `[E]`.
     pub fn nll_per_member(&self, x: &Tensor, y: &Tensor) -> Result<Tensor> {

@@ -1,5 +1,5 @@
 //! Weight initialisation from our own ChaCha streams (candle's CPU RNG cannot be seeded,
-//! DESIGN.md §5), in the distributions of Tschantz's ensemble and of PyTorch's `nn.Linear`.
+//! docs/design.md §5), in the distributions of Tschantz's ensemble and of PyTorch's `nn.Linear`.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;

@@ -1,4 +1,4 @@
-//! Training the ensemble and the reward model together (Tschantz's protocol, DESIGN.md §2):
+//! Training the ensemble and the reward model together (Tschantz's protocol, docs/design.md §2):
 //! fresh weights, `epochs` passes over the whole buffer, `batch_size` transitions per member per
 //! step, each member its own permutation every epoch, one Adam over both models on the summed
 //! loss (ensemble NLL summed over members + reward MSE), global gradient-norm clipping

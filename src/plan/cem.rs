@@ -1,4 +1,4 @@
-//! The CEM planner with Tschantz's rollout (seed paper §4.1.1, Eq. 3; DESIGN.md §2).
+//! The CEM planner with Tschantz's rollout (seed paper §4.1.1, Eq. 3; docs/design.md §2).
 //!
 //! Each decision fits one diagonal Gaussian over H-step action sequences, from mean 0 and std 1:
 //! sample candidates (not clipped; the environment clips), roll each out through the ensemble
@@ -8,7 +8,7 @@
 //!
 //! The sign: the paper writes G = Σ_t [−r + λ·EV] (Eq. 22) and minimises it, which as printed
 //! would *avoid* information. Its text, active inference's expected free energy and Tschantz's
-//! code all seek information, so we maximise Σ_t r + λ·EV (DESIGN.md §1).
+//! code all seek information, so we maximise Σ_t r + λ·EV (docs/design.md §1).
 
 use super::error::PlanError;
 use serde::{Deserialize, Serialize};
@@ -257,7 +257,7 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], bounds: &Actio
 }
 
 /// Tschantz's rollout: per candidate Σ_t mean_m r(s_t, a_t) + λ·EV_t, with EV_t measured on the
-/// members' predicted state changes at step t (seed Eq. 18; DESIGN.md §2).
+/// members' predicted state changes at step t (seed Eq. 18; docs/design.md §2).
 fn rollout(
     config: &CemConfig,
     model: &dyn Dynamics,

@@ -10,7 +10,7 @@ use crate::model::{Executor, LearnedModel};
 pub trait Dynamics {
     fn members(&self) -> usize;
     fn state_dim(&self) -> usize;
-    /// Per-member propagation (DESIGN.md §2): `states` [E, N, S] (member m's particles), `actions`
+    /// Per-member propagation (docs/design.md §2): `states` [E, N, S] (member m's particles), `actions`
     /// [N, A] (the same for every member) → the predicted state *changes*: delta means and delta
     /// variances, [E, N, S] each, raw units. Callers add the state (`next_states`), so the delta
     /// the information gain sees is exactly the model's, not `next − state` in f32.
@@ -120,7 +120,7 @@ impl Dynamics for WithTrueReward<'_> {
 
 /// rl-inference's scoring (a parity switch, `[model] reward_input = "next-state"`): its planner
 /// scores the reward model on (s_{t+1}, a_t), though the model is trained on (s_t, a_t) → r_t
-/// and Algorithm 1 writes r(s_t, a_t) (DESIGN.md §2). Every member's own predicted next state
+/// and Algorithm 1 writes r(s_t, a_t) (docs/design.md §2). Every member's own predicted next state
 /// is scored, so states the members share are no shortcut here.
 pub struct RewardOnNextState<'a>(pub &'a dyn Dynamics);
 

@@ -18,7 +18,7 @@ pub const K: usize = 3;
 /// Variances are floored here before a log (Tschantz: 1e-8).
 const MIN_VAR: f64 = 1e-8;
 
-/// Which constants the Kozachenko–Leonenko estimate uses (DESIGN.md §2).
+/// Which constants the Kozachenko–Leonenko estimate uses (docs/design.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Estimator {
@@ -210,7 +210,7 @@ mod tests {
     #[test]
     fn kl_estimates_gaussian_entropies_with_bias_shrinking_in_n() {
         // Tolerances at N = 5000: the k-NN estimator's bias grows with d and with anisotropy
-        // (about 0.7 nats for an isotropic Gaussian at d = 19, DESIGN.md §2; 1.2 measured when
+        // (about 0.7 nats for an isotropic Gaussian at d = 19, docs/design.md §2; 1.2 measured when
         // the standard deviations span 0.5–1.45).
         for (d, isotropic, tol) in [(1, false, 0.05), (2, false, 0.08), (19, true, 1.0), (19, false, 1.5)] {
             let small = bias(10, d, isotropic, 20).abs();

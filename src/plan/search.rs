@@ -1,4 +1,4 @@
-//! MCTS over the learned model (seed paper §4.1.2, Algorithm 1; DESIGN.md §3), the search
+//! MCTS over the learned model (seed paper §4.1.2, Algorithm 1; docs/design.md §3), the search
 //! itself, which both tree planners share (`mcts_random`, `mcts_cem`).
 //!
 //! Per simulation: *selection* from the root by UCB (Eq. 2) while a node is fully expanded and
@@ -609,7 +609,7 @@ mod tests {
         assert_eq!(five.tree.visits[0], 50);
     }
 
-    // Since expansions and rollouts draw from streams of their own (DESIGN.md §5).
+    // Since expansions and rollouts draw from streams of their own (docs/design.md §5).
     const GOLDEN_SHAPE: (usize, u32, u32) = (18, 3, 50);
     const GOLDEN_ROOT: &[(u32, &str)] = &[(1, "-3.960984057"), (7, "-3.203769356"), (42, "-1.838638983")];
 }

@@ -1,4 +1,4 @@
-//! The random streams of one decision (DESIGN.md §5): one per purpose, each keyed on the
+//! The random streams of one decision (docs/design.md §5): one per purpose, each keyed on the
 //! decision's identity (…, episode, step) and its purpose.
 //!
 //! Within a decision, CEM's candidates, the information gain's samples, sampled particles, the

@@ -1,4 +1,4 @@
-//! The tree settings MCTS-CEM and MCTS-Random share (`[planners.tree]`; DESIGN.md §3).
+//! The tree settings MCTS-CEM and MCTS-Random share (`[planners.tree]`; docs/design.md §3).
 
 use serde::{Deserialize, Serialize};
 
@@ -18,7 +18,7 @@ pub enum QNormalization {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TreeConfig {
-    /// Simulations per decision (DESIGN.md §3: 100).
+    /// Simulations per decision (docs/design.md §3: 100).
     #[serde(default = "TreeConfig::default_simulations")]
     pub simulations: usize,
     /// UCB exploration constant C (Eq. 2; default 1.0).
