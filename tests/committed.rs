@@ -133,6 +133,8 @@ fn the_committed_report_is_what_analysing_the_committed_results_gives() {
         }
     }
     assert!(checked >= 3 * 15, "every committed tree's tables: {checked}");
-    let front = |dir: &Path| std::fs::read_to_string(dir.join("README.md")).unwrap();
-    assert!(front(&scratch) == front(&repo.join("report")), "report/README.md is not what analysing results/ gives: regenerate it");
+    let front = |dir: &Path, file: &str| std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    for file in ["README.md", "claims.svg"] {
+        assert!(front(&scratch, file) == front(&repo.join("report"), file), "report/{file} is not what analysing results/ gives: regenerate it");
+    }
 }

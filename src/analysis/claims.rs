@@ -129,6 +129,17 @@ pub struct TestedClaim {
     /// verdict, never used for it (the rule stays as pre-stated).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub windows: Vec<WindowDifference>,
+    /// Every paired seed's difference A − B, what the interval summarises (the claims figure
+    /// draws each as a dot).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_seed: Vec<SeedDifference>,
+}
+
+/// One seed's paired difference A − B.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SeedDifference {
+    pub seed: i64,
+    pub difference: f64,
 }
 
 /// A − B of a claim's figure over another window ("last half", "all planned").
@@ -256,6 +267,7 @@ pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerR
                     difference: None,
                     margin,
                     windows,
+                    per_seed: Vec::new(),
                 },
                 Some(c) => {
                     let (verdict, reason) = judge(relation, &c.interval, margin);
@@ -268,6 +280,7 @@ pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerR
                         difference: Some(c.interval.into()),
                         margin,
                         windows,
+                        per_seed: c.per_seed.iter().map(|&(seed, difference)| SeedDifference { seed, difference }).collect(),
                     }
                 }
             };
@@ -416,6 +429,7 @@ mod tests {
             metric: LAST_20,
             interval: t_interval(&diffs),
             method: "",
+            per_seed: diffs.iter().enumerate().map(|(s, d)| (s as i64, *d)).collect(),
         }];
         let t = tested_claims(&["halfcheetah-flip", "halfcheetah-run"], &comparisons, &rows, &Windows::default());
         assert_eq!(t[0].env, "halfcheetah-run");

@@ -112,6 +112,39 @@ pub fn styles(curves: &[&Curve]) -> Vec<Style> {
 /// The chart every figure of this module family draws on: f64 by f64.
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// The chart of a per-episode figure on `plot`: `caption` above, episodes `x` (whole numbers
+/// labelled) by `y`, a light grid, ticks with the decimals the range needs, the axes described by
+/// `desc` (x, y). Text 16–24 px: at least 8 pt when a figure is printed 6.5 in wide.
+pub fn episode_chart<'a, DB: DrawingBackend>(
+    plot: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    (x_lo, x_hi): (i64, i64),
+    (lo, hi): (f64, f64),
+    desc: (&str, &str),
+) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let digits = decimals((hi - lo) / 8.0);
+    let mut chart = ChartBuilder::on(plot)
+        .caption(caption, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(84)
+        .build_cartesian_2d(x_lo as f64 - 0.5..x_hi as f64 + 0.5, lo..hi)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .x_desc(desc.0)
+        .x_labels(((x_hi - x_lo + 1) as usize).min(12))
+        .x_label_formatter(&|x| if x.fract() == 0.0 { format!("{x:.0}") } else { String::new() })
+        .y_labels(8)
+        .y_label_formatter(&|y| format!("{y:.digits$}"))
+        .y_desc(desc.1)
+        .label_style(("sans-serif", 18))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()?;
+    Ok(chart)
+}
+
 /// Draw `points` as `style`'s line: solid, or dashed for a sweep variant after the first.
 pub fn draw_line<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, points: Vec<(f64, f64)>, style: &Style) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let line = style.colour.stroke_width(2);
@@ -125,6 +158,35 @@ pub fn draw_line<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, points: Vec<(f64
 fn band(c: &Curve, rows: &[usize]) -> Vec<(f64, f64)> {
     let std = |i: usize| if c.std[i].is_finite() { c.std[i] } else { 0.0 };
     rows.iter().map(|&i| (c.episodes[i] as f64, c.mean[i] + std(i))).chain(rows.iter().rev().map(|&i| (c.episodes[i] as f64, c.mean[i] - std(i)))).collect()
+}
+
+/// The y-range of a figure: set by the *planned* episodes (random seed episodes never set it)
+/// and robust to one wild episode — from the 5th to the 95th percentile of the planned means
+/// and their ±1 std band ends, widened to every mean of the last fifth of the planned episodes
+/// (where the claims are judged, so the window is always in view).
+fn y_range(curves: &[&Curve]) -> (f64, f64) {
+    let mut ends = Vec::new();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in curves {
+        let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && c.mean[i].is_finite()).collect();
+        for &i in &planned {
+            let s = if c.std[i].is_finite() { c.std[i] } else { 0.0 };
+            ends.extend([c.mean[i] - s, c.mean[i], c.mean[i] + s]);
+        }
+        for &i in &planned[planned.len() - planned.len().div_ceil(5)..] {
+            (lo, hi) = (lo.min(c.mean[i]), hi.max(c.mean[i]));
+        }
+    }
+    if ends.is_empty() {
+        // No planned episode: whatever there is.
+        ends = curves.iter().flat_map(|c| c.mean.iter().copied()).filter(|v| v.is_finite()).collect();
+    }
+    if ends.is_empty() {
+        return (0.0, 1.0);
+    }
+    ends.sort_by(f64::total_cmp);
+    let at = |q: f64| ends[((ends.len() - 1) as f64 * q).round() as usize];
+    (at(0.05).min(lo), at(0.95).max(hi))
 }
 
 /// What a figure plots: its title's quantity and its y-axis label.
@@ -187,53 +249,21 @@ impl Figure<'_> {
         let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
         let curves = self.curves;
         let finite = |v: f64| v.is_finite();
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut x_lo, mut x_hi) = (i64::MAX, i64::MIN);
-        for c in curves {
-            for i in 0..c.episodes.len() {
-                let s = if finite(c.std[i]) { c.std[i] } else { 0.0 };
-                if finite(c.mean[i]) {
-                    lo = lo.min(c.mean[i] - s);
-                    hi = hi.max(c.mean[i] + s);
-                }
-                x_lo = x_lo.min(c.episodes[i]);
-                x_hi = x_hi.max(c.episodes[i]);
-            }
-        }
-        if !(lo.is_finite() && hi.is_finite()) {
-            (lo, hi, x_lo, x_hi) = (0.0, 1.0, 0, 1);
-        }
+        let (x_lo, x_hi) = curves.iter().flat_map(|c| c.episodes.iter().copied()).fold((i64::MAX, i64::MIN), |(a, b), e| (a.min(e), b.max(e)));
+        let (x_lo, x_hi) = if x_lo > x_hi { (0, 1) } else { (x_lo, x_hi) };
+        let (lo, hi) = y_range(curves);
         let pad = ((hi - lo) * 0.05).max(1e-6);
         let (lo, hi) = (lo - pad, hi + pad);
-        let y_labels = 8;
-        let digits = decimals((hi - lo) / y_labels as f64);
+        // What lies beyond the range is drawn at its edge (a mean's value printed there).
+        let clamp = |y: f64| y.clamp(lo, hi);
 
         let note_height = 22 * self.notes.len() as u32 + 10;
         let root = SVGBackend::new(path, (WIDTH, 560 + note_height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_err(&e))?;
         let (body, notes) = root.split_vertically(560);
         let (plot, legend) = body.split_horizontally(WIDTH - LEGEND);
-        let mut chart = ChartBuilder::on(&plot)
-            .caption(format!("{}: {}", self.env, self.quantity.title), ("sans-serif", 24))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_lo as f64 - 0.5..x_hi as f64 + 0.5, lo..hi)
-            .map_err(|e| plot_err(&e))?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(RGBColor(225, 225, 225))
-            .x_desc("episode")
-            .x_labels(((x_hi - x_lo + 1) as usize).min(12))
-            .x_label_formatter(&|x| if x.fract() == 0.0 { format!("{x:.0}") } else { String::new() })
-            .y_labels(y_labels)
-            .y_label_formatter(&|y| format!("{y:.digits$}"))
-            .y_desc(self.quantity.axis.as_str())
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .draw()
-            .map_err(|e| plot_err(&e))?;
+        let caption = format!("{}: {}", self.env, self.quantity.title);
+        let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("episode", &self.quantity.axis)).map_err(|e| plot_err(&e))?;
 
         // Seed episodes act uniformly at random on the same data for every planner: one grey
         // ground, one grey curve (the first curve's), and the planners from their first planned
@@ -245,19 +275,32 @@ impl Figure<'_> {
                 .draw_series(std::iter::once(Rectangle::new([(x_lo as f64 - 0.5, lo), (last_seed as f64 + 0.5, hi)], GREY.mix(0.08).filled())))
                 .map_err(|e| plot_err(&e))?;
             let seeds: Vec<usize> = (0..first.episodes.len()).filter(|&i| first.seed_phase[i] && finite(first.mean[i])).collect();
-            chart.draw_series(std::iter::once(Polygon::new(band(first, &seeds), GREY.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
-            let seed_points: Vec<(f64, f64)> = seeds.iter().map(|&i| (first.episodes[i] as f64, first.mean[i])).collect();
+            let seed_band: Vec<(f64, f64)> = band(first, &seeds).into_iter().map(|(x, y)| (x, clamp(y))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(seed_band, GREY.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
+            let seed_points: Vec<(f64, f64)> = seeds.iter().map(|&i| (first.episodes[i] as f64, clamp(first.mean[i]))).collect();
             seed_shown = !seed_points.is_empty();
             chart.draw_series(LineSeries::new(seed_points.clone(), GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
             chart.draw_series(seed_points.iter().map(|&p| Circle::new(p, 3, GREY.filled()))).map_err(|e| plot_err(&e))?;
+            // Random seed episodes far below (or above) the planners': their mean, written once.
+            if let Some(&i) = seeds.iter().find(|&&i| clamp(first.mean[i]) != first.mean[i]) {
+                let y = if first.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 1.2 };
+                let label = Text::new(format!("seed episodes: mean {:.0}", first.mean[i]), (x_lo as f64 - 0.3, y), ("sans-serif", 15).into_font().color(&GREY));
+                chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
+            }
         }
         let styles = styles(curves);
         let n = curves.len() as f64;
         for (k, (c, style)) in curves.iter().zip(&styles).enumerate() {
             let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && finite(c.mean[i])).collect();
             let col = style.colour;
-            chart.draw_series(std::iter::once(Polygon::new(band(c, &planned), col.mix(0.10).filled()))).map_err(|e| plot_err(&e))?;
-            let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, c.mean[i])).collect();
+            let planned_band: Vec<(f64, f64)> = band(c, &planned).into_iter().map(|(x, y)| (x, clamp(y))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(planned_band, col.mix(0.10).filled()))).map_err(|e| plot_err(&e))?;
+            let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, clamp(c.mean[i]))).collect();
+            for &i in planned.iter().filter(|&&i| clamp(c.mean[i]) != c.mean[i]) {
+                let y = if c.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 0.2 };
+                let label = Text::new(format!("{:.0}", c.mean[i]), (c.episodes[i] as f64 + 0.15, y), ("sans-serif", 15).into_font().color(&col));
+                chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
+            }
             draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
             // Markers dodged sideways, so that coinciding curves show every planner.
             let dodge = if n > 1.0 { 0.24 * (k as f64 / (n - 1.0) - 0.5) } else { 0.0 };

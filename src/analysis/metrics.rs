@@ -97,6 +97,8 @@ pub struct Comparison {
     pub metric: &'static str,
     pub interval: Interval,
     pub method: &'static str,
+    /// Each paired seed's difference (seed, A − B); empty for the pooled comparison.
+    pub per_seed: Vec<(i64, f64)>,
 }
 
 pub const PAIRED_T: &str = "paired difference per seed, 95% t interval";
@@ -105,11 +107,16 @@ pub const POOLED: &str =
 
 /// Paired differences of `a` − `b` in `env`, metric `k`, over their common seeds.
 pub(super) fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<f64> {
+    paired_seeds(metrics, env, a, b, k).into_iter().map(|(_, d)| d).collect()
+}
+
+/// [`paired`] with each difference's seed.
+pub(super) fn paired_seeds(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<(i64, f64)> {
     let in_env = |p: &str, m: &SeedMetrics| m.env == env && m.planner == p;
     metrics
         .iter()
         .filter(|ma| in_env(a, ma))
-        .filter_map(|ma| metrics.iter().find(|mb| in_env(b, mb) && mb.seed == ma.seed).map(|mb| ma.values[k] - mb.values[k]))
+        .filter_map(|ma| metrics.iter().find(|mb| in_env(b, mb) && mb.seed == ma.seed).map(|mb| (ma.seed, ma.values[k] - mb.values[k])))
         .collect()
 }
 
@@ -138,9 +145,18 @@ pub fn success_comparisons(success: &[SeedMetrics]) -> Vec<Comparison> {
             if a == "cem" && k != 0 {
                 continue; // CEM against MCTS-CEM: the early success only (the paper's "initially")
             }
-            let d = paired(success, super::success::ENV, a, b, k);
-            if !d.is_empty() {
-                out.push(Comparison { env: super::success::ENV.into(), a: a.into(), b: b.into(), metric, interval: t_interval(&d), method: PAIRED_T });
+            let per_seed = paired_seeds(success, super::success::ENV, a, b, k);
+            if !per_seed.is_empty() {
+                let d: Vec<f64> = per_seed.iter().map(|(_, d)| *d).collect();
+                out.push(Comparison {
+                    env: super::success::ENV.into(),
+                    a: a.into(),
+                    b: b.into(),
+                    metric,
+                    interval: t_interval(&d),
+                    method: PAIRED_T,
+                    per_seed,
+                });
             }
         }
     }
@@ -156,11 +172,12 @@ pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
         for (k, metric) in METRICS.iter().enumerate() {
             let mut pooled = Vec::new();
             for &env in &envs {
-                let d = paired(metrics, env, a, b, k);
-                if d.is_empty() {
+                let per_seed = paired_seeds(metrics, env, a, b, k);
+                if per_seed.is_empty() {
                     continue;
                 }
-                out.push(Comparison { env: env.into(), a: a.into(), b: b.into(), metric, interval: t_interval(&d), method: PAIRED_T });
+                let d: Vec<f64> = per_seed.iter().map(|(_, d)| *d).collect();
+                out.push(Comparison { env: env.into(), a: a.into(), b: b.into(), metric, interval: t_interval(&d), method: PAIRED_T, per_seed });
                 let values = metrics.iter().filter(|m| m.env == env).map(|m| m.values[k]);
                 let range = values.clone().fold(f64::NEG_INFINITY, f64::max) - values.fold(f64::INFINITY, f64::min);
                 if range > 0.0 {
@@ -169,7 +186,7 @@ pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
             }
             if pooled.len() >= 2 {
                 let interval = pooled_bootstrap(&pooled, &format!("{a}-{b}-{metric}"));
-                out.push(Comparison { env: "pooled".into(), a: a.into(), b: b.into(), metric, interval, method: POOLED });
+                out.push(Comparison { env: "pooled".into(), a: a.into(), b: b.into(), metric, interval, method: POOLED, per_seed: Vec::new() });
             }
         }
     }

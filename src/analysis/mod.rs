@@ -3,12 +3,14 @@
 
 mod ablation;
 mod claims;
+mod claims_figure;
 mod curves;
 mod explain_figure;
 mod figure;
 mod index;
 mod load;
 mod metrics;
+mod paired_figure;
 pub mod provenance;
 pub mod stats;
 mod success;
@@ -82,16 +84,27 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let expected = manifest_table.as_ref().and_then(expected_seeds).or(reading.as_ref().map(|m| m.seeds.len()));
     let ablations: Vec<ablation::VariantComparison> = groups.iter().flat_map(|g| g.comparisons(&metrics)).collect();
     let mut written = Vec::new();
+    let manifest_file = results.provenance.first().map_or("", |p| p.manifest_file.as_str());
+    // Reduced budgets say so in every figure's title, not only in its notes.
+    let reduced = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Reduced { " (reduced budget)" } else { "" };
+    let paired = paired_figure::paired_curves(&results.frame)?;
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
     // Per environment the paper's figure (return per episode) and the running-max view
     // PETS-style papers plot.
     for env in envs {
-        for (suffix, quantity, set) in [("", figure::Quantity::ret(), &curves), ("-running-max", figure::Quantity::running_max(), &best_so_far)] {
+        for (suffix, mut quantity, set) in [("", figure::Quantity::ret(), &curves), ("-running-max", figure::Quantity::running_max(), &best_so_far)] {
             let path = out.join(format!("{env}{suffix}.svg"));
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
             let notes = figure_notes(env, &results, &env_curves, expected);
+            quantity.title.push_str(reduced);
             figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
+            written.push(path);
+        }
+        let env_paired: Vec<&paired_figure::PairedCurve> = paired.iter().filter(|c| c.env == env).collect();
+        if !env_paired.is_empty() {
+            let path = out.join(format!("{env}-paired.svg"));
+            paired_figure::write_paired_figure(&path, env, &env_paired, reduced, &[summary::budget_line(&results.provenance)])?;
             written.push(path);
         }
         let mut planners: Vec<(String, PathBuf, Vec<u64>)> = Vec::new();
@@ -124,7 +137,6 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         variant_figure::write_variant_figure(&path, group, &group.values(&metrics, 1), &notes)?;
         written.push(path);
     }
-    let manifest_file = results.provenance.first().map_or("", |p| p.manifest_file.as_str());
     let claims = if index::ManifestKind::of(manifest_file).tests_claims() {
         let mut envs: Vec<&str> = rows.iter().map(|r| r.env.as_str()).collect();
         envs.dedup();
@@ -155,6 +167,10 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let path = out.join("summary.svg");
     summary.write_svg(&path)?;
     written.push(path);
+    let claims_figure = report.join(index::CLAIMS_FIGURE);
+    if claims_figure::write_claims_figure(&claims_figure, &index::analysed_dirs(report)?)? {
+        written.push(claims_figure);
+    }
     let front = report.join("README.md");
     std::fs::write(&front, index::report_index(report)?).with_context(|| format!("writing {}", front.display()))?;
     written.push(front);

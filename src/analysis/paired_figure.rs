@@ -1,0 +1,199 @@
+//! `<env>-paired.svg`: what a claim's verdict rests on, per planned episode: MCTS-CEM minus each
+//! baseline, paired per seed (planners meet the same initial states), the mean and its 95% t
+//! interval across seeds, 0 drawn and the claim's window shaded (the last 20% of the planned
+//! episodes for a return claim; Sparse Mountain Car's late half). An interval is clipped to what
+//! a difference of two returns can be (± the spread of the environment's returns: ±1 for Sparse
+//! Mountain Car's 0/+1). The y-range is set by the
+//! middle 90% of the interval ends, so one wild episode cannot flatten the rest; what lies
+//! beyond it is drawn at the edge, its value printed.
+
+use anyhow::anyhow;
+use plotters::prelude::*;
+use polars::prelude::*;
+use std::path::Path;
+
+use super::curves::{floats, ints, planned_only, strings};
+use super::figure::{episode_chart, styles, Style};
+use super::metrics::PAIRS;
+use super::stats::{t_interval, Interval};
+use super::Curve;
+
+/// A − B per planned episode in one environment.
+pub struct PairedCurve {
+    pub env: String,
+    pub a: String,
+    pub b: String,
+    pub episodes: Vec<i64>,
+    pub intervals: Vec<Interval>,
+    /// No difference of two returns can exceed the spread of the environment's planned returns
+    /// (max − min over every planner and seed): the interval is drawn clipped to ±this.
+    pub bound: f64,
+}
+
+/// Every pair of [`PAIRS`] both of whose planners have planned episodes in an environment.
+pub fn paired_curves(results: &DataFrame) -> PolarsResult<Vec<PairedCurve>> {
+    let planned = planned_only(results)?;
+    let (envs, planners) = (strings(&planned, "env")?, strings(&planned, "planner")?);
+    let (seeds, episodes, returns) = (ints(&planned, "seed")?, ints(&planned, "episode")?, floats(&planned, "return")?);
+    let mut distinct: Vec<&str> = envs.iter().map(String::as_str).collect();
+    distinct.sort();
+    distinct.dedup();
+    let mut out = Vec::new();
+    for env in distinct {
+        for (a, b) in PAIRS {
+            let rows = |p: &str| -> Vec<usize> { (0..envs.len()).filter(|&i| envs[i] == env && planners[i] == p).collect() };
+            let (rows_a, rows_b) = (rows(a), rows(b));
+            if rows_a.is_empty() || rows_b.is_empty() {
+                continue;
+            }
+            let mut eps: Vec<i64> = rows_a.iter().map(|&i| episodes[i]).collect();
+            eps.sort();
+            eps.dedup();
+            let in_env = (0..envs.len()).filter(|&i| envs[i] == env).map(|i| returns[i]).filter(|r| r.is_finite());
+            let bound = in_env.clone().fold(f64::NEG_INFINITY, f64::max) - in_env.fold(f64::INFINITY, f64::min);
+            let mut curve = PairedCurve { env: env.into(), a: a.into(), b: b.into(), episodes: Vec::new(), intervals: Vec::new(), bound };
+            for e in eps {
+                let d: Vec<f64> = rows_a
+                    .iter()
+                    .filter(|&&i| episodes[i] == e)
+                    .filter_map(|&i| rows_b.iter().find(|&&j| episodes[j] == e && seeds[j] == seeds[i]).map(|&j| returns[i] - returns[j]))
+                    .collect();
+                if !d.is_empty() {
+                    curve.episodes.push(e);
+                    curve.intervals.push(t_interval(&d));
+                }
+            }
+            if !curve.episodes.is_empty() {
+                out.push(curve);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The claim's window among `episodes` (the planned ones, in order): the last ⌈P/5⌉ for a
+/// return claim, the late half for Sparse Mountain Car's success claims.
+fn window(env: &str, episodes: &[i64]) -> Option<(i64, i64, &'static str)> {
+    let p = episodes.len();
+    let (k, what) = if env == super::success::ENV { (p / 2, "claims' window: late half") } else { (p.div_ceil(5), "claims' window: last 20%") };
+    (k > 0).then(|| (episodes[p - k], episodes[p - 1], what))
+}
+
+/// The `q`-quantile (0..1) of `values` (finite ones), by the nearest rank.
+fn quantile(values: &mut [f64], q: f64) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[((values.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Draw one environment's paired curves. `title_note` ends the title ("reduced budget: …").
+pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], title_note: &str, notes: &[String]) -> anyhow::Result<()> {
+    let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+    let mut ends: Vec<f64> = curves.iter().flat_map(|c| c.intervals.iter().flat_map(|i| [i.low, i.high, i.mean])).filter(|v| v.is_finite()).collect();
+    let (mut lo, mut hi) = if ends.is_empty() { (-1.0, 1.0) } else { (quantile(&mut ends, 0.05), quantile(&mut ends, 0.95)) };
+    (lo, hi) = (lo.min(0.0), hi.max(0.0));
+    let pad = ((hi - lo) * 0.08).max(1e-6);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let clamp = |y: f64| y.clamp(lo, hi);
+    let episodes: Vec<i64> = curves.first().map(|c| c.episodes.clone()).unwrap_or_default();
+    let (x_lo, x_hi) = (episodes.first().copied().unwrap_or(0), episodes.last().copied().unwrap_or(1));
+
+    let note_height = 24 * notes.len() as u32 + 10;
+    let root = SVGBackend::new(path, (1000, 560 + note_height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(&e))?;
+    let (body, below) = root.split_vertically(560);
+    let (plot, legend) = body.split_horizontally(740);
+    let caption = format!("{env}: MCTS-CEM minus each baseline, paired per seed{title_note}");
+    let mut chart =
+        episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("planned episode", "return difference (mean, 95% t interval)")).map_err(|e| plot_err(&e))?;
+    let shade = RGBColor(240, 228, 66).mix(0.25);
+    let window = window(env, &episodes);
+    if let Some((from, to, _)) = window {
+        chart.draw_series(std::iter::once(Rectangle::new([(from as f64 - 0.5, lo), (to as f64 + 0.5, hi)], shade.filled()))).map_err(|e| plot_err(&e))?;
+    }
+    chart
+        .draw_series(std::iter::once(PathElement::new(vec![(x_lo as f64 - 0.5, 0.0), (x_hi as f64 + 0.5, 0.0)], BLACK.stroke_width(1))))
+        .map_err(|e| plot_err(&e))?;
+    // The baseline's colour and marker, as in the return figure.
+    let stand_ins: Vec<Curve> = curves
+        .iter()
+        .map(|c| Curve { env: env.into(), planner: c.b.clone(), episodes: vec![], mean: vec![], std: vec![], seeds: vec![], seed_phase: vec![] })
+        .collect();
+    let refs: Vec<&Curve> = stand_ins.iter().collect();
+    let styles: Vec<Style> = styles(&refs);
+    for (c, style) in curves.iter().zip(&styles) {
+        let at = |k: usize| c.episodes[k] as f64;
+        let with_ci: Vec<usize> = (0..c.episodes.len()).filter(|&k| c.intervals[k].low.is_finite()).collect();
+        let possible = |y: f64| clamp(y.clamp(-c.bound, c.bound));
+        let band: Vec<(f64, f64)> = with_ci
+            .iter()
+            .map(|&k| (at(k), possible(c.intervals[k].high)))
+            .chain(with_ci.iter().rev().map(|&k| (at(k), possible(c.intervals[k].low))))
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(band, style.colour.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
+        let points: Vec<(f64, f64)> = (0..c.episodes.len()).map(|k| (at(k), clamp(c.intervals[k].mean))).collect();
+        super::figure::draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
+        chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, style.colour.filled()))).map_err(|e| plot_err(&e))?;
+        for k in (0..c.episodes.len()).filter(|&k| clamp(c.intervals[k].mean) != c.intervals[k].mean) {
+            let label = format!("{:.0}", c.intervals[k].mean);
+            let y = if c.intervals[k].mean > hi { hi - pad * 0.9 } else { lo + pad * 0.3 };
+            chart
+                .draw_series(std::iter::once(Text::new(label, (at(k) + 0.1, y), ("sans-serif", 15).into_font().color(&style.colour))))
+                .map_err(|e| plot_err(&e))?;
+        }
+    }
+    for (i, (c, style)) in curves.iter().zip(&styles).enumerate() {
+        let y = 70 + 30 * i as i32;
+        legend.draw(&PathElement::new(vec![(10, y), (40, y)], style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
+        legend.draw(&Circle::new((25, y), 4, style.colour.filled())).map_err(|e| plot_err(&e))?;
+        let n = c.intervals.iter().map(|i| i.n).max().unwrap_or(0);
+        legend.draw(&Text::new(format!("{} − {} (n = {n})", c.a, c.b), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+    }
+    if let Some((_, _, what)) = window {
+        let y = 70 + 30 * curves.len() as i32;
+        legend.draw(&Rectangle::new([(10, y - 8), (40, y + 8)], shade.filled())).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(format!("shaded: {what}"), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+    }
+    for (j, note) in notes.iter().enumerate() {
+        below.draw(&Text::new(note.clone(), (20, 4 + 24 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;
+    }
+    root.present().map_err(|e| plot_err(&e))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(rows: &[(&str, i64, i64, &str, f64)]) -> DataFrame {
+        df!(
+            "env" => rows.iter().map(|_| "pendulum").collect::<Vec<_>>(),
+            "planner" => rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+            "seed" => rows.iter().map(|r| r.1).collect::<Vec<_>>(),
+            "episode" => rows.iter().map(|r| r.2).collect::<Vec<_>>(),
+            "phase" => rows.iter().map(|r| r.3).collect::<Vec<_>>(),
+            "return" => rows.iter().map(|r| r.4).collect::<Vec<_>>(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_paired_curve_is_the_per_episode_difference_over_common_seeds_planned_episodes_only() {
+        let f = frame(&[
+            ("mcts-cem", 0, 0, "seed", 100.0),
+            ("cem", 0, 0, "seed", 0.0),
+            ("mcts-cem", 0, 1, "plan", -10.0),
+            ("cem", 0, 1, "plan", -14.0),
+            ("mcts-cem", 1, 1, "plan", -20.0),
+            ("cem", 1, 1, "plan", -22.0),
+            ("mcts-cem", 2, 1, "plan", -5.0), // no cem seed 2: not paired
+        ]);
+        let curves = paired_curves(&f).unwrap();
+        assert_eq!(curves.len(), 1, "mcts-cem − cem only (no mcts-random)");
+        let c = &curves[0];
+        assert_eq!((c.a.as_str(), c.b.as_str(), c.episodes.clone()), ("mcts-cem", "cem", vec![1]));
+        assert_eq!((c.intervals[0].n, c.intervals[0].mean), (2, 3.0));
+        assert_eq!(c.bound, 17.0, "the planned returns' spread, −5 − (−22)");
+        assert_eq!(window("pendulum", &[5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), Some((13, 14, "claims' window: last 20%")));
+        assert_eq!(window(crate::analysis::success::ENV, &[1, 2, 3, 4, 5]).map(|w| (w.0, w.1)), Some((4, 5)));
+    }
+}
