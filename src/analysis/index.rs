@@ -523,6 +523,8 @@ fn figure_kind(file: &str) -> &'static str {
         "ablation"
     } else if stem.ends_with("-paired") {
         "paired"
+    } else if stem.ends_with("-success") {
+        "success"
     } else if stem.ends_with("-running-max") {
         "running-max"
     } else if stem.ends_with("-trajectory") {
@@ -539,6 +541,7 @@ fn figure_rank(file: &str) -> usize {
     match figure_kind(file) {
         "return" => 0,
         "paired" => 1,
+        "success" => 1,
         "running-max" => 2,
         "trajectory" => 3,
         "column" => 4,
@@ -551,6 +554,7 @@ fn caption(file: &str) -> String {
     match figure_kind(file) {
         "return" => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey.".into(),
         "paired" => "What the verdicts rest on: MCTS-CEM minus each baseline per planned episode, paired per seed, mean and 95% interval; look at the shaded window, where the claims are judged.".into(),
+        "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),
         "running-max" => "The best return so far, planned episodes only, mean ± std across seeds.".into(),
         "trajectory" => "One seed's last planned episode step by step: the task's state quantity and the action.".into(),
         "ablation" => "Each variant's last-20% return with its unpaired 95% interval; the paired differences the findings rest on are in the ablation lines above.".into(),

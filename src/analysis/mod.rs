@@ -14,6 +14,7 @@ mod paired_figure;
 pub mod provenance;
 pub mod stats;
 mod success;
+mod success_figure;
 mod summary;
 mod trajectory_figure;
 mod variant_figure;
@@ -100,6 +101,12 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
             quantity.title.push_str(reduced);
             figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
             written.push(path);
+        }
+        if env == success::ENV {
+            let path = out.join(format!("{env}-success.svg"));
+            if success_figure::write_success_figure(&path, &results.frame, reduced, &[summary::budget_line(&results.provenance)])? {
+                written.push(path);
+            }
         }
         let env_paired: Vec<&paired_figure::PairedCurve> = paired.iter().filter(|c| c.env == env).collect();
         if !env_paired.is_empty() {
