@@ -117,14 +117,8 @@ pub struct VariantComparison {
     pub reference: String,
     pub metric: &'static str,
     pub interval: Interval,
-}
-
-/// Per variant and metric: the mean over seeds with its t interval.
-#[derive(Debug, Clone, PartialEq)]
-pub struct VariantValue {
-    pub variant: String,
-    pub metric: &'static str,
-    pub interval: Interval,
+    /// Each paired seed's difference, variant − reference.
+    pub per_seed: Vec<f64>,
 }
 
 fn values<'a>(metrics: &'a [SeedMetrics], env: &'a str, label: &'a str) -> impl Iterator<Item = &'a SeedMetrics> {
@@ -142,22 +136,18 @@ impl Group {
                     .collect();
                 if !d.is_empty() {
                     let interval = t_interval(&d);
-                    out.push(VariantComparison { env: self.env.clone(), variant: variant.clone(), reference: self.reference().into(), metric, interval });
+                    out.push(VariantComparison {
+                        env: self.env.clone(),
+                        variant: variant.clone(),
+                        reference: self.reference().into(),
+                        metric,
+                        interval,
+                        per_seed: d,
+                    });
                 }
             }
         }
         out
-    }
-
-    /// Every variant's mean of metric `k` over its seeds, with its t interval.
-    pub fn values(&self, metrics: &[SeedMetrics], k: usize) -> Vec<VariantValue> {
-        self.variants
-            .iter()
-            .map(|v| {
-                let xs: Vec<f64> = values(metrics, &self.env, v).map(|m| m.values[k]).collect();
-                VariantValue { variant: v.clone(), metric: METRICS[k], interval: t_interval(&xs) }
-            })
-            .collect()
     }
 }
 
@@ -180,7 +170,6 @@ mod tests {
         assert_eq!(c.len(), 3, "one variant with trials × 3 metrics: {c:?}");
         assert_eq!((c[0].variant.as_str(), c[0].reference.as_str(), c[0].interval.n, c[0].interval.mean), ("mcts-cem__c-0.1", "mcts-cem__c-1.0", 2, 2.0));
         assert_eq!(group.value_of("mcts-cem__c-0.1"), "c-0.1");
-        let v = group.values(&metrics, 1);
-        assert_eq!((v[0].interval.mean, v[1].interval.mean, v[2].interval.n), (15.0, 17.0, 0));
+        assert_eq!(c[0].per_seed, [3.0, 1.0], "each paired seed's difference, variant − reference");
     }
 }

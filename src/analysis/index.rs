@@ -12,13 +12,16 @@ use std::path::Path;
 use super::ablation::VariantComparison;
 use super::claims::{difference_words, tested_claims, window_words, TestedClaim, CLAIMS};
 use super::metrics::{SeedMetrics, METRICS};
-use super::stats::{t_interval, Difference, Interval};
+use super::stats::{t_interval, Difference};
 
 /// The file beside each analysed directory's `summary.md` that the front page is built from.
 pub const VERDICTS: &str = "verdicts.json";
 
 /// The claims figure, `report/claims.svg` (`claims_figure`), embedded at the claims table.
 pub const CLAIMS_FIGURE: &str = "claims.svg";
+
+/// The ablations figure, `report/ablations.svg` (`ablations_figure`), embedded at the ablation lines.
+pub const ABLATIONS_FIGURE: &str = "ablations.svg";
 
 /// Where a manifest lives, which decides what its analysis states.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -69,22 +72,23 @@ pub struct Finding {
     /// "mcts-cem__lambda-1.0 − mcts-cem__lambda-0.0"
     pub label: String,
     pub difference: Difference,
+    /// Each paired seed's difference (what the ablations figure draws as dots).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_seed: Vec<f64>,
 }
 
 impl Finding {
-    fn new(env: &str, label: String, i: Interval) -> Finding {
-        Finding { env: env.into(), label, difference: i.into() }
+    fn new(env: &str, label: String, per_seed: Vec<f64>) -> Finding {
+        Finding { env: env.into(), label, difference: t_interval(&per_seed).into(), per_seed }
+    }
+
+    /// "higher", "lower", "no difference detected", from where the interval lies.
+    pub fn what(&self) -> &'static str {
+        super::stats::direction(&self.difference)
     }
 
     fn words(&self) -> String {
-        let d = &self.difference;
-        let what = match (d.ci_low, d.ci_high) {
-            (Some(l), _) if l > 0.0 => "higher",
-            (_, Some(h)) if h < 0.0 => "lower",
-            (Some(_), Some(_)) => "no difference detected",
-            _ => "one seed, no interval",
-        };
-        format!("{}: {}: **{what}**", self.label, d.words(1, true))
+        format!("{}: {}: **{}**", self.label, self.difference.words(1, true), self.what())
     }
 }
 
@@ -154,7 +158,11 @@ impl Verdicts {
         let kind = ManifestKind::of(manifest_file);
         let last_20 = METRICS[1];
         let ablations = if kind == ManifestKind::Ablation {
-            ablations.iter().filter(|c| c.metric == last_20).map(|c| Finding::new(&c.env, format!("{} − {}", c.variant, c.reference), c.interval)).collect()
+            ablations
+                .iter()
+                .filter(|c| c.metric == last_20)
+                .map(|c| Finding::new(&c.env, format!("{} − {}", c.variant, c.reference), c.per_seed.clone()))
+                .collect()
         } else {
             Vec::new()
         };
@@ -391,8 +399,8 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
 /// One line per ablation directory: each variant against its reference; an ablation without
 /// sweeps (the compute-matched CEM) against the paper manifest's MCTS-CEM on the same
 /// environment, paired per seed.
-fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)]) {
-    let ablations: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Ablation).collect();
+fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)], figure: bool) {
+    let ablations = ablation_findings(analysed);
     if ablations.is_empty() {
         out.push_str("\n## Ablations\n\nNone analysed yet (the manifests of `experiments/ablations/`).\n");
         return;
@@ -402,16 +410,34 @@ fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)]) {
          (the sweep's first value), paired per seed, mean [95% CI]; an ablation without sweeps against the paper \
          manifest's MCTS-CEM on the same environment.\n\n",
     );
-    for (name, v) in ablations {
-        let mut findings = v.ablations.clone();
-        if findings.is_empty() {
-            findings = against_paper_mcts_cem(v, analysed);
-        }
+    if figure {
+        writeln!(
+            out,
+            "![Every ablation finding: the paired difference per seed, its mean and 95% interval]({ABLATIONS_FIGURE})\n\n\
+             *Each row one finding below, on its own axis: the dots are the seeds' paired differences against the reference, the bar \
+             their 95% interval; where the bar lies against 0 is the finding.*\n"
+        )
+        .unwrap();
+    }
+    for (name, v, findings) in ablations {
         let words: Vec<String> = findings.iter().map(Finding::words).collect();
         let said = if words.is_empty() { "no paired trials yet".to_string() } else { words.join("; ") };
         writeln!(out, "- **{name}** ([{}]({}), [summary]({name}/summary.md)): {said}.", v.manifest_file, Path::new("..").join(&v.manifest_file).display())
             .unwrap();
     }
+}
+
+/// Every ablation directory with its findings: each variant against its reference, or for an
+/// ablation without sweeps (the compute-matched CEM) against the paper manifest's MCTS-CEM.
+pub fn ablation_findings(analysed: &[(String, Verdicts)]) -> Vec<(&str, &Verdicts, Vec<Finding>)> {
+    analysed
+        .iter()
+        .filter(|(_, v)| v.kind == ManifestKind::Ablation)
+        .map(|(name, v)| {
+            let findings = if v.ablations.is_empty() { against_paper_mcts_cem(v, analysed) } else { v.ablations.clone() };
+            (name.as_str(), v, findings)
+        })
+        .collect()
 }
 
 fn against_paper_mcts_cem(v: &Verdicts, analysed: &[(String, Verdicts)]) -> Vec<Finding> {
@@ -431,7 +457,7 @@ fn against_paper_mcts_cem(v: &Verdicts, analysed: &[(String, Verdicts)]) -> Vec<
             .filter_map(|a| reference.seeds.iter().find(|b| b.env == env && b.planner == "mcts-cem" && b.seed == a.seed).map(|b| a.last_20 - b.last_20))
             .collect();
         if !d.is_empty() {
-            out.push(Finding::new(env, format!("{planner} − {paper}'s mcts-cem"), t_interval(&d)));
+            out.push(Finding::new(env, format!("{planner} − {paper}'s mcts-cem"), d));
         }
     }
     out
@@ -465,7 +491,7 @@ pub fn report_index(report: &Path) -> anyhow::Result<String> {
     headline(&mut out, &analysed);
     claims_table(&mut out, &analysed, report.join(CLAIMS_FIGURE).is_file());
     readings_tables(&mut out, &analysed);
-    ablation_lines(&mut out, &analysed);
+    ablation_lines(&mut out, &analysed, report.join(ABLATIONS_FIGURE).is_file());
     let explanations = report.parent().unwrap_or(Path::new("")).join("experiments").join("explanations.md");
     if let Ok(text) = std::fs::read_to_string(&explanations) {
         writeln!(out, "\n## Explanations\n\n*Written by hand in [`experiments/explanations.md`](../experiments/explanations.md), included here as written.*\n")
@@ -557,7 +583,7 @@ fn caption(file: &str) -> String {
         "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),
         "running-max" => "The best return so far, planned episodes only, mean ± std across seeds.".into(),
         "trajectory" => "One seed's last planned episode step by step: the task's state quantity and the action.".into(),
-        "ablation" => "Each variant's last-20% return with its unpaired 95% interval; the paired differences the findings rest on are in the ablation lines above.".into(),
+        "ablation" => "Each variant minus the reference in last-20% mean return, paired per seed (the dots), with its 95% interval: the findings of the ablation lines above.".into(),
         _ => format!("The per-episode column of `{}`, mean ± std across seeds.", file.trim_end_matches(".svg")),
     }
 }
@@ -578,7 +604,7 @@ mod tests {
 
     #[test]
     fn a_finding_says_higher_lower_or_no_difference_from_its_interval() {
-        let f = |d: &[f64]| Finding::new("pendulum", "b − a".into(), t_interval(d)).words();
+        let f = |d: &[f64]| Finding::new("pendulum", "b − a".into(), d.to_vec()).words();
         assert!(f(&[5.0, 6.0, 7.0]).ends_with("**higher**"), "{}", f(&[5.0, 6.0, 7.0]));
         assert!(f(&[-5.0, -6.0, -7.0]).ends_with("**lower**"));
         assert!(f(&[-5.0, 6.0, 1.0]).ends_with("**no difference detected**"));

@@ -2,11 +2,13 @@
 //! report can be regenerated from a results tree copied from anywhere.
 
 mod ablation;
+mod ablations_figure;
 mod claims;
 mod claims_figure;
 mod curves;
 mod explain_figure;
 mod figure;
+mod forest;
 mod index;
 mod load;
 mod metrics;
@@ -17,7 +19,6 @@ mod success;
 mod success_figure;
 mod summary;
 mod trajectory_figure;
-mod variant_figure;
 
 pub use curves::{episode_curves, Curve};
 pub use explain_figure::write_explain_figures;
@@ -137,11 +138,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     }
     for group in &groups {
         let path = out.join(format!("ablation-{}-{}.svg", group.env, group.planner));
-        let mut notes = vec![summary::budget_line(&results.provenance)];
-        if !group.from_manifest {
-            notes.push("The manifest was not readable here: variants in label order, the first as reference.".into());
-        }
-        variant_figure::write_variant_figure(&path, group, &group.values(&metrics, 1), &notes)?;
+        ablations_figure::write_group_figure(&path, group, &ablations)?;
         written.push(path);
     }
     let claims = if index::ManifestKind::of(manifest_file).tests_claims() {
@@ -177,6 +174,10 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let claims_figure = report.join(index::CLAIMS_FIGURE);
     if claims_figure::write_claims_figure(&claims_figure, &index::analysed_dirs(report)?)? {
         written.push(claims_figure);
+    }
+    let ablations_figure = report.join(index::ABLATIONS_FIGURE);
+    if ablations_figure::write_ablations_figure(&ablations_figure, &index::analysed_dirs(report)?)? {
+        written.push(ablations_figure);
     }
     let front = report.join("README.md");
     std::fs::write(&front, index::report_index(report)?).with_context(|| format!("writing {}", front.display()))?;

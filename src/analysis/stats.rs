@@ -38,6 +38,17 @@ pub struct Difference {
     pub ci_high: Option<f64>,
 }
 
+/// Where a difference's 95% interval lies: "higher" (above 0), "lower" (below), "no difference
+/// detected" (across 0), or "one seed, no interval".
+pub fn direction(d: &Difference) -> &'static str {
+    match (d.ci_low, d.ci_high) {
+        (Some(l), _) if l > 0.0 => "higher",
+        (_, Some(h)) if h < 0.0 => "lower",
+        (Some(_), Some(_)) => "no difference detected",
+        _ => "one seed, no interval",
+    }
+}
+
 impl From<Interval> for Difference {
     fn from(i: Interval) -> Difference {
         let finite = |x: f64| x.is_finite().then_some(x);

@@ -153,8 +153,8 @@ impl Summary<'_> {
                 out,
                 "\n## Ablation: each variant against the reference\n\nThe reference is each planner's variant with every sweep at its \
                  first value in the manifest. Per seed the variant's figure minus the reference's (same seeds, same initial states), \
-                 the mean difference and its 95% t interval. Figures: `ablation-<env>-<planner>.svg` (the last-20% mean return by \
-                 variant).\n"
+                 the mean difference and its 95% t interval. Figures: `ablation-<env>-<planner>.svg` (each variant minus the \
+                 reference in last-20% mean return, every seed a dot).\n"
             )
             .unwrap();
             writeln!(out, "| env | variant | reference | metric | paired seeds | mean difference | 95% CI |").unwrap();

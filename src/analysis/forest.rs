@@ -1,0 +1,96 @@
+//! A forest plot: one row per paired comparison, each on its own axis (the rows' figures differ
+//! in scale), every seed's difference a dot, the mean a diamond with its 95% interval, 0 drawn,
+//! ±M dashed where the row has a margin, and two lines of words on each side. The claims figure
+//! (`claims_figure`) and the ablations figure (`ablations_figure`) are both drawn by it.
+
+use anyhow::anyhow;
+use plotters::prelude::*;
+use std::path::Path;
+
+use super::figure::decimals;
+use super::stats::Difference;
+
+/// One row: what is compared (`top`, `label` on the left), the verdict or finding (`right`, in
+/// `colour`, and `right_sub` under it), and the numbers.
+pub struct ForestRow {
+    pub top: String,
+    pub label: String,
+    pub right: String,
+    pub right_sub: String,
+    pub colour: RGBColor,
+    pub difference: Option<Difference>,
+    pub per_seed: Vec<f64>,
+    pub margin: Option<f64>,
+}
+
+const WIDTH: u32 = 1000;
+const ROW: u32 = 74;
+const HEAD: u32 = 70;
+const LEFT: u32 = 390;
+const RIGHT: u32 = 210;
+/// 18 px: 8 pt and more when the figure is printed 6.5 in wide.
+const FONT: u32 = 18;
+
+/// Draw `rows` under `title` and a `key` line saying how to read them.
+pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> anyhow::Result<()> {
+    let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+    let root = SVGBackend::new(path, (WIDTH, HEAD + ROW * rows.len() as u32 + 20)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(&e))?;
+    let grey = RGBColor(60, 60, 60);
+    let text = |size: u32| ("sans-serif", size).into_font().color(&grey);
+    root.draw(&Text::new(title.to_string(), (16, 10), ("sans-serif", 24))).map_err(|e| plot_err(&e))?;
+    root.draw(&Text::new(key.to_string(), (16, 40), text(FONT - 2))).map_err(|e| plot_err(&e))?;
+    let (_, body) = root.split_vertically(HEAD);
+    let panels = body.split_evenly((rows.len().max(1), 1));
+    for (row, panel) in rows.iter().zip(panels) {
+        let (label, plot) = panel.split_horizontally(LEFT);
+        let (plot, verdict) = plot.split_horizontally(WIDTH - LEFT - RIGHT);
+        label.draw(&Text::new(row.top.clone(), (16, 10), text(FONT - 1))).map_err(|e| plot_err(&e))?;
+        label.draw(&Text::new(row.label.clone(), (16, 34), ("sans-serif", FONT).into_font())).map_err(|e| plot_err(&e))?;
+        let col = row.colour;
+        verdict.draw(&Text::new(row.right.clone(), (10, 10), ("sans-serif", FONT).into_font().color(&col))).map_err(|e| plot_err(&e))?;
+        verdict.draw(&Text::new(row.right_sub.clone(), (10, 34), text(FONT - 3))).map_err(|e| plot_err(&e))?;
+        let Some(d) = row.difference else { continue };
+        // This row's range: the dots, the interval, 0 and ±M.
+        let margin = row.margin.filter(|m| m.is_finite());
+        let values = row.per_seed.iter().copied().chain([d.mean, 0.0]).chain(d.ci_low).chain(d.ci_high).chain(margin.into_iter().flat_map(|m| [m, -m]));
+        let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        // Every value equal (often all 0: success rates): a range around them, not a zero width.
+        let pad = if hi > lo { (hi - lo) * 0.08 } else { 0.5 * hi.abs().max(1.0) };
+        let (lo, hi) = (lo - pad, hi + pad);
+        let digits = decimals((hi - lo) / 4.0);
+        let mut chart =
+            ChartBuilder::on(&plot).margin_top(6).margin_right(12).x_label_area_size(26).build_cartesian_2d(lo..hi, -1.0..1.0).map_err(|e| plot_err(&e))?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .disable_y_axis()
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(RGBColor(232, 232, 232))
+            .x_labels(5)
+            .x_label_formatter(&|x| format!("{x:.digits$}"))
+            .label_style(("sans-serif", FONT - 3))
+            .draw()
+            .map_err(|e| plot_err(&e))?;
+        chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, -1.0), (0.0, 1.0)], BLACK.stroke_width(1)))).map_err(|e| plot_err(&e))?;
+        if let Some(m) = margin {
+            for x in [-m, m] {
+                chart.draw_series(DashedLineSeries::new(vec![(x, -1.0), (x, 1.0)], 6, 4, BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
+            }
+        }
+        if let (Some(low), Some(high)) = (d.ci_low, d.ci_high) {
+            chart.draw_series(std::iter::once(PathElement::new(vec![(low, 0.0), (high, 0.0)], col.stroke_width(3)))).map_err(|e| plot_err(&e))?;
+            for x in [low, high] {
+                chart.draw_series(std::iter::once(PathElement::new(vec![(x, -0.35), (x, 0.35)], col.stroke_width(3)))).map_err(|e| plot_err(&e))?;
+            }
+        }
+        // The seeds, staggered up and down so equal differences stay countable.
+        let n = row.per_seed.len().max(1) as f64;
+        let dots = row.per_seed.iter().enumerate().map(|(i, &x)| Circle::new((x, 0.55 - 1.1 * (i as f64 + 0.5) / n), 4, col.mix(0.75).stroke_width(2)));
+        chart.draw_series(dots).map_err(|e| plot_err(&e))?;
+        let diamond = EmptyElement::at((d.mean, 0.0)) + Polygon::new(vec![(0, -8), (8, 0), (0, 8), (-8, 0)], col.filled());
+        chart.draw_series(std::iter::once(diamond)).map_err(|e| plot_err(&e))?;
+    }
+    root.present().map_err(|e| plot_err(&e))?;
+    Ok(())
+}
