@@ -12,6 +12,10 @@ pub struct Curve {
     pub mean: Vec<f64>,
     /// NaN where only one seed has the episode.
     pub std: Vec<f64>,
+    /// The lowest and highest seed's value per episode: a ±1 std band is drawn inside them, so it
+    /// never leaves what the seeds reached (a Pendulum return above 0, a success flag above 1).
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
     pub seeds: Vec<u32>,
     /// Whether each episode is a seed episode (uniform random actions).
     pub seed_phase: Vec<bool>,
@@ -51,6 +55,7 @@ pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Cur
     let mean = grouped(&|g| g.mean())?;
     let std = grouped(&|g| g.std(1))?;
     let count = grouped(&|g| g.count())?;
+    let (min, max) = (grouped(&|g| g.min())?, grouped(&|g| g.max())?);
     let phase = sorted(results.group_by_stable(keys)?.select(["phase"]).first()?, &keys)?;
 
     let envs = strings(&mean, "env")?;
@@ -59,6 +64,7 @@ pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Cur
     let means = floats(&mean, &format!("{column}_mean"))?;
     let stds = floats(&std, &format!("{column}_agg_std"))?;
     let counts = ints(&count, &format!("{column}_count"))?;
+    let (mins, maxs) = (floats(&min, &format!("{column}_min"))?, floats(&max, &format!("{column}_max"))?);
     let phases = strings(&phase, "phase_first")?;
 
     let mut curves: Vec<Curve> = Vec::new();
@@ -71,6 +77,8 @@ pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Cur
                 episodes: Vec::new(),
                 mean: Vec::new(),
                 std: Vec::new(),
+                min: Vec::new(),
+                max: Vec::new(),
                 seeds: Vec::new(),
                 seed_phase: Vec::new(),
             });
@@ -79,6 +87,8 @@ pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Cur
         c.episodes.push(episodes[i]);
         c.mean.push(means[i]);
         c.std.push(stds[i]);
+        c.min.push(mins[i]);
+        c.max.push(maxs[i]);
         c.seeds.push(counts[i] as u32);
         c.seed_phase.push(phases[i] == "seed");
     }

@@ -70,10 +70,15 @@ pub struct Style {
 /// One style per curve: colour and marker per base planner (the paper's planners keep their
 /// colours), dash per sweep variant in order of appearance.
 pub fn styles(curves: &[&Curve]) -> Vec<Style> {
+    label_styles(&curves.iter().map(|c| c.planner.as_str()).collect::<Vec<_>>())
+}
+
+/// [`styles`] of planner labels: what every figure that tells planners apart uses.
+pub fn label_styles(labels: &[&str]) -> Vec<Style> {
     let mut bases: Vec<&str> = Vec::new();
     let mut variants: Vec<(&str, Vec<&str>)> = Vec::new();
-    for c in curves {
-        let (base, variant) = split_label(&c.planner);
+    for label in labels {
+        let (base, variant) = split_label(label);
         if !bases.contains(&base) {
             bases.push(base);
             variants.push((base, Vec::new()));
@@ -98,10 +103,10 @@ pub fn styles(curves: &[&Curve]) -> Vec<Style> {
         });
         colour_of.push(i);
     }
-    curves
+    labels
         .iter()
-        .map(|c| {
-            let (base, variant) = split_label(&c.planner);
+        .map(|label| {
+            let (base, variant) = split_label(label);
             let b = bases.iter().position(|x| *x == base).expect("collected above");
             let dash = variants[b].1.iter().position(|v| *v == variant).expect("collected above");
             Style { colour: PALETTE[colour_of[b]], marker: MARKERS[b % MARKERS.len()], dash }
@@ -154,10 +159,13 @@ pub fn draw_line<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, points: Vec<(f64
     }
 }
 
-/// The ±1 std band of curve `c` over its entries `rows` (NaN std: no width), as a polygon.
+/// The ±1 std band of curve `c` over its entries `rows` (NaN std: no width), as a polygon, kept
+/// within the lowest and highest seed's value of each episode.
 fn band(c: &Curve, rows: &[usize]) -> Vec<(f64, f64)> {
     let std = |i: usize| if c.std[i].is_finite() { c.std[i] } else { 0.0 };
-    rows.iter().map(|&i| (c.episodes[i] as f64, c.mean[i] + std(i))).chain(rows.iter().rev().map(|&i| (c.episodes[i] as f64, c.mean[i] - std(i)))).collect()
+    let high = |i: usize| (c.mean[i] + std(i)).min(c.max.get(i).copied().filter(|m| m.is_finite()).unwrap_or(f64::INFINITY));
+    let low = |i: usize| (c.mean[i] - std(i)).max(c.min.get(i).copied().filter(|m| m.is_finite()).unwrap_or(f64::NEG_INFINITY));
+    rows.iter().map(|&i| (c.episodes[i] as f64, high(i))).chain(rows.iter().rev().map(|&i| (c.episodes[i] as f64, low(i)))).collect()
 }
 
 /// The y-range of a figure: set by the *planned* episodes (random seed episodes never set it)
@@ -171,7 +179,8 @@ fn y_range(curves: &[&Curve]) -> (f64, f64) {
         let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && c.mean[i].is_finite()).collect();
         for &i in &planned {
             let s = if c.std[i].is_finite() { c.std[i] } else { 0.0 };
-            ends.extend([c.mean[i] - s, c.mean[i], c.mean[i] + s]);
+            let (min, max) = (c.min.get(i).copied().unwrap_or(f64::NEG_INFINITY), c.max.get(i).copied().unwrap_or(f64::INFINITY));
+            ends.extend([(c.mean[i] - s).max(min), c.mean[i], (c.mean[i] + s).min(max)]);
         }
         for &i in &planned[planned.len() - planned.len().div_ceil(5)..] {
             (lo, hi) = (lo.min(c.mean[i]), hi.max(c.mean[i]));
@@ -284,7 +293,7 @@ impl Figure<'_> {
             // Random seed episodes far below (or above) the planners': their mean, written once.
             if let Some(&i) = seeds.iter().find(|&&i| clamp(first.mean[i]) != first.mean[i]) {
                 let y = if first.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 1.2 };
-                let label = Text::new(format!("seed episodes: mean {:.0}", first.mean[i]), (x_lo as f64 - 0.3, y), ("sans-serif", 15).into_font().color(&GREY));
+                let label = Text::new(format!("seed episodes: mean {:.0}", first.mean[i]), (x_lo as f64 - 0.3, y), ("sans-serif", 16).into_font().color(&GREY));
                 chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
             }
         }
@@ -298,7 +307,7 @@ impl Figure<'_> {
             let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, clamp(c.mean[i]))).collect();
             for &i in planned.iter().filter(|&&i| clamp(c.mean[i]) != c.mean[i]) {
                 let y = if c.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 0.2 };
-                let label = Text::new(format!("{:.0}", c.mean[i]), (c.episodes[i] as f64 + 0.15, y), ("sans-serif", 15).into_font().color(&col));
+                let label = Text::new(format!("{:.0}", c.mean[i]), (c.episodes[i] as f64 + 0.15, y), ("sans-serif", 16).into_font().color(&col));
                 chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
             }
             draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
@@ -320,11 +329,11 @@ impl Figure<'_> {
         }
 
         // The legend, beside the plot.
-        let entry = |i: usize| 60 + 26 * i as i32;
+        let entry = |i: usize| 60 + 28 * i as i32;
         let mut i = 0;
         if seed_shown {
             legend.draw(&PathElement::new(vec![(10, entry(0)), (40, entry(0))], GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
-            legend.draw(&Text::new("seed episodes (random)", (48, entry(0) - 8), ("sans-serif", 15))).map_err(|e| plot_err(&e))?;
+            legend.draw(&Text::new("seed episodes (random)", (48, entry(0) - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
             i += 1;
         }
         for (c, style) in curves.iter().zip(&styles) {
@@ -339,12 +348,12 @@ impl Figure<'_> {
                 legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
             }
             draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
-            legend.draw(&Text::new(format!("{} (n = {seeds})", c.planner), (48, y - 8), ("sans-serif", 13))).map_err(|e| plot_err(&e))?;
+            legend.draw(&Text::new(format!("{} (n = {seeds})", c.planner), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
             i += 1;
         }
         for (j, note) in self.notes.iter().enumerate() {
             notes
-                .draw(&Text::new(note.clone(), (20, 4 + 22 * j as i32), ("sans-serif", 15).into_font().color(&RGBColor(60, 60, 60))))
+                .draw(&Text::new(note.clone(), (20, 4 + 22 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60))))
                 .map_err(|e| plot_err(&e))?;
         }
         root.present().map_err(|e| plot_err(&e))?;
@@ -356,16 +365,10 @@ impl Figure<'_> {
 mod tests {
     use super::*;
 
-    fn curve(planner: &str) -> Curve {
-        Curve { env: "e".into(), planner: planner.into(), episodes: vec![], mean: vec![], std: vec![], seeds: vec![], seed_phase: vec![] }
-    }
-
     #[test]
     fn each_planner_has_one_colour_and_marker_and_each_sweep_variant_its_dash() {
         let labels = ["cem__c-0.1", "cem__c-1", "mcts-cem__c-0.1", "mcts-cem__c-1", "mcts-random", "random", "a"];
-        let curves: Vec<Curve> = labels.iter().map(|l| curve(l)).collect();
-        let refs: Vec<&Curve> = curves.iter().collect();
-        let s = styles(&refs);
+        let s = label_styles(&labels);
         assert_eq!((s[0].colour, s[0].dash), (PALETTE[0], 0));
         assert_eq!((s[1].colour, s[1].dash), (PALETTE[0], 1), "a second variant: same colour, dashed");
         assert_eq!((s[2].colour, s[3].dash), (PALETTE[2], 1));
@@ -377,6 +380,26 @@ mod tests {
                 assert_ne!(colours[i], colours[j], "planners {} and {}", labels[i], labels[j]);
             }
         }
+    }
+
+    #[test]
+    fn a_band_stays_within_what_the_seeds_reached_and_the_range_ignores_seed_episodes() {
+        // A Pendulum-like curve: returns ≤ 0, std wide enough to cross 0 at episode 2.
+        let c = Curve {
+            env: "pendulum".into(),
+            planner: "cem".into(),
+            episodes: vec![0, 1, 2],
+            mean: vec![-1300.0, -200.0, -10.0],
+            std: vec![100.0, 50.0, 30.0],
+            min: vec![-1400.0, -260.0, -50.0],
+            max: vec![-1200.0, -170.0, -2.0],
+            seeds: vec![5, 5, 5],
+            seed_phase: vec![true, false, false],
+        };
+        let b = band(&c, &[1, 2]);
+        assert_eq!(b, [(1.0, -170.0), (2.0, -2.0), (2.0, -40.0), (1.0, -250.0)], "mean ± std, inside [min, max]");
+        let (lo, hi) = y_range(&[&c]);
+        assert!(lo > -1000.0 && hi <= -2.0, "planned episodes set the range, never above the highest seed: {lo} {hi}");
     }
 
     #[test]

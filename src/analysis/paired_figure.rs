@@ -13,10 +13,9 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{episode_chart, styles, Style};
+use super::figure::{episode_chart, label_styles, Style};
 use super::metrics::PAIRS;
 use super::stats::{t_interval, Interval};
-use super::Curve;
 
 /// A − B per planned episode in one environment.
 pub struct PairedCurve {
@@ -114,12 +113,7 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
         .draw_series(std::iter::once(PathElement::new(vec![(x_lo as f64 - 0.5, 0.0), (x_hi as f64 + 0.5, 0.0)], BLACK.stroke_width(1))))
         .map_err(|e| plot_err(&e))?;
     // The baseline's colour and marker, as in the return figure.
-    let stand_ins: Vec<Curve> = curves
-        .iter()
-        .map(|c| Curve { env: env.into(), planner: c.b.clone(), episodes: vec![], mean: vec![], std: vec![], seeds: vec![], seed_phase: vec![] })
-        .collect();
-    let refs: Vec<&Curve> = stand_ins.iter().collect();
-    let styles: Vec<Style> = styles(&refs);
+    let styles: Vec<Style> = label_styles(&curves.iter().map(|c| c.b.as_str()).collect::<Vec<_>>());
     for (c, style) in curves.iter().zip(&styles) {
         let at = |k: usize| c.episodes[k] as f64;
         let with_ci: Vec<usize> = (0..c.episodes.len()).filter(|&k| c.intervals[k].low.is_finite()).collect();

@@ -10,9 +10,8 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{episode_chart, styles, Style};
+use super::figure::{episode_chart, label_styles, Style};
 use super::success::ENV;
-use super::Curve;
 
 /// One planned episode of one seed of one planner.
 struct Outcome {
@@ -59,12 +58,7 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
     // The early half is the first ⌈P/2⌉ planned episodes (`success::seed_success`).
     let split = eps.get(eps.len().div_ceil(2)).map(|&e| e as f64 - 0.5);
     let limit = outcomes.iter().map(|o| o.steps).fold(1.0, f64::max);
-    let stand_ins: Vec<Curve> = names
-        .iter()
-        .map(|p| Curve { env: ENV.into(), planner: p.to_string(), episodes: vec![], mean: vec![], std: vec![], seeds: vec![], seed_phase: vec![] })
-        .collect();
-    let refs: Vec<&Curve> = stand_ins.iter().collect();
-    let styles: Vec<Style> = styles(&refs);
+    let styles: Vec<Style> = label_styles(&names);
 
     let note_height = 24 * notes.len() as u32 + 10;
     let root = SVGBackend::new(path, (1000, 860 + note_height)).into_drawing_area();

@@ -8,8 +8,7 @@ use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use super::figure::{decimals, draw_line, split_label, styles};
-use super::Curve;
+use super::figure::{decimals, draw_line, label_styles, split_label};
 
 /// The state column an environment's trajectory is drawn by, its axis label, and a reference
 /// line (the goal) if it has one.
@@ -74,12 +73,7 @@ pub fn write_trajectory_figure(out: &Path, env: &str, planners: &[(String, PathB
 fn draw(path: &Path, env: &str, seed: u64, axis: &str, reference: Option<(f64, &str)>, episodes: &[Episode], budget: &str) -> anyhow::Result<()> {
     let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
     // The figure module's styles: the same colour and marker per planner as the return figures.
-    let stand_ins: Vec<Curve> = episodes
-        .iter()
-        .map(|e| Curve { env: env.into(), planner: e.planner.clone(), episodes: vec![], mean: vec![], std: vec![], seeds: vec![], seed_phase: vec![] })
-        .collect();
-    let refs: Vec<&Curve> = stand_ins.iter().collect();
-    let styles = styles(&refs);
+    let styles = label_styles(&episodes.iter().map(|e| e.planner.as_str()).collect::<Vec<_>>());
     let x_hi = episodes.iter().flat_map(|e| e.steps.iter().map(|s| s.0)).fold(1.0, f64::max);
     let range = |f: &dyn Fn(&Row) -> Option<f64>, extra: Option<f64>| {
         let values = episodes.iter().flat_map(|e| e.steps.iter().filter_map(f)).chain(extra);
