@@ -75,7 +75,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let best_so_far = episode_curves(&curves::planned_only(&results.frame)?, "running_max")?;
     let metrics = seed_metrics(&results.frame)?;
     let (rows, mut comparisons) = (planner_rows(&metrics), comparisons(&metrics));
-    comparisons.extend(metrics::success_comparisons(&success::seed_success(&results.frame)?));
+    let seed_success = success::seed_success(&results.frame)?;
+    comparisons.extend(metrics::success_comparisons(&seed_success));
     let success = success::success_rows(&results.frame)?;
     // The manifest the trials ran from, read once (tolerantly: the report never needs it, but
     // for a reading's pairing above).
@@ -126,7 +127,14 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
             }
         }
         let budget = summary::budget_line(&results.provenance);
-        written.extend(trajectory_figure::write_trajectory_figure(&out, env, &planners, &budget)?);
+        // The median seed by its planners' mean last-20% return (Sparse Mountain Car's by their late
+        // mean steps to the goal).
+        let (scores, how) = if env == success::ENV { (&seed_success, (2, "late mean steps")) } else { (&metrics, (1, "last-20% return")) };
+        let score = |seed: u64| {
+            let v: Vec<f64> = scores.iter().filter(|m| m.env == env && m.seed == seed as i64).map(|m| m.values[how.0]).collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        written.extend(trajectory_figure::write_trajectory_figure(&out, env, &planners, &score, how.1, &budget)?);
         for column in columns {
             let set = episode_curves(&results.frame, column)?;
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
