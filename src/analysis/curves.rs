@@ -94,3 +94,25 @@ pub fn episode_curves(results: &DataFrame, column: &str) -> PolarsResult<Vec<Cur
     }
     Ok(curves)
 }
+
+/// One trial's line: its planner's label and (episode, value) per planned episode.
+pub type SeedLine = (String, Vec<(f64, f64)>);
+
+/// Every trial of `env`'s planned episodes, by planner then seed: the thin per-seed lines of a
+/// figure.
+pub fn seed_lines(results: &DataFrame, env: &str, column: &str) -> PolarsResult<Vec<SeedLine>> {
+    let planned = sorted(planned_only(results)?, &["env", "planner", "seed", "episode"])?;
+    let (envs, planners) = (strings(&planned, "env")?, strings(&planned, "planner")?);
+    let (seeds, episodes, values) = (ints(&planned, "seed")?, ints(&planned, "episode")?, floats(&planned, column)?);
+    // A new line wherever the trial (planner, seed) changes.
+    let mut out: Vec<SeedLine> = Vec::new();
+    let mut trial: Option<(&str, i64)> = None;
+    for i in (0..envs.len()).filter(|&i| envs[i] == env && values[i].is_finite()) {
+        if trial != Some((planners[i].as_str(), seeds[i])) {
+            trial = Some((planners[i].as_str(), seeds[i]));
+            out.push((planners[i].clone(), Vec::new()));
+        }
+        out.last_mut().expect("pushed above").1.push((episodes[i] as f64, values[i]));
+    }
+    Ok(out)
+}

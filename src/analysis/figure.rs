@@ -232,6 +232,9 @@ pub struct Figure<'a> {
     pub quantity: Quantity,
     pub curves: &'a [&'a Curve],
     pub notes: Vec<String>,
+    /// Every seed's planned episodes (planner label, points), drawn thin under the planners'
+    /// means so the spread behind a band shows; empty to draw none.
+    pub seed_lines: &'a [super::curves::SeedLine],
 }
 
 const WIDTH: u32 = 1040;
@@ -298,6 +301,12 @@ impl Figure<'_> {
             }
         }
         let styles = styles(curves);
+        for (planner, points) in self.seed_lines {
+            if let Some(style) = curves.iter().position(|c| &c.planner == planner).map(|k| styles[k]) {
+                let points: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x, clamp(y))).collect();
+                chart.draw_series(LineSeries::new(points, style.colour.mix(0.35).stroke_width(1))).map_err(|e| plot_err(&e))?;
+            }
+        }
         let n = curves.len() as f64;
         for (k, (c, style)) in curves.iter().zip(&styles).enumerate() {
             let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && finite(c.mean[i])).collect();

@@ -96,12 +96,15 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     // Per environment the paper's figure (return per episode) and the running-max view
     // PETS-style papers plot.
     for env in envs {
+        let seed_lines = curves::seed_lines(&results.frame, env, "return")?;
         for (suffix, mut quantity, set) in [("", figure::Quantity::ret(), &curves), ("-running-max", figure::Quantity::running_max(), &best_so_far)] {
             let path = out.join(format!("{env}{suffix}.svg"));
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
             let notes = figure_notes(env, &results, &env_curves, expected);
             quantity.title.push_str(reduced);
-            figure::Figure { env, quantity, curves: &env_curves, notes }.write(&path)?;
+            // The return figure draws every seed's planned episodes under the means.
+            let seeds: &[curves::SeedLine] = if suffix.is_empty() { &seed_lines } else { &[] };
+            figure::Figure { env, quantity, curves: &env_curves, notes, seed_lines: seeds }.write(&path)?;
             written.push(path);
         }
         if env == success::ENV {
@@ -140,7 +143,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
             let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
             let path = out.join(format!("{env}-{column}.svg"));
             let quantity = figure::Quantity::new(&format!("{column} per episode"), &format!("{column} (mean ± std across seeds)"));
-            figure::Figure { env, quantity, curves: &env_curves, notes: figure_notes(env, &results, &env_curves, expected) }.write(&path)?;
+            figure::Figure { env, quantity, curves: &env_curves, notes: figure_notes(env, &results, &env_curves, expected), seed_lines: &[] }.write(&path)?;
             written.push(path);
         }
     }
