@@ -18,7 +18,7 @@ pub struct RunOptions {
     /// Root of the results tree (`results/` by default).
     pub results: PathBuf,
     pub threads: usize,
-    /// Run only trials whose id (`env/planner/seed-k`) one of these matches ([`matches_only`]).
+    /// Run only trials whose id (`env/planner/seed-k`) one of these matches (`matches_only`: whole components of the id).
     pub only: Vec<String>,
     /// `Some((i, n))`: run only the i-th of n disjoint slices of the trial list (trial j belongs
     /// to slice j mod n), as a Slurm array task would.
