@@ -183,15 +183,17 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     summary.write_svg(&path)?;
     written.push(path);
     let claims_figure = report.join(index::CLAIMS_FIGURE);
-    if claims_figure::write_claims_figure(&claims_figure, &index::analysed_dirs(report)?)? {
+    // Every analysed directory's verdicts, read once for both summary figures and the front page.
+    let analysed = index::analysed_dirs(report)?;
+    if claims_figure::write_claims_figure(&claims_figure, &analysed)? {
         written.push(claims_figure);
     }
     let ablations_figure = report.join(index::ABLATIONS_FIGURE);
-    if ablations_figure::write_ablations_figure(&ablations_figure, &index::analysed_dirs(report)?)? {
+    if ablations_figure::write_ablations_figure(&ablations_figure, &analysed)? {
         written.push(ablations_figure);
     }
     let front = report.join("README.md");
-    std::fs::write(&front, index::report_index(report)?).with_context(|| format!("writing {}", front.display()))?;
+    std::fs::write(&front, index::report_index(report, &analysed)?).with_context(|| format!("writing {}", front.display()))?;
     written.push(front);
     Ok(written)
 }
