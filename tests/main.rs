@@ -15,6 +15,7 @@ mod faults;
 mod half_cheetah_oracle;
 mod info_gain_oracle;
 mod manifest_validation;
+mod matmul;
 mod model;
 mod mountain_car_oracle;
 mod pendulum_oracle;

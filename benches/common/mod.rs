@@ -29,7 +29,11 @@ pub fn randn(n: usize, key: &str) -> Vec<f32> {
 /// The best of 7 f32 1024³ matmuls (the gemm kernel candle and the planners call, on every
 /// thread of the pool), GFLOP/s: the peak the other figures are a fraction of.
 pub fn peak_gflops() -> f64 {
-    println!("matmul kernels: {} (the `avx512` build feature opts into gemm's AVX-512 ones)", mcts_cem::experiment::kernels());
+    println!(
+        "matmul summation order: {} (gemm's widest kernels for the CPU: {})",
+        mcts_cem::experiment::kernels(),
+        mcts_cem::experiment::cpu_features().join(", ")
+    );
     let n = 1024;
     let (a, b) = (randn(n * n, "peak-a"), randn(n * n, "peak-b"));
     let mut c = vec![0f32; n * n];

@@ -28,17 +28,13 @@ pub fn cpu_features() -> Vec<String> {
     features
 }
 
-/// The matmul kernels this binary was built with: `"default"` (gemm's AVX2/FMA kernels, the
-/// same bits on every x86-64 CPU with AVX2 and FMA) or `"avx512"` (the opt-in `avx512` build
-/// feature: gemm's x86-v4 kernels where the CPU has AVX-512, faster, but sums in another order,
-/// so other bits). A trial never resumes under other kernels than it started with, unless
-/// allowed as a code change is.
+/// The summation order of this binary's matmuls: `"default"`, the one order of `model::matmul`
+/// (gemm's x86-v3 order, the same bits on every x86-64 CPU with AVX2 and FMA, whichever kernels
+/// run: x86-v4 where `cpu_features` has `avx512f`). Earlier builds had an opt-in `avx512` feature
+/// whose trials say `"avx512"` here: they summed in another order, so a trial never resumes under
+/// other kernels than it started with, unless allowed as a code change is.
 pub fn kernels() -> &'static str {
-    if cfg!(feature = "avx512") {
-        "avx512"
-    } else {
-        "default"
-    }
+    "default"
 }
 
 /// Where a stretch of a trial ran: from which episode, on which CPU features and kernels.

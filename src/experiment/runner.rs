@@ -166,7 +166,7 @@ fn preflight(manifest: &Manifest, planned: &[PlannedTrial], opts: &RunOptions) -
                 if started_with != kernels() {
                     return Err(InputError::new(format!(
                         "{}: trial {} ran under the {started_with} matmul kernels and this binary has the {} ones \
-                         (build feature `avx512`): they sum in another order, so resuming is refused without \
+                         (an earlier build's `avx512` feature): they sum in another order, so resuming is refused without \
                          --allow-code-change (the change is then recorded in its provenance)",
                         paths.checkpoint.display(),
                         p.config.id(),

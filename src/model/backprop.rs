@@ -1,6 +1,6 @@
 //! Hand-written gradients of the two training losses for this fixed architecture: the
 //! ensemble's Gaussian NLL (docs/design.md §2) and the reward model's MSE, forward and backward on
-//! plain f32 buffers with gemm (`model::dense::matmul`), the ensemble's members in parallel.
+//! plain f32 buffers with `model::matmul` (gemm, the same bits on every CPU), the ensemble's members in parallel.
 //! candle's autograd computes the same gradients and is the reference: tests/model.rs compares
 //! them, and candle's `Ensemble::nll_per_member` the losses.
 //!
@@ -10,8 +10,9 @@
 
 use rayon::prelude::*;
 
-use super::dense::{matmul, Activation, Architecture, Operand, Workspace};
+use super::dense::{Activation, Architecture, Workspace};
 use super::elementwise::{exp, sigmoid, swish_grad};
+use super::matmul::{matmul, Operand};
 
 /// d activation / dz at z (σ(z)(1 + z(1 − σ(z))) for swish).
 fn derivative(activation: Activation, z: f32) -> f32 {

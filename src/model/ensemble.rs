@@ -46,7 +46,7 @@ impl Ensemble {
     pub fn forward(&self, x: &Tensor) -> Result<(Tensor, Tensor)> {
         let mut h = x.clone();
         for (i, layer) in self.layers.iter().enumerate() {
-            h = h.matmul(layer.weight.as_tensor())?.broadcast_add(layer.bias.as_tensor())?;
+            h = super::candle_matmul::product(&h, layer.weight.as_tensor())?.broadcast_add(layer.bias.as_tensor())?;
             if i < 3 {
                 h = h.silu()?; // swish: x·sigmoid(x)
             }

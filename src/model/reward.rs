@@ -41,7 +41,7 @@ impl RewardModel {
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
         let mut h = x.clone();
         for (i, (w, b)) in self.layers.iter().enumerate() {
-            h = h.matmul(w.as_tensor())?.broadcast_add(b.as_tensor())?;
+            h = super::candle_matmul::product(&h, w.as_tensor())?.broadcast_add(b.as_tensor())?;
             if i < 2 {
                 h = h.relu()?;
             }
@@ -56,7 +56,7 @@ impl RewardModel {
 
     /// [`Self::mse`] over row chunks of at most [`super::DEPTH_CHUNK`], their squared errors
     /// summed in order: the weight gradient autograd builds is then a sum of products no deeper
-    /// than that, which gemm sums alike on every CPU (the fused path's rule, `dense::matmul`).
+    /// than that, which gemm sums alike on every CPU (the fused path's rule, `model::matmul`).
     /// One chunk (≤ 512 rows) is `mse` bit for bit.
     pub fn mse_in_chunks(&self, x: &Tensor, y: &Tensor) -> Result<Tensor> {
         let rows = x.dim(0)?;
