@@ -27,13 +27,15 @@ fn analyze_writes_a_figure_and_a_summary_from_the_results_files() {
     let (_dir, results, report) = run_and_analyze(SMALL);
     let svg = std::fs::read_to_string(report.join("small/pendulum.svg")).unwrap();
     assert!(svg.starts_with("<svg"));
-    for label in ["random__action_repeat-1 (n = 2)", "random__action_repeat-2 (n = 2)", "episode"] {
+    // The legend: each variant's label, beneath it the seeds, the sweep's first value named the
+    // reference.
+    for label in ["\nrandom__action_repeat-1\n", "\n(reference, n = 2)\n", "\nrandom__action_repeat-2\n", "\n(n = 2)\n", "episode"] {
         assert!(svg.contains(label), "legend/axis `{label}` in the figure");
     }
     let index = std::fs::read_to_string(report.join("README.md")).unwrap();
     assert!(index.contains("## small") && index.contains("(small/pendulum.svg)"), "{index}");
     let best = std::fs::read_to_string(report.join("small/pendulum-running-max.svg")).unwrap();
-    assert!(best.contains("best return so far") && best.contains("random__action_repeat-2 (n = 2)"));
+    assert!(best.contains("best return so far") && best.contains("\nrandom__action_repeat-2\n"));
 
     // The final-return cell, recomputed from the two seeds' CSVs.
     let last_return = |seed: u64| -> f64 {
@@ -169,7 +171,7 @@ fn any_per_episode_column_is_drawn_on_request_and_an_unknown_one_is_bad_input() 
     assert!(out.status.success(), "{}", stderr(&out));
     for column in ["model_error", "sigma0"] {
         let svg = std::fs::read_to_string(report.join(format!("tiny/pendulum-{column}.svg"))).unwrap();
-        assert!(svg.contains(&format!("{column} per episode")) && svg.contains("cem (n = 2)"), "{column}");
+        assert!(svg.contains(&format!("{column} per episode")) && svg.contains("\ncem\n") && svg.contains("\n(n = 2)\n"), "{column}");
     }
     // The trajectory figure: the last planned episode of the lowest seed every planner finished.
     let trajectory = std::fs::read_to_string(report.join("tiny/pendulum-trajectory.svg")).unwrap();

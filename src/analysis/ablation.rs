@@ -89,6 +89,31 @@ pub fn groups(metrics: &[SeedMetrics], manifest: Option<&toml::Table>) -> Vec<Gr
     out
 }
 
+/// One environment's `curves` with each swept planner's variants in the manifest's order (its
+/// reference first, so that it is drawn solid in the base's colour); other planners keep their
+/// places.
+pub fn in_manifest_order<'c>(curves: Vec<&'c super::Curve>, groups: &[Group], env: &str) -> Vec<&'c super::Curve> {
+    let mut bases: Vec<&str> = Vec::new();
+    for c in &curves {
+        if !bases.contains(&base(&c.planner)) {
+            bases.push(base(&c.planner));
+        }
+    }
+    let place = |c: &super::Curve| {
+        let within = groups.iter().find(|g| g.env == env && g.planner == base(&c.planner)).and_then(|g| g.variants.iter().position(|v| *v == c.planner));
+        (bases.iter().position(|b| *b == base(&c.planner)), within)
+    };
+    let mut ordered = curves;
+    ordered.sort_by_key(|c| place(c));
+    ordered
+}
+
+/// The reference variant of every group in `env` whose order is the manifest's (what a legend
+/// names "(reference)").
+pub fn references(groups: &[Group], env: &str) -> Vec<String> {
+    groups.iter().filter(|g| g.env == env && g.from_manifest).map(|g| g.reference().to_string()).collect()
+}
+
 fn base(label: &str) -> &str {
     label.split_once("__").map_or(label, |(b, _)| b)
 }
@@ -171,5 +196,32 @@ mod tests {
         assert_eq!((c[0].variant.as_str(), c[0].reference.as_str(), c[0].interval.n, c[0].interval.mean), ("mcts-cem__c-0.1", "mcts-cem__c-1.0", 2, 2.0));
         assert_eq!(group.value_of("mcts-cem__c-0.1"), "c-0.1");
         assert_eq!(c[0].per_seed, [3.0, 1.0], "each paired seed's difference, variant − reference");
+    }
+
+    #[test]
+    fn a_figure_draws_each_sweep_in_the_manifests_order_with_its_reference_first() {
+        let curve = |planner: &str| crate::analysis::Curve {
+            env: "pendulum".into(),
+            planner: planner.into(),
+            episodes: vec![],
+            mean: vec![],
+            std: vec![],
+            min: vec![],
+            max: vec![],
+            seeds: vec![],
+            seed_phase: vec![],
+        };
+        let curves = ["cem", "mcts-cem__c-0.1", "mcts-cem__c-1", "mcts-cem__c-10"].map(curve);
+        let group = Group {
+            env: "pendulum".into(),
+            planner: "mcts-cem".into(),
+            variants: ["mcts-cem__c-1", "mcts-cem__c-0.1", "mcts-cem__c-10"].map(String::from).to_vec(),
+            from_manifest: true,
+        };
+        let ordered = in_manifest_order(curves.iter().collect(), std::slice::from_ref(&group), "pendulum");
+        let labels: Vec<&str> = ordered.iter().map(|c| c.planner.as_str()).collect();
+        assert_eq!(labels, ["cem", "mcts-cem__c-1", "mcts-cem__c-0.1", "mcts-cem__c-10"]);
+        assert_eq!(references(std::slice::from_ref(&group), "pendulum"), ["mcts-cem__c-1"]);
+        assert!(references(&[Group { from_manifest: false, ..group }], "pendulum").is_empty(), "no reference named from sorted labels");
     }
 }

@@ -9,7 +9,7 @@
 
 use anyhow::anyhow;
 use plotters::coord::types::RangedCoordf64;
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -36,9 +36,10 @@ pub fn split_label(label: &str) -> (&str, &str) {
     label.split_once("__").unwrap_or((label, ""))
 }
 
-/// The paper's planners keep their colours (cem blue, mcts-random orange, mcts-cem green).
+/// The paper's planners keep their colours (cem blue, mcts-random orange, mcts-cem green), also
+/// as another run's comparator (`mcts-cem (pendulum)`).
 fn fixed_colour(planner: &str) -> Option<usize> {
-    match planner {
+    match planner.split(' ').next().unwrap_or(planner) {
         "cem" => Some(0),
         "mcts-random" => Some(1),
         "mcts-cem" => Some(2),
@@ -63,8 +64,15 @@ const MARKERS: [Marker; 5] = [Marker::Circle, Marker::Triangle, Marker::Square, 
 pub struct Style {
     pub colour: RGBColor,
     pub marker: Marker,
-    /// 0: solid; 1, 2, …: dashes of decreasing length (sweep variants after the first).
+    /// 0: solid; 1, 2, …: the dash patterns of [`dash_pattern`].
     pub dash: usize,
+}
+
+/// The dash of pattern `dash` (0 solid): (dash, gap) in px, each pattern told apart from the
+/// others at a glance and when printed in grey, with gaps that show beside a legend's marker.
+pub fn dash_pattern(dash: usize) -> Option<(i32, i32)> {
+    const PATTERNS: [(i32, i32); 6] = [(10, 5), (5, 4), (2, 3), (12, 3), (3, 7), (8, 8)];
+    dash.checked_sub(1).map(|d| PATTERNS[d % PATTERNS.len()])
 }
 
 /// One style per curve: colour and marker per base planner (the paper's planners keep their
@@ -73,7 +81,12 @@ pub fn styles(curves: &[&Curve]) -> Vec<Style> {
     label_styles(&curves.iter().map(|c| c.planner.as_str()).collect::<Vec<_>>())
 }
 
-/// [`styles`] of planner labels: what every figure that tells planners apart uses.
+/// [`styles`] of planner labels: what every figure that tells planners apart uses. Planners are
+/// told apart three ways — colour, marker and dash — so that a figure reads in grey and under
+/// colour-vision loss: the paper's planners keep their colours (cem blue, mcts-random orange,
+/// mcts-cem green), each base planner has its marker, and its dash by its place among the bases.
+/// A base swept over several variants gives each variant a colour and a dash of its own, the
+/// first (the reference, when the labels come in the manifest's order) the base's colour, solid.
 pub fn label_styles(labels: &[&str]) -> Vec<Style> {
     let mut bases: Vec<&str> = Vec::new();
     let mut variants: Vec<(&str, Vec<&str>)> = Vec::new();
@@ -89,29 +102,42 @@ pub fn label_styles(labels: &[&str]) -> Vec<Style> {
         }
     }
     let mut used: Vec<usize> = bases.iter().filter_map(|b| fixed_colour(b)).collect();
-    let mut colour_of = Vec::new();
     let mut next = 0;
-    for b in &bases {
-        let i = fixed_colour(b).unwrap_or_else(|| {
-            while used.contains(&(next % PALETTE.len())) && used.len() < PALETTE.len() {
-                next += 1;
-            }
-            let i = next % PALETTE.len();
-            used.push(i);
+    let mut fresh = || {
+        while used.contains(&(next % PALETTE.len())) && used.len() < PALETTE.len() {
             next += 1;
-            i
-        });
-        colour_of.push(i);
+        }
+        let i = next % PALETTE.len();
+        used.push(i);
+        next += 1;
+        i
+    };
+    // A colour per (base, variant): the base's for its first variant, a fresh one for the others.
+    let mut colour_of: Vec<Vec<usize>> = Vec::new();
+    for (base, list) in &variants {
+        let first = fixed_colour(base).unwrap_or_else(&mut fresh);
+        let mut colours = vec![first];
+        colours.extend((1..list.len()).map(|_| fresh()));
+        colour_of.push(colours);
     }
     labels
         .iter()
         .map(|label| {
             let (base, variant) = split_label(label);
             let b = bases.iter().position(|x| *x == base).expect("collected above");
-            let dash = variants[b].1.iter().position(|v| *v == variant).expect("collected above");
-            Style { colour: PALETTE[colour_of[b]], marker: MARKERS[b % MARKERS.len()], dash }
+            let v = variants[b].1.iter().position(|x| *x == variant).expect("collected above");
+            let dash = if variants[b].1.len() > 1 { v } else { b };
+            Style { colour: PALETTE[colour_of[b][v]], marker: MARKERS[b % MARKERS.len()], dash }
         })
         .collect()
+}
+
+/// A legend's line sample from x = `from` to `to` at height `y`, in `style`'s dash.
+pub fn legend_sample(style: &Style, (from, to): (i32, i32), y: i32) -> Vec<Vec<(i32, i32)>> {
+    match dash_pattern(style.dash) {
+        None => vec![vec![(from, y), (to, y)]],
+        Some((on, off)) => (from..to).step_by((on + off) as usize).map(|x| vec![(x, y), ((x + on).min(to), y)]).collect(),
+    }
 }
 
 /// The chart every figure of this module family draws on: f64 by f64.
@@ -150,12 +176,12 @@ pub fn episode_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
-/// Draw `points` as `style`'s line: solid, or dashed for a sweep variant after the first.
+/// Draw `points` as `style`'s line, in its dash.
 pub fn draw_line<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, points: Vec<(f64, f64)>, style: &Style) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let line = style.colour.stroke_width(2);
-    match style.dash {
-        0 => chart.draw_series(LineSeries::new(points, line)).map(|_| ()),
-        d => chart.draw_series(DashedLineSeries::new(points, (14 / d as i32).max(3), 5, line)).map(|_| ()),
+    match dash_pattern(style.dash) {
+        None => chart.draw_series(LineSeries::new(points, line)).map(|_| ()),
+        Some((on, off)) => chart.draw_series(DashedLineSeries::new(points, on as u32, off as u32, line)).map(|_| ()),
     }
 }
 
@@ -235,24 +261,27 @@ pub struct Figure<'a> {
     /// Every seed's planned episodes (planner label, points), drawn thin under the planners'
     /// means so the spread behind a band shows; empty to draw none.
     pub seed_lines: &'a [super::curves::SeedLine],
+    /// Labels the legend names "(reference)": the first variant of a sweep.
+    pub references: &'a [String],
 }
 
 const WIDTH: u32 = 1040;
 const LEGEND: u32 = 270;
 
-fn draw_marker<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
+/// Draw `marker` centred at `at`, in a chart's coordinates or a legend's pixels alike.
+pub fn draw_marker<DB: DrawingBackend, CT: CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
     marker: Marker,
-    (x, y): (i32, i32),
+    at: CT::From,
     colour: RGBColor,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let style = colour.filled();
+    let (fill, at) = (colour.filled(), EmptyElement::at(at));
     match marker {
-        Marker::Circle => area.draw(&Circle::new((x, y), 4, style)),
-        Marker::Triangle => area.draw(&TriangleMarker::new((x, y), 5, style)),
-        Marker::Square => area.draw(&Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], style)),
-        Marker::Diamond => area.draw(&Polygon::new(vec![(x, y - 5), (x + 5, y), (x, y + 5), (x - 5, y)], style)),
-        Marker::Cross => area.draw(&Cross::new((x, y), 4, colour.stroke_width(2))),
+        Marker::Circle => area.draw(&(at + Circle::new((0, 0), 4, fill))),
+        Marker::Triangle => area.draw(&(at + TriangleMarker::new((0, 0), 5, fill))),
+        Marker::Square => area.draw(&(at + Rectangle::new([(-4, -4), (4, 4)], fill))),
+        Marker::Diamond => area.draw(&(at + Polygon::new(vec![(0, -5), (5, 0), (0, 5), (-5, 0)], fill))),
+        Marker::Cross => area.draw(&(at + Cross::new((0, 0), 4, colour.stroke_width(2)))),
     }
 }
 
@@ -323,41 +352,32 @@ impl Figure<'_> {
             // Markers dodged sideways, so that coinciding curves show every planner.
             let dodge = if n > 1.0 { 0.24 * (k as f64 / (n - 1.0) - 0.5) } else { 0.0 };
             let dodged: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x + dodge, y)).collect();
-            let area = chart.plotting_area();
             for p in dodged {
-                let (fill, at) = (col.filled(), EmptyElement::at(p));
-                match style.marker {
-                    Marker::Circle => area.draw(&(at + Circle::new((0, 0), 4, fill))),
-                    Marker::Triangle => area.draw(&(at + TriangleMarker::new((0, 0), 5, fill))),
-                    Marker::Square => area.draw(&(at + Rectangle::new([(-4, -4), (4, 4)], fill))),
-                    Marker::Diamond => area.draw(&(at + Polygon::new(vec![(0, -5), (5, 0), (0, 5), (-5, 0)], fill))),
-                    Marker::Cross => area.draw(&(at + Cross::new((0, 0), 4, col.stroke_width(2)))),
-                }
-                .map_err(|e| plot_err(&e))?;
+                draw_marker(chart.plotting_area(), style.marker, p, col).map_err(|e| plot_err(&e))?;
             }
         }
 
         // The legend, beside the plot.
-        let entry = |i: usize| 60 + 28 * i as i32;
+        let entry = |i: usize| 60 + 44 * i as i32;
         let mut i = 0;
         if seed_shown {
             legend.draw(&PathElement::new(vec![(10, entry(0)), (40, entry(0))], GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
-            legend.draw(&Text::new("seed episodes (random)", (48, entry(0) - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+            legend.draw(&Text::new("seed episodes (random)", (52, entry(0) - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
             i += 1;
         }
         for (c, style) in curves.iter().zip(&styles) {
             let y = entry(i);
             let seeds = c.seeds.iter().max().copied().unwrap_or(0);
-            let sample = vec![(10, y), (40, y)];
-            let segments: Vec<Vec<(i32, i32)>> = match style.dash {
-                0 => vec![sample],
-                _ => [(4, 10), (14, 19), (31, 36), (40, 46)].iter().map(|&(a, b)| vec![(a, y), (b, y)]).collect(),
-            };
-            for segment in segments {
+            for segment in legend_sample(style, (6, 46), y) {
                 legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
             }
             draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
-            legend.draw(&Text::new(format!("{} (n = {seeds})", c.planner), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+            // The label, and beneath it the seeds (and the reference): a sweep's labels are long.
+            let role = if self.references.contains(&c.planner) { "reference, " } else { "" };
+            legend.draw(&Text::new(c.planner.clone(), (52, y - 10), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+            legend
+                .draw(&Text::new(format!("({role}n = {seeds})"), (52, y + 9), ("sans-serif", 16).into_font().color(&RGBColor(80, 80, 80))))
+                .map_err(|e| plot_err(&e))?;
             i += 1;
         }
         for (j, note) in self.notes.iter().enumerate() {
@@ -375,20 +395,29 @@ mod tests {
     use super::*;
 
     #[test]
-    fn each_planner_has_one_colour_and_marker_and_each_sweep_variant_its_dash() {
-        let labels = ["cem__c-0.1", "cem__c-1", "mcts-cem__c-0.1", "mcts-cem__c-1", "mcts-random", "random", "a"];
+    fn planners_differ_in_colour_marker_and_dash_and_so_does_each_sweep_variant() {
+        let labels = ["cem", "mcts-random", "mcts-cem", "random"];
         let s = label_styles(&labels);
-        assert_eq!((s[0].colour, s[0].dash), (PALETTE[0], 0));
-        assert_eq!((s[1].colour, s[1].dash), (PALETTE[0], 1), "a second variant: same colour, dashed");
-        assert_eq!((s[2].colour, s[3].dash), (PALETTE[2], 1));
-        assert_eq!(s[4].colour, PALETTE[1]);
-        assert_ne!(s[0].marker, s[2].marker, "planners are told apart by marker as well as colour");
-        let colours: Vec<RGBColor> = [0, 2, 4, 5, 6].iter().map(|&i| s[i].colour).collect();
-        for i in 0..colours.len() {
+        assert_eq!(s.iter().map(|x| x.colour).collect::<Vec<_>>()[..3], [PALETTE[0], PALETTE[1], PALETTE[2]], "the paper's planners keep their colours");
+        for i in 0..s.len() {
             for j in 0..i {
-                assert_ne!(colours[i], colours[j], "planners {} and {}", labels[i], labels[j]);
+                let (a, b) = (s[i], s[j]);
+                assert!(a.colour != b.colour && a.marker != b.marker && a.dash != b.dash, "{} and {}: {a:?} {b:?}", labels[i], labels[j]);
             }
         }
+        // A sweep: the first variant (the reference, in the manifest's order) in the base's
+        // colour and solid; every other its own colour and dash; one marker for the planner.
+        let swept = ["mcts-cem__c-1", "mcts-cem__c-0.1", "mcts-cem__c-10", "cem"];
+        let v = label_styles(&swept);
+        assert_eq!((v[0].colour, v[0].dash), (PALETTE[2], 0));
+        assert_eq!((v[1].marker, v[2].marker), (v[0].marker, v[0].marker));
+        for i in 0..3 {
+            for j in 0..i {
+                assert!(v[i].colour != v[j].colour && v[i].dash != v[j].dash, "{} and {}", swept[i], swept[j]);
+            }
+        }
+        assert_eq!(v[3].colour, PALETTE[0]);
+        assert!(dash_pattern(0).is_none() && (1..=6).map(dash_pattern).collect::<std::collections::HashSet<_>>().len() == 6);
     }
 
     #[test]

@@ -91,20 +91,31 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     // Reduced budgets say so in every figure's title, not only in its notes.
     let reduced = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Reduced { " (reduced budget)" } else { "" };
     let paired = paired_figure::paired_curves(&results.frame)?;
+    // An ablation without sweeps (the compute-matched CEM) is read against the paper run's
+    // MCTS-CEM on the same environment: its return figure draws that run's curve beside it.
+    let comparators = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Ablation && groups.is_empty() {
+        paper_mcts_cem_curves(results_dir)?
+    } else {
+        Vec::new()
+    };
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
     // Per environment the paper's figure (return per episode) and the running-max view
     // PETS-style papers plot.
     for env in envs {
         let seed_lines = curves::seed_lines(&results.frame, env, "return")?;
+        let references = ablation::references(&groups, env);
         for (suffix, mut quantity, set) in [("", figure::Quantity::ret(), &curves), ("-running-max", figure::Quantity::running_max(), &best_so_far)] {
             let path = out.join(format!("{env}{suffix}.svg"));
-            let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
+            let mut env_curves = ablation::in_manifest_order(set.iter().filter(|c| c.env == env).collect(), &groups, env);
             let notes = figure_notes(env, &results, &env_curves, expected);
+            if suffix.is_empty() {
+                env_curves.extend(comparators.iter().filter(|c| c.env == env));
+            }
             quantity.title.push_str(reduced);
             // The return figure draws every seed's planned episodes under the means.
             let seeds: &[curves::SeedLine] = if suffix.is_empty() { &seed_lines } else { &[] };
-            figure::Figure { env, quantity, curves: &env_curves, notes, seed_lines: seeds }.write(&path)?;
+            figure::Figure { env, quantity, curves: &env_curves, notes, seed_lines: seeds, references: &references }.write(&path)?;
             written.push(path);
         }
         if env == success::ENV {
@@ -140,10 +151,18 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         written.extend(trajectory_figure::write_trajectory_figure(&out, env, &planners, &score, how.1, &budget)?);
         for column in columns {
             let set = episode_curves(&results.frame, column)?;
-            let env_curves: Vec<&Curve> = set.iter().filter(|c| c.env == env).collect();
+            let env_curves = ablation::in_manifest_order(set.iter().filter(|c| c.env == env).collect(), &groups, env);
             let path = out.join(format!("{env}-{column}.svg"));
             let quantity = figure::Quantity::new(&format!("{column} per episode"), &format!("{column} (mean ± std across seeds)"));
-            figure::Figure { env, quantity, curves: &env_curves, notes: figure_notes(env, &results, &env_curves, expected), seed_lines: &[] }.write(&path)?;
+            figure::Figure {
+                env,
+                quantity,
+                curves: &env_curves,
+                notes: figure_notes(env, &results, &env_curves, expected),
+                seed_lines: &[],
+                references: &references,
+            }
+            .write(&path)?;
             written.push(path);
         }
     }
@@ -210,6 +229,28 @@ fn expected_seeds(manifest: &toml::Table) -> Option<usize> {
 /// The lines under a figure: the budget and code behind it, and every planner of `env` that is
 /// missing (trials there, none complete) or has fewer complete seeds than the manifest asks.
 /// `expected`: the seeds the manifest asks for, when known.
+/// The MCTS-CEM return curves of the paper runs beside `results_dir` (its siblings whose trials
+/// ran from `experiments/paper/`), labelled `mcts-cem (<run>)`.
+fn paper_mcts_cem_curves(results_dir: &Path) -> anyhow::Result<Vec<Curve>> {
+    let Some(parent) = results_dir.parent() else { return Ok(Vec::new()) };
+    let mut siblings: Vec<PathBuf> =
+        std::fs::read_dir(parent).with_context(|| format!("reading {}", parent.display()))?.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    siblings.sort();
+    let mut out = Vec::new();
+    for dir in siblings.iter().filter(|d| d.is_dir() && d.as_path() != results_dir) {
+        let Ok(run) = load_results(dir) else { continue };
+        if run.provenance.first().map(|p| index::ManifestKind::of(&p.manifest_file)) != Some(index::ManifestKind::Paper) || run.frame.height() == 0 {
+            continue;
+        }
+        let name = dir.file_name().and_then(|n| n.to_str()).unwrap_or("paper");
+        for mut c in episode_curves(&run.frame, "return")?.into_iter().filter(|c| c.planner == "mcts-cem") {
+            c.planner = format!("mcts-cem ({name})");
+            out.push(c);
+        }
+    }
+    Ok(out)
+}
+
 fn figure_notes(env: &str, results: &Results, curves: &[&Curve], expected: Option<usize>) -> Vec<String> {
     let mut notes = vec![summary::budget_line(&results.provenance)];
     let mut partial: Vec<String> = Vec::new();

@@ -13,7 +13,7 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{episode_chart, label_styles, Style};
+use super::figure::{draw_marker, episode_chart, label_styles, legend_sample, Style};
 use super::metrics::PAIRS;
 use super::stats::{t_interval, Interval};
 
@@ -126,7 +126,9 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
         chart.draw_series(std::iter::once(Polygon::new(band, style.colour.mix(0.15).filled()))).map_err(|e| plot_err(&e))?;
         let points: Vec<(f64, f64)> = (0..c.episodes.len()).map(|k| (at(k), clamp(c.intervals[k].mean))).collect();
         super::figure::draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
-        chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, style.colour.filled()))).map_err(|e| plot_err(&e))?;
+        for &p in &points {
+            draw_marker(chart.plotting_area(), style.marker, p, style.colour).map_err(|e| plot_err(&e))?;
+        }
         for k in (0..c.episodes.len()).filter(|&k| clamp(c.intervals[k].mean) != c.intervals[k].mean) {
             let label = format!("{:.0}", c.intervals[k].mean);
             let y = if c.intervals[k].mean > hi { hi - pad * 0.9 } else { lo + pad * 0.3 };
@@ -137,15 +139,17 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
     }
     for (i, (c, style)) in curves.iter().zip(&styles).enumerate() {
         let y = 70 + 30 * i as i32;
-        legend.draw(&PathElement::new(vec![(10, y), (40, y)], style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
-        legend.draw(&Circle::new((25, y), 4, style.colour.filled())).map_err(|e| plot_err(&e))?;
+        for segment in legend_sample(style, (6, 46), y) {
+            legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
+        }
+        draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
         let n = c.intervals.iter().map(|i| i.n).max().unwrap_or(0);
-        legend.draw(&Text::new(format!("{} − {} (n = {n})", c.a, c.b), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(format!("{} − {} (n = {n})", c.a, c.b), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
     }
     if let Some((_, _, what)) = window {
         let y = 70 + 30 * curves.len() as i32;
         legend.draw(&Rectangle::new([(10, y - 8), (40, y + 8)], shade.filled())).map_err(|e| plot_err(&e))?;
-        legend.draw(&Text::new(format!("shaded: {what}"), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(format!("shaded: {what}"), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
     }
     for (j, note) in notes.iter().enumerate() {
         below.draw(&Text::new(note.clone(), (20, 4 + 24 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;

@@ -10,7 +10,7 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{episode_chart, label_styles, Style};
+use super::figure::{draw_marker, episode_chart, label_styles, legend_sample, Style};
 use super::success::ENV;
 
 /// One planned episode of one seed of one planner.
@@ -96,7 +96,9 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
             points.push((x, ok as f64 / these.len() as f64));
         }
         super::figure::draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
-        chart.draw_series(points.iter().map(|&p| Circle::new(p, 5, style.colour.filled()))).map_err(|e| plot_err(&e))?;
+        for &p in &points {
+            draw_marker(chart.plotting_area(), style.marker, p, style.colour).map_err(|e| plot_err(&e))?;
+        }
     }
 
     let desc = ("planned episode", "raw steps to the goal (× = missed)");
@@ -109,7 +111,7 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
         for o in outcomes.iter().filter(|o| o.planner == *name) {
             let at = (o.episode as f64 + dodge(k), if o.reached { o.steps } else { limit });
             if o.reached {
-                chart.draw_series(std::iter::once(Circle::new(at, 4, style.colour.mix(0.8).stroke_width(2)))).map_err(|e| plot_err(&e))?;
+                draw_marker(chart.plotting_area(), style.marker, at, style.colour).map_err(|e| plot_err(&e))?;
             } else {
                 chart.draw_series(std::iter::once(Cross::new(at, 5, style.colour.stroke_width(2)))).map_err(|e| plot_err(&e))?;
             }
@@ -119,9 +121,11 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
     for (i, (name, style)) in names.iter().zip(&styles).enumerate() {
         let y = 70 + 30 * i as i32;
         let n = outcomes.iter().filter(|o| o.planner == *name && o.episode == eps[0]).count();
-        legend.draw(&PathElement::new(vec![(10, y), (40, y)], style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
-        legend.draw(&Circle::new((25, y), 5, style.colour.filled())).map_err(|e| plot_err(&e))?;
-        legend.draw(&Text::new(format!("{name} (n = {n})"), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        for segment in legend_sample(style, (6, 46), y) {
+            legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
+        }
+        draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(format!("{name} (n = {n})"), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
     }
     for (j, note) in notes.iter().enumerate() {
         below.draw(&Text::new(note.clone(), (20, 4 + 24 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;

@@ -10,7 +10,7 @@ use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use super::figure::{decimals, draw_line, label_styles, split_label};
+use super::figure::{decimals, draw_line, label_styles, legend_sample, split_label};
 
 /// How an environment's trajectory is drawn: the state column and its axis label, reference
 /// lines (the goal, upright, whole turns), and the action bound (every built-in environment's
@@ -193,20 +193,19 @@ fn draw(path: &Path, title: &str, drawn: &Drawn, episodes: &[Episode], budget: &
     }
     let mut y = 60;
     for (e, style) in episodes.iter().zip(&styles) {
-        let sample = if style.dash == 0 { vec![vec![(10, y), (40, y)]] } else { vec![vec![(10, y), (20, y)], vec![(28, y), (40, y)]] };
-        for segment in sample {
+        for segment in legend_sample(style, (6, 46), y) {
             legend.draw(&PathElement::new(segment, style.colour.stroke_width(3))).map_err(|e| plot_err(&e))?;
         }
         let (base, variant) = split_label(&e.planner);
         let label = if variant.is_empty() { base.to_string() } else { e.planner.clone() };
         let decisions = e.steps.iter().filter(|s| s.2.is_some()).count();
-        legend.draw(&Text::new(format!("{label} ({decisions} decisions)"), (48, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(format!("{label} ({decisions} decisions)"), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
         y += 28;
     }
     if let Some((_, name)) = references.iter().find(|r| !r.1.is_empty()).or(drawn.references.first()) {
         legend.draw(&PathElement::new(vec![(10, y), (18, y)], BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
         legend.draw(&PathElement::new(vec![(26, y), (34, y)], BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
-        legend.draw(&Text::new(name.to_string(), (48, y - 9), ("sans-serif", 16))).map_err(|e| plot_err(&e))?;
+        legend.draw(&Text::new(name.to_string(), (52, y - 9), ("sans-serif", 16))).map_err(|e| plot_err(&e))?;
     }
     notes.draw(&Text::new(budget.to_string(), (20, 4), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;
     root.present().map_err(|e| plot_err(&e))?;
