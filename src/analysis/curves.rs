@@ -116,3 +116,16 @@ pub fn seed_lines(results: &DataFrame, env: &str, column: &str) -> PolarsResult<
     }
     Ok(out)
 }
+
+/// Per environment, the mean of its seed episodes' means (random actions on the same data for
+/// every planner, so any one curve's seed episodes stand for all).
+pub fn seed_episode_means(curves: &[Curve]) -> Vec<super::index::EnvMean> {
+    let mut out: Vec<super::index::EnvMean> = Vec::new();
+    for c in curves {
+        let seed: Vec<f64> = c.mean.iter().zip(&c.seed_phase).filter(|(m, &s)| s && m.is_finite()).map(|(&m, _)| m).collect();
+        if !seed.is_empty() && !out.iter().any(|e| e.env == c.env) {
+            out.push(super::index::EnvMean { env: c.env.clone(), mean: seed.iter().sum::<f64>() / seed.len() as f64 });
+        }
+    }
+    out
+}

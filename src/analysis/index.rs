@@ -110,6 +110,17 @@ pub struct Verdicts {
     /// claims table rows the reading is shown beside.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub bases: Vec<String>,
+    /// Per environment, the mean return of the seed episodes (random actions, the same for every
+    /// planner): the zero of the cross-task summary's normalised scores.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seed_episode_mean: Vec<EnvMean>,
+}
+
+/// One environment's mean of a quantity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvMean {
+    pub env: String,
+    pub mean: f64,
 }
 
 /// What a reading's analysis knows of its manifest: its bases' names, nearest first, and the
@@ -174,7 +185,18 @@ impl Verdicts {
             }
             _ => ("the paper's".into(), Vec::new()),
         };
-        Verdicts { manifest: manifest.into(), manifest_file: manifest_file.into(), kind, budget, claims, ablations, seeds, expected_seeds, bases }
+        Verdicts {
+            manifest: manifest.into(),
+            manifest_file: manifest_file.into(),
+            kind,
+            budget,
+            claims,
+            ablations,
+            seeds,
+            expected_seeds,
+            bases,
+            seed_episode_mean: Vec::new(),
+        }
     }
 }
 
@@ -490,6 +512,7 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
     headline(&mut out, analysed);
     claims_table(&mut out, analysed, report.join(CLAIMS_FIGURE).is_file());
     readings_tables(&mut out, analysed);
+    super::cross_task::section(&mut out, analysed);
     ablation_lines(&mut out, analysed, report.join(ABLATIONS_FIGURE).is_file());
     let explanations = report.parent().unwrap_or(Path::new("")).join("experiments").join("explanations.md");
     if let Ok(text) = std::fs::read_to_string(&explanations) {

@@ -5,6 +5,7 @@ mod ablation;
 mod ablations_figure;
 mod claims;
 mod claims_figure;
+mod cross_task;
 mod curves;
 mod explain_figure;
 mod figure;
@@ -180,7 +181,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         Vec::new()
     };
     let reading = reading.as_ref().filter(|m| m.base.is_some()).map(|m| index::ReadingOf::new(m, manifest_text.as_deref().unwrap_or("")));
-    let verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
+    let mut verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
+    verdicts.seed_episode_mean = curves::seed_episode_means(&curves);
     let summary = summary::Summary {
         manifest,
         claims: &verdicts.claims,
