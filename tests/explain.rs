@@ -49,3 +49,37 @@ fn explain_reproduces_a_recorded_decision_and_draws_it_and_a_changed_record_is_c
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("seed episode"), "{}", stderr(&out));
 }
+
+#[test]
+fn the_committed_decision_figures_are_what_redrawing_their_committed_json_gives() {
+    // `report/explain/` holds each decision's JSON (`explain --json`) and its figures: drawing
+    // them again from the JSON, without re-running the decision, gives the same files.
+    let dir = tempfile::tempdir().unwrap();
+    let committed = repo().join("report/explain");
+    let mut redrawn = 0;
+    for entry in std::fs::read_dir(&committed).unwrap() {
+        let json = entry.unwrap().path();
+        if json.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let out = bin().arg("explain").arg("--redraw").arg(&json).arg("--report").arg(dir.path()).output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        let stem = json.file_stem().unwrap().to_str().unwrap();
+        for figure in ["cem", "tree"] {
+            let name = format!("{stem}-{figure}.svg");
+            let (ours, theirs) = (std::fs::read(dir.path().join("explain").join(&name)), std::fs::read(committed.join(&name)));
+            assert_eq!(ours.is_ok(), theirs.is_ok(), "{name}: drawn again exactly when committed");
+            if let (Ok(ours), Ok(theirs)) = (ours, theirs) {
+                assert!(ours == theirs, "report/explain/{name} is not what `explain --redraw` draws from its JSON: redraw it");
+                redrawn += 1;
+            }
+        }
+    }
+    assert!(redrawn >= 4, "the committed decisions: {redrawn} figures");
+    // Bad input: a JSON that is not a decision's.
+    let other = dir.path().join("other.json");
+    std::fs::write(&other, "{\"episode\": 3}").unwrap();
+    let out = bin().arg("explain").arg("--redraw").arg(&other).arg("--report").arg(dir.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("not a decision's JSON") && stderr(&out).contains("other.json"), "{}", stderr(&out));
+}

@@ -1,8 +1,10 @@
 //! The figures of one explained decision, drawn from the JSON `mcts-cem explain` writes:
 //! `…-cem.svg`, the CEM iterations (per iteration the mean ± std of action dimension 0 along the
 //! horizon, and the elite's returns split into reward and λ·EV), and for the tree planners
-//! `…-tree.svg`, the search tree (nodes by depth, size by visits, colour by Q, the chosen path
-//! marked) beside the root children's actions against the CEM mean μ₀.
+//! `…-tree.svg`, the search tree (nodes by depth, size by visits, colour by Q — with a colour bar
+//! and a size key — the chosen path marked) beside the root children's actions, zoomed to where
+//! they lie, over the density of N(μ₀, σ₀) they were drawn from, with the action bounds. Every
+//! figure prints the decision's state; legends sit beside the data, never on it.
 
 use anyhow::anyhow;
 use plotters::prelude::*;
@@ -25,11 +27,13 @@ fn heat(t: f64) -> RGBColor {
 /// planner has); returns the files written.
 pub fn write_explain_figures(json: &Value, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
     let mut written = Vec::new();
+    let state: Vec<String> = numbers(&json["observation"]).iter().map(|v| format!("{v:.3}")).collect();
     let title = format!(
-        "{}, episode {}, decision {}",
+        "{}, episode {}, decision {}: state [{}]",
         json["trial"].as_str().unwrap_or("?"),
         json["episode"].as_u64().unwrap_or(0),
-        json["step"].as_u64().unwrap_or(0)
+        json["step"].as_u64().unwrap_or(0),
+        state.join(", ")
     );
     if json.get("cem").is_some() {
         let path = out.join(format!("{stem}-cem.svg"));
@@ -44,38 +48,69 @@ pub fn write_explain_figures(json: &Value, out: &Path, stem: &str) -> anyhow::Re
     Ok(written)
 }
 
+/// Text of `size` px: 16 and up, legible when the figure is printed a page wide.
+fn font(size: u32) -> TextStyle<'static> {
+    ("sans-serif", size).into_font().color(&BLACK)
+}
+
+/// One legend entry in a strip beside the data: a sample drawn by `sample` at (x, y), its words.
+fn entry<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    (x, y): (i32, i32),
+    words: &str,
+    sample: impl Fn(&DrawingArea<DB, plotters::coord::Shift>, i32, i32) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    sample(area, x, y)?;
+    area.draw(&Text::new(words.to_string(), (x + 34, y - 9), font(16)))
+}
+
+/// The last CEM iteration's mean and std of action dimension 0: μ₀ and σ₀, what the tree draws from.
+fn root_gaussian(json: &Value) -> Option<(f64, f64)> {
+    let last = json["cem"]["iterations"].as_array()?.last()?;
+    Some((numbers(&last["mean"]).first().copied()?, numbers(&last["std"]).first().copied()?))
+}
+
 fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
     let cem = &json["cem"];
     let (h, a) = (cem["horizon"].as_u64().unwrap_or(1) as usize, cem["action_dim"].as_u64().unwrap_or(1) as usize);
     let iterations = cem["iterations"].as_array().cloned().unwrap_or_default();
     let n = iterations.len().max(1);
-    let root = SVGBackend::new(path, (1100, 560)).into_drawing_area();
+    let root = SVGBackend::new(path, (1200, 680)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (left, right) = root.split_horizontally(600);
-    // Left: mean ± std of action dimension 0 along the horizon, one line per iteration.
+    let (header, rest) = root.split_vertically(40);
+    let (body, footer) = rest.split_vertically(540);
+    header.draw(&Text::new(title.to_string(), (14, 12), font(17))).map_err(|e| err(&e))?;
+    let (left, right) = body.split_horizontally(620);
+    let (left_key, right_key) = footer.split_horizontally(620);
+    // Left: mean ± std of action dimension 0 along the horizon, one line per iteration, the
+    // action bounds drawn (the range always holds them).
     let per_step = |it: &Value, key: &str| -> Vec<f64> { numbers(&it[key]).chunks(a).map(|c| c[0]).collect() };
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (low, high) = (numbers(&json["action_bounds"]["low"]).first().copied(), numbers(&json["action_bounds"]["high"]).first().copied());
+    let (mut lo, mut hi) = (low.unwrap_or(f64::INFINITY), high.unwrap_or(f64::NEG_INFINITY));
     for it in &iterations {
         for (m, s) in per_step(it, "mean").iter().zip(per_step(it, "std")) {
             lo = lo.min(m - s);
             hi = hi.max(m + s);
         }
     }
-    if !lo.is_finite() {
+    if !lo.is_finite() || !hi.is_finite() {
         (lo, hi) = (-1.0, 1.0);
     }
+    let pad = 0.04 * (hi - lo).max(1e-9);
     let digits = decimals((hi - lo) / 6.0);
     let mut chart = ChartBuilder::on(&left)
         .caption("CEM: the Gaussian after each iteration (action 0)", ("sans-serif", 18))
         .margin(14)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(-0.5..h as f64 - 0.5, lo..hi)
+        .x_label_area_size(44)
+        .y_label_area_size(74)
+        .build_cartesian_2d(-0.5..h as f64 - 0.5, lo - pad..hi + pad)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
+        .label_style(font(16))
+        .axis_desc_style(font(16))
         .x_desc("horizon step")
         .y_desc("action 0: mean ± std")
         .x_labels(h)
@@ -83,20 +118,34 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         .y_label_formatter(&|y| format!("{y:.digits$}"))
         .draw()
         .map_err(|e| err(&e))?;
-    for (i, it) in iterations.iter().enumerate() {
+    let grey = RGBColor(120, 120, 120);
+    for bound in [low, high].into_iter().flatten() {
+        chart.draw_series(DashedLineSeries::new(vec![(-0.5, bound), (h as f64 - 0.5, bound)], 8, 5, grey.stroke_width(2))).map_err(|e| err(&e))?;
+    }
+    let ramp = |i: usize| {
         let t = i as f64 / (n - 1).max(1) as f64;
-        let col = RGBColor((200.0 * (1.0 - t)) as u8, (200.0 * (1.0 - t)) as u8, (255.0 - 80.0 * t) as u8);
+        RGBColor((200.0 * (1.0 - t)) as u8, (200.0 * (1.0 - t)) as u8, (255.0 - 80.0 * t) as u8)
+    };
+    for (i, it) in iterations.iter().enumerate() {
+        let col = ramp(i);
         let (mean, std) = (per_step(it, "mean"), per_step(it, "std"));
         let band: Vec<(f64, f64)> =
             (0..mean.len()).map(|k| (k as f64, mean[k] + std[k])).chain((0..mean.len()).rev().map(|k| (k as f64, mean[k] - std[k]))).collect();
         chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.12).filled()))).map_err(|e| err(&e))?;
-        chart
-            .draw_series(LineSeries::new(mean.iter().enumerate().map(|(k, &m)| (k as f64, m)), col.stroke_width(2)))
-            .map_err(|e| err(&e))?
-            .label(format!("iteration {}", i + 1))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+        chart.draw_series(LineSeries::new(mean.iter().enumerate().map(|(k, &m)| (k as f64, m)), col.stroke_width(2))).map_err(|e| err(&e))?;
     }
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.9)).draw().map_err(|e| err(&e))?;
+    let line = |col: RGBColor, width: u32| {
+        move |area: &DrawingArea<_, _>, x: i32, y: i32| area.draw(&PathElement::new(vec![(x, y), (x + 26, y)], col.stroke_width(width)))
+    };
+    for (i, x) in [(0, 20), (n - 1, 200)] {
+        entry(&left_key, (x, 20), &format!("iteration {}", i + 1), line(ramp(i), 3)).map_err(|e| err(&e))?;
+    }
+    let dashed = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| {
+        area.draw(&PathElement::new(vec![(x, y), (x + 10, y)], grey.stroke_width(2)))?;
+        area.draw(&PathElement::new(vec![(x + 16, y), (x + 26, y)], grey.stroke_width(2)))
+    };
+    entry(&left_key, (380, 20), "action bounds", dashed).map_err(|e| err(&e))?;
+    left_key.draw(&Text::new("bands: ± the iteration's std; the last iteration's mean is μ₀", (20, 46), font(16))).map_err(|e| err(&e))?;
     // Right: the elite's returns per iteration, as reward and λ·EV (the elite's means).
     let means: Vec<(f64, f64)> = iterations
         .iter()
@@ -110,15 +159,17 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let (rlo, rhi) = if rlo.is_finite() { (rlo - 0.05 * (rhi - rlo + 1e-9), rhi + 0.05 * (rhi - rlo + 1e-9)) } else { (0.0, 1.0) };
     let digits = decimals((rhi - rlo) / 6.0);
     let mut chart = ChartBuilder::on(&right)
-        .caption(title, ("sans-serif", 15))
+        .caption("the elite's predicted returns", ("sans-serif", 18))
         .margin(14)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
+        .x_label_area_size(44)
+        .y_label_area_size(74)
         .build_cartesian_2d(0.5..n as f64 + 0.5, rlo..rhi)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
+        .label_style(font(16))
+        .axis_desc_style(font(16))
         .x_desc("CEM iteration")
         .y_desc("predicted return of the elite")
         .x_labels(n)
@@ -126,25 +177,28 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         .y_label_formatter(&|y| format!("{y:.digits$}"))
         .draw()
         .map_err(|e| err(&e))?;
-    let grey = RGBColor(150, 150, 150);
+    let dots = RGBColor(150, 150, 150);
     for (i, it) in iterations.iter().enumerate() {
         let x = (i + 1) as f64;
-        chart.draw_series(numbers(&it["elite_returns"]).into_iter().map(|r| Circle::new((x, r), 2, grey.filled()))).map_err(|e| err(&e))?;
+        chart.draw_series(numbers(&it["elite_returns"]).into_iter().map(|r| Circle::new((x, r), 2, dots.filled()))).map_err(|e| err(&e))?;
     }
     let (blue, green) = (RGBColor(0, 114, 178), RGBColor(0, 158, 115));
-    chart
-        .draw_series(LineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.0)), blue.stroke_width(2)))
-        .map_err(|e| err(&e))?
-        .label("elite mean Σ reward")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], blue.stroke_width(2)));
-    chart
-        .draw_series(LineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.1)), green.stroke_width(2)))
-        .map_err(|e| err(&e))?
-        .label("elite mean λ·Σ EV")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], green.stroke_width(2)));
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.9)).draw().map_err(|e| err(&e))?;
+    chart.draw_series(LineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.0)), blue.stroke_width(2))).map_err(|e| err(&e))?;
+    chart.draw_series(DashedLineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.1)), 8, 5, green.stroke_width(2))).map_err(|e| err(&e))?;
+    let dot = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| area.draw(&Circle::new((x + 13, y), 3, dots.filled()));
+    entry(&right_key, (20, 20), "an elite's return", dot).map_err(|e| err(&e))?;
+    entry(&right_key, (20, 46), "elite mean Σ reward", line(blue, 2)).map_err(|e| err(&e))?;
+    entry(&right_key, (300, 46), "elite mean λ·Σ EV", dashed_in(green)).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// A dashed legend sample in `col`.
+fn dashed_in(col: RGBColor) -> impl Fn(&DrawingArea<SVGBackend, plotters::coord::Shift>, i32, i32) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    move |area, x, y| {
+        area.draw(&PathElement::new(vec![(x, y), (x + 10, y)], col.stroke_width(2)))?;
+        area.draw(&PathElement::new(vec![(x + 16, y), (x + 26, y)], col.stroke_width(2)))
+    }
 }
 
 fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
@@ -157,6 +211,8 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let qs: Vec<f64> = nodes.iter().filter_map(|n| n["q"].as_f64()).collect();
     let (qlo, qhi) = qs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &q| (l.min(q), h.max(q)));
     let max_visits = nodes.iter().filter_map(|n| n["visits"].as_u64()).max().unwrap_or(1).max(1) as f64;
+    let radius = |visits: f64| 2.0 + 10.0 * (visits / max_visits).sqrt();
+    let shade = |q: Option<f64>| heat(q.map_or(f64::NAN, |q| (q - qlo) / (qhi - qlo).max(1e-12)));
     // x: nodes of a depth spread evenly, in id order within their parent's order.
     let mut x: Vec<f64> = vec![0.0; nodes.len()];
     for d in 0..=max_depth {
@@ -168,14 +224,18 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
             x[i] = (k as f64 + 0.5) / m as f64;
         }
     }
-    let root = SVGBackend::new(path, (1200, 560)).into_drawing_area();
+    let root = SVGBackend::new(path, (1300, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (left, right) = root.split_horizontally(720);
+    let (header, rest) = root.split_vertically(40);
+    let (body, footer) = rest.split_vertically(560);
+    header.draw(&Text::new(title.to_string(), (14, 12), font(17))).map_err(|e| err(&e))?;
+    let (left, right) = body.split_horizontally(740);
+    let (left_key, right_key) = footer.split_horizontally(740);
     let mut chart = ChartBuilder::on(&left)
-        .caption(format!("search tree: size by visits, colour by Q ({qlo:.2} blue … {qhi:.2} red)"), ("sans-serif", 16))
+        .caption("the search tree (black: the path of the action taken)", ("sans-serif", 18))
         .margin(14)
         .x_label_area_size(10)
-        .y_label_area_size(50)
+        .y_label_area_size(54)
         .build_cartesian_2d(0.0..1.0, (max_depth as f64 + 0.5)..-0.5)
         .map_err(|e| err(&e))?;
     chart
@@ -183,6 +243,8 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         .disable_x_mesh()
         .disable_x_axis()
         .light_line_style(TRANSPARENT)
+        .label_style(font(16))
+        .axis_desc_style(font(16))
         .y_desc("depth")
         .y_labels(max_depth + 1)
         .y_label_formatter(&|y| format!("{y:.0}"))
@@ -198,50 +260,106 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         }
     }
     for (i, n) in nodes.iter().enumerate() {
-        let visits = n["visits"].as_u64().unwrap_or(0) as f64;
-        let size = 2.0 + 10.0 * (visits / max_visits).sqrt();
-        let t = n["q"].as_f64().map_or(f64::NAN, |q| (q - qlo) / (qhi - qlo).max(1e-12));
-        chart.draw_series(std::iter::once(Circle::new((x[i], depth_of(n) as f64), size as i32, heat(t).filled()))).map_err(|e| err(&e))?;
+        let size = radius(n["visits"].as_u64().unwrap_or(0) as f64);
+        chart.draw_series(std::iter::once(Circle::new((x[i], depth_of(n) as f64), size as i32, shade(n["q"].as_f64()).filled()))).map_err(|e| err(&e))?;
         if chosen.contains(&(i as u64)) {
             chart.draw_series(std::iter::once(Circle::new((x[i], depth_of(n) as f64), size as i32 + 2, BLACK.stroke_width(2)))).map_err(|e| err(&e))?;
         }
     }
-    // Right: the root children's action 0 (their visits) against the CEM mean μ₀ and the action taken.
+    // The keys, beside the tree: Q's colour bar and the node sizes.
+    let digits = decimals((qhi - qlo).abs().max(1e-9) / 4.0);
+    left_key.draw(&Text::new("Q", (20, 14), font(16))).map_err(|e| err(&e))?;
+    for k in 0..200 {
+        let colour = heat(k as f64 / 199.0);
+        left_key.draw(&Rectangle::new([(44 + k, 10), (45 + k, 30)], colour.filled())).map_err(|e| err(&e))?;
+    }
+    left_key.draw(&Text::new(format!("{qlo:.digits$}"), (40, 36), font(16))).map_err(|e| err(&e))?;
+    left_key.draw(&Text::new(format!("{qhi:.digits$}"), (206, 36), font(16))).map_err(|e| err(&e))?;
+    left_key.draw(&Text::new("visits", (300, 14), font(16))).map_err(|e| err(&e))?;
+    let mut at = 360;
+    for visits in [1.0, (max_visits / 4.0).round().max(1.0), max_visits] {
+        let r = radius(visits) as i32;
+        left_key.draw(&Circle::new((at + r, 22), r, RGBColor(150, 150, 150).filled())).map_err(|e| err(&e))?;
+        left_key.draw(&Text::new(format!("{visits:.0}"), (at + 2 * r + 6, 14), font(16))).map_err(|e| err(&e))?;
+        at += 2 * r + 60;
+    }
+    // Right: the root children's action 0 and visits, zoomed to where they lie, over the density
+    // of N(μ₀, σ₀) (scaled to the most visited child) they were drawn from.
     let children: Vec<&Value> =
         tree["root_children"].as_array().map(|a| a.iter().filter_map(|c| c.as_u64()).map(|c| &nodes[c as usize]).collect()).unwrap_or_default();
-    let (low, high) = (numbers(&json["action_bounds"]["low"]), numbers(&json["action_bounds"]["high"]));
-    let (lo, hi) = (low.first().copied().unwrap_or(-1.0), high.first().copied().unwrap_or(1.0));
+    let child_actions: Vec<f64> = children.iter().filter_map(|c| numbers(&c["action"]).first().copied()).collect();
+    let taken = numbers(&json["action"]).first().copied();
+    let gaussian = root_gaussian(json);
+    let (low, high) = (numbers(&json["action_bounds"]["low"]).first().copied(), numbers(&json["action_bounds"]["high"]).first().copied());
+    let mut span: Vec<f64> = child_actions.clone();
+    span.extend(taken);
+    if let Some((mu, sigma)) = gaussian {
+        span.extend([mu - 2.0 * sigma, mu + 2.0 * sigma]);
+    }
+    let (mut xlo, mut xhi) = span.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+    if !xlo.is_finite() {
+        (xlo, xhi) = (low.unwrap_or(-1.0), high.unwrap_or(1.0));
+    }
+    let pad = 0.08 * (xhi - xlo).max(1e-6);
+    let (xlo, xhi) = (xlo - pad, xhi + pad);
+    let top = children.iter().filter_map(|c| c["visits"].as_u64()).max().unwrap_or(1).max(1) as f64 * 1.15;
+    let digits = decimals((xhi - xlo) / 5.0);
     let mut chart = ChartBuilder::on(&right)
-        .caption(title, ("sans-serif", 14))
+        .caption("the root's children", ("sans-serif", 18))
         .margin(14)
         .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(lo - 0.1 * (hi - lo)..hi + 0.1 * (hi - lo), 0.0..max_visits * 1.1)
+        .y_label_area_size(64)
+        .build_cartesian_2d(xlo..xhi, 0.0..top)
         .map_err(|e| err(&e))?;
-    chart.configure_mesh().light_line_style(TRANSPARENT).x_desc("root child's action 0").y_desc("visits").draw().map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .label_style(font(16))
+        .axis_desc_style(font(16))
+        .x_desc("action 0 of the child")
+        .y_desc("visits")
+        .x_labels(6)
+        .x_label_formatter(&|v| format!("{v:.digits$}"))
+        .draw()
+        .map_err(|e| err(&e))?;
+    let blue = RGBColor(0, 114, 178);
+    if let Some((mu, sigma)) = gaussian.filter(|g| g.1 > 0.0) {
+        let density: Vec<(f64, f64)> =
+            (0..=200).map(|k| xlo + (xhi - xlo) * k as f64 / 200.0).map(|a| (a, 0.9 * top * (-0.5 * ((a - mu) / sigma).powi(2)).exp())).collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(density.iter().copied().chain([(xhi, 0.0), (xlo, 0.0)]).collect::<Vec<_>>(), blue.mix(0.10).filled())))
+            .map_err(|e| err(&e))?;
+        chart.draw_series(LineSeries::new(density, blue.stroke_width(1))).map_err(|e| err(&e))?;
+        chart.draw_series(DashedLineSeries::new(vec![(mu, 0.0), (mu, top)], 8, 5, blue.stroke_width(2))).map_err(|e| err(&e))?;
+    }
+    let grey = RGBColor(120, 120, 120);
+    for bound in [low, high].into_iter().flatten().filter(|b| (xlo..=xhi).contains(b)) {
+        chart.draw_series(DashedLineSeries::new(vec![(bound, 0.0), (bound, top)], 3, 4, grey.stroke_width(2))).map_err(|e| err(&e))?;
+    }
     for c in &children {
-        let a = numbers(&c["action"]).first().copied().unwrap_or(f64::NAN);
-        let v = c["visits"].as_u64().unwrap_or(0) as f64;
-        let t = c["q"].as_f64().map_or(f64::NAN, |q| (q - qlo) / (qhi - qlo).max(1e-12));
-        chart.draw_series(std::iter::once(PathElement::new(vec![(a, 0.0), (a, v)], heat(t).stroke_width(3)))).map_err(|e| err(&e))?;
-        chart.draw_series(std::iter::once(Circle::new((a, v), 5, heat(t).filled()))).map_err(|e| err(&e))?;
+        let (Some(&a), v) = (numbers(&c["action"]).first(), c["visits"].as_u64().unwrap_or(0) as f64) else { continue };
+        let colour = shade(c["q"].as_f64());
+        chart.draw_series(std::iter::once(PathElement::new(vec![(a, 0.0), (a, v)], colour.stroke_width(3)))).map_err(|e| err(&e))?;
+        chart.draw_series(std::iter::once(Circle::new((a, v), 6, colour.filled()))).map_err(|e| err(&e))?;
     }
-    let mu0 = json["cem"]["iterations"].as_array().and_then(|its| its.last()).map(|it| numbers(&it["mean"])).and_then(|m| m.first().copied());
-    if let Some(mu0) = mu0 {
-        chart
-            .draw_series(DashedLineSeries::new(vec![(mu0, 0.0), (mu0, max_visits * 1.1)], 6, 4, RGBColor(0, 114, 178).stroke_width(2)))
-            .map_err(|e| err(&e))?
-            .label("CEM mean μ₀")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(0, 114, 178).stroke_width(2)));
+    if let Some(taken) = taken {
+        chart.draw_series(std::iter::once(PathElement::new(vec![(taken, 0.0), (taken, top)], BLACK.stroke_width(2)))).map_err(|e| err(&e))?;
     }
-    if let Some(&taken) = numbers(&json["action"]).first() {
-        chart
-            .draw_series(std::iter::once(PathElement::new(vec![(taken, 0.0), (taken, max_visits * 1.1)], BLACK.stroke_width(1))))
-            .map_err(|e| err(&e))?
-            .label("action taken")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(1)));
-    }
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.9)).draw().map_err(|e| err(&e))?;
+    let line = |col: RGBColor, width: u32| {
+        move |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| {
+            area.draw(&PathElement::new(vec![(x, y), (x + 26, y)], col.stroke_width(width)))
+        }
+    };
+    let sigma_words = gaussian.map_or("N(μ₀, σ₀)".to_string(), |(mu, sigma)| format!("N(μ₀ = {mu:.3}, σ₀ = {sigma:.3}), scaled"));
+    entry(&right_key, (20, 14), &sigma_words, dashed_in(blue)).map_err(|e| err(&e))?;
+    entry(&right_key, (20, 40), "the action taken", line(BLACK, 2)).map_err(|e| err(&e))?;
+    let bounds_words = match (low, high) {
+        (Some(l), Some(h)) if (xlo..=xhi).contains(&l) || (xlo..=xhi).contains(&h) => format!("bounds [{l}, {h}] (dotted)"),
+        (Some(l), Some(h)) => format!("bounds [{l}, {h}]: outside this view"),
+        _ => "no action bounds".into(),
+    };
+    right_key.draw(&Text::new(bounds_words, (280, 32), font(16))).map_err(|e| err(&e))?;
+    right_key.draw(&Text::new("stems: a child's visits, coloured by its Q", (20, 66), font(16))).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }

@@ -49,16 +49,20 @@ enum Command {
 struct ExplainArgs {
     /// The trial's `seed-<k>.json` (its `trajectory-<k>.csv` beside it), e.g.
     /// results/pendulum/pendulum/mcts-cem/seed-0.json.
-    trial: PathBuf,
+    #[arg(required_unless_present = "redraw")]
+    trial: Option<PathBuf>,
     /// A planned episode of the trial.
-    #[arg(long)]
-    episode: usize,
+    #[arg(long, required_unless_present = "redraw")]
+    episode: Option<usize>,
     /// The decision (agent step) within the episode, from 0.
-    #[arg(long)]
-    step: usize,
+    #[arg(long, required_unless_present = "redraw")]
+    step: Option<usize>,
     /// Also write the decision's data (what the figures draw) as JSON to FILE, for a notebook.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Draw the figures again from a decision's JSON (written by `--json`), without re-running it.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["trial", "episode", "step", "json"])]
+    redraw: Option<PathBuf>,
     /// Where the figures go (`<report>/explain/`).
     #[arg(long, default_value = "report")]
     report: PathBuf,
@@ -352,7 +356,28 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
 
 fn explain_command(args: ExplainArgs) -> anyhow::Result<i32> {
     writable_dir(&args.report, "--report")?;
-    let explained = crate::experiment::explain(&args.trial, args.episode, args.step)?;
+    let out = args.report.join("explain");
+    let stem_of = |json: &serde_json::Value| {
+        let trial = json["trial"].as_str().unwrap_or("trial").replace('/', "-");
+        format!("{trial}-episode-{}-step-{}", json["episode"].as_u64().unwrap_or(0), json["step"].as_u64().unwrap_or(0))
+    };
+    if let Some(file) = &args.redraw {
+        let text = std::fs::read_to_string(file).map_err(|e| InputError::new(format!("--redraw {}: {e}", file.display())))?;
+        let json: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| InputError::new(format!("--redraw {}: not a decision's JSON (`explain --json` writes one): {e}", file.display())))?;
+        if json.get("trial").is_none() || (json.get("cem").is_none() && json.get("tree").is_none()) {
+            return Err(InputError::new(format!("--redraw {}: not a decision's JSON: expected the keys `trial` and `cem` or `tree`", file.display())).into());
+        }
+        std::fs::create_dir_all(&out)?;
+        for path in crate::analysis::write_explain_figures(&json, &out, &stem_of(&json))? {
+            println!("wrote {}", path.display());
+        }
+        return Ok(0);
+    }
+    let (Some(trial), Some(episode), Some(step)) = (&args.trial, args.episode, args.step) else {
+        unreachable!("clap requires the trial, --episode and --step without --redraw")
+    };
+    let explained = crate::experiment::explain(trial, episode, step)?;
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&explained.json)? + "\n";
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
@@ -361,11 +386,8 @@ fn explain_command(args: ExplainArgs) -> anyhow::Result<i32> {
         std::fs::write(path, text).map_err(|e| InputError::new(format!("--json {}: {e}", path.display())))?;
         println!("wrote {}", path.display());
     }
-    let out = args.report.join("explain");
     std::fs::create_dir_all(&out)?;
-    let trial = explained.json["trial"].as_str().unwrap_or("trial").replace('/', "-");
-    let stem = format!("{trial}-episode-{}-step-{}", args.episode, args.step);
-    for path in crate::analysis::write_explain_figures(&explained.json, &out, &stem)? {
+    for path in crate::analysis::write_explain_figures(&explained.json, &out, &stem_of(&explained.json))? {
         println!("wrote {}", path.display());
     }
     if explained.matches {
