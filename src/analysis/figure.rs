@@ -263,6 +263,8 @@ pub struct Figure<'a> {
     pub seed_lines: &'a [super::curves::SeedLine],
     /// Labels the legend names "(reference)": the first variant of a sweep.
     pub references: &'a [String],
+    /// Whether to draw, beneath the legend, the claims' window zoomed (the return figure).
+    pub zoom: bool,
 }
 
 const WIDTH: u32 = 1040;
@@ -286,6 +288,54 @@ pub fn draw_marker<DB: DrawingBackend, CT: CoordTranslate>(
 }
 
 impl Figure<'_> {
+    /// The claims' window (`paired_figure::window`: the last 20% of the planned episodes, Sparse
+    /// Mountain Car's late half) on its own axis in `area`: each planner's mean and band there,
+    /// the y-range fitted to them, so the gap a verdict rests on is visible however wide the
+    /// main plot's range.
+    fn zoomed_window<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, styles: &[Style]) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let Some(first) = self.curves.first() else { return Ok(()) };
+        let planned: Vec<i64> = first.episodes.iter().zip(&first.seed_phase).filter(|(_, &s)| !s).map(|(&e, _)| e).collect();
+        let Some((from, to, what)) = super::paired_figure::window(self.env, &planned) else { return Ok(()) };
+        let rows = |c: &Curve| -> Vec<usize> {
+            (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && (from..=to).contains(&c.episodes[i]) && c.mean[i].is_finite()).collect()
+        };
+        let values: Vec<f64> =
+            self.curves.iter().flat_map(|c| band(c, &rows(c)).into_iter().map(|(_, y)| y).chain(rows(c).into_iter().map(|i| c.mean[i]))).collect();
+        let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        if !lo.is_finite() {
+            return Ok(());
+        }
+        let pad = 0.06 * (hi - lo).max(1e-6);
+        let digits = decimals((hi - lo) / 4.0);
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("zoom: {}", what.trim_start_matches("claims' window: ")), ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(56)
+            .build_cartesian_2d(from as f64 - 0.5..to as f64 + 0.5, lo - pad..hi + pad)?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .label_style(("sans-serif", 16))
+            .x_labels((to - from + 1).min(6) as usize)
+            .x_label_formatter(&|x| if (x - x.round()).abs() < 1e-9 { format!("{x:.0}") } else { String::new() })
+            .y_labels(4)
+            .y_label_formatter(&|y| format!("{y:.digits$}"))
+            .draw()?;
+        let n = self.curves.len() as f64;
+        for (k, (c, style)) in self.curves.iter().zip(styles).enumerate() {
+            let rows = rows(c);
+            chart.draw_series(std::iter::once(Polygon::new(band(c, &rows), style.colour.mix(0.10).filled())))?;
+            let points: Vec<(f64, f64)> = rows.iter().map(|&i| (c.episodes[i] as f64, c.mean[i])).collect();
+            draw_line(&mut chart, points.clone(), style)?;
+            let dodge = if n > 1.0 { 0.24 * (k as f64 / (n - 1.0) - 0.5) } else { 0.0 };
+            for (x, y) in points {
+                draw_marker(chart.plotting_area(), style.marker, (x + dodge, y), style.colour)?;
+            }
+        }
+        Ok(())
+    }
+
     pub fn write(&self, path: &Path) -> anyhow::Result<()> {
         let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
         let curves = self.curves;
@@ -379,6 +429,9 @@ impl Figure<'_> {
                 .draw(&Text::new(format!("({role}n = {seeds})"), (52, y + 9), ("sans-serif", 16).into_font().color(&RGBColor(80, 80, 80))))
                 .map_err(|e| plot_err(&e))?;
             i += 1;
+        }
+        if self.zoom && i <= 5 {
+            self.zoomed_window(&legend.split_vertically(300).1, &styles).map_err(|e| plot_err(&e))?;
         }
         for (j, note) in self.notes.iter().enumerate() {
             notes

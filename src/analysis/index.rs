@@ -600,7 +600,7 @@ fn figure_rank(file: &str) -> usize {
 /// One sentence under each figure: what to look at.
 fn caption(file: &str) -> String {
     match figure_kind(file) {
-        "return" => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey.".into(),
+        "return" => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey; the inset zooms on the claims' window (the last 20% of the planned episodes, Sparse Mountain Car's late half).".into(),
         "paired" => "What the verdicts rest on: MCTS-CEM minus each baseline per planned episode, paired per seed, mean and 95% interval; look at the shaded window, where the claims are judged.".into(),
         "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),
         "running-max" => "The best return so far, planned episodes only, mean ± std across seeds.".into(),

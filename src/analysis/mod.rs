@@ -116,7 +116,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
             quantity.title.push_str(reduced);
             // The return figure draws every seed's planned episodes under the means.
             let seeds: &[curves::SeedLine] = if suffix.is_empty() { &seed_lines } else { &[] };
-            figure::Figure { env, quantity, curves: &env_curves, notes, seed_lines: seeds, references: &references }.write(&path)?;
+            figure::Figure { env, quantity, curves: &env_curves, notes, seed_lines: seeds, references: &references, zoom: suffix.is_empty() }.write(&path)?;
             written.push(path);
         }
         if env == success::ENV {
@@ -162,6 +162,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
                 notes: figure_notes(env, &results, &env_curves, expected),
                 seed_lines: &[],
                 references: &references,
+                zoom: false,
             }
             .write(&path)?;
             written.push(path);

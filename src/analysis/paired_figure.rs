@@ -72,7 +72,7 @@ pub fn paired_curves(results: &DataFrame) -> PolarsResult<Vec<PairedCurve>> {
 
 /// The claim's window among `episodes` (the planned ones, in order): the last ⌈P/5⌉ for a
 /// return claim, the late half for Sparse Mountain Car's success claims.
-fn window(env: &str, episodes: &[i64]) -> Option<(i64, i64, &'static str)> {
+pub fn window(env: &str, episodes: &[i64]) -> Option<(i64, i64, &'static str)> {
     let p = episodes.len();
     let (k, what) = if env == super::success::ENV { (p / 2, "claims' window: late half") } else { (p.div_ceil(5), "claims' window: last 20%") };
     (k > 0).then(|| (episodes[p - k], episodes[p - 1], what))
