@@ -253,3 +253,64 @@ fn the_candle_executors_products_sum_in_the_same_order() {
         assert!(got.iter().zip(&want).all(|(g, w)| g.to_bits() == w.to_bits()), "{rows} rows: candle's reward model differs from the fused one");
     }
 }
+
+#[test]
+fn where_gemm_runs_its_x86_v3_kernels_they_are_the_reference_order() {
+    // The reference is checked against gemm itself, on the paths `model::fixed_order` takes over
+    // (so that the two cannot share a misreading of gemm's source): only where gemm runs its
+    // x86-v3 kernels, i.e. on a CPU without AVX-512 (on one with it, gemm's own horizontal and
+    // row-major kernels sum in 16 lanes, which is why the routing exists).
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        return;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0x3e3);
+    // (m, n, k, lhs transposed, rhs transposed): the horizontal kernel (m·n ≤ 256, both operands
+    // contiguous along the depth) and the row-major gemv (one column, more than 256 rows).
+    let mut shapes = vec![
+        (200, 1, 400, false, false),
+        (1, 1, 200, false, false),
+        (256, 1, 200, false, false),
+        (257, 1, 200, false, false),
+        (1500, 1, 400, false, false),
+        (96, 1, 356, false, true),
+        (7, 9, 33, false, true),
+        (16, 16, 512, false, true),
+    ];
+    for _ in 0..100 {
+        let (m, n) = (rng.random_range(1..=16), rng.random_range(1..=16));
+        shapes.push((m, n, rng.random_range(3..=512), false, true));
+        shapes.push((rng.random_range(257..=700), 1, rng.random_range(3..=512), false, rng.random()));
+    }
+    for (m, n, k, lhs_transposed, rhs_transposed) in shapes {
+        let case = Case { m, n, k, lhs_transposed, rhs_transposed, accumulate: rng.random(), threads: 1 };
+        let (lhs, rhs, start) = (values(m * k, &mut rng), values(k * n, &mut rng), values(m * n, &mut rng));
+        let (l, r) = (view(&lhs, m, k, lhs_transposed), view(&rhs, k, n, rhs_transposed));
+        let mut got = start.clone();
+        // SAFETY: the views' strides address exactly the m·k and k·n values given; dst is [m, n].
+        unsafe {
+            gemm::gemm(
+                m,
+                n,
+                k,
+                got.as_mut_ptr(),
+                1,
+                n as isize,
+                case.accumulate,
+                lhs.as_ptr(),
+                l.cs as isize,
+                l.rs as isize,
+                rhs.as_ptr(),
+                r.cs as isize,
+                r.rs as isize,
+                if case.accumulate { 1.0 } else { 0.0 },
+                1.0,
+                false,
+                false,
+                false,
+                gemm::Parallelism::None,
+            );
+        }
+        let want = reference(case, &lhs, &rhs, &start);
+        assert!(got.iter().zip(&want).all(|(g, w)| g.to_bits() == w.to_bits()), "{case:?}: gemm's x86-v3 kernels differ from the reference");
+    }
+}

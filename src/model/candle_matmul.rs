@@ -2,7 +2,9 @@
 //! gradient, so that candle's products sum in the one order of the fused path on every CPU
 //! (candle's own `matmul` calls the same gemm, whose horizontal and row-major gemv kernels — the
 //! reward model's last layer, hidden → 1 — sum in a width-dependent order where the CPU has
-//! AVX-512). On another device, candle's own `matmul`.
+//! AVX-512). On another device, candle's own `matmul`. (Not candle's own CPU `matmul` bit for bit
+//! where candle would fold a batch-invariant rhs into one product of b·m rows: this op computes
+//! batch by batch. The executor's ensemble has a weight per member, so it never folds.)
 
 use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Tensor};
 

@@ -17,12 +17,12 @@ const LANES: usize = 8;
 /// FMAs in order, the last partial vector masked (its missing lanes add `0·0`), then the x86-v3
 /// `reduce_sum`: ((a₀+a₄)+(a₂+a₆)) + ((a₁+a₅)+(a₃+a₇)).
 pub fn horizontal_dot(a: &[f32], b: &[f32]) -> f32 {
+    #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has FMA, the only feature the function enables.
-        unsafe { horizontal_dot_fma(a, b) }
-    } else {
-        horizontal_dot_lanes(a, b)
+        return unsafe { horizontal_dot_fma(a, b) };
     }
+    horizontal_dot_lanes(a, b)
 }
 
 /// gemm's row-major gemv (`mixed_gemv_rowmajor`, n = 1 or m = 1 products not taken by the
@@ -30,19 +30,21 @@ pub fn horizontal_dot(a: &[f32], b: &[f32]) -> f32 {
 /// ((0+1)+(2+3)) + ((4+5)+(6+7)); one accumulator over the remaining whole vectors; its lanes
 /// added left to right; the last `k mod 8` depths with scalar FMAs.
 pub fn gemv_rowmajor_dot(a: &[f32], b: &[f32]) -> f32 {
+    #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has FMA, the only feature the function enables.
-        unsafe { gemv_rowmajor_dot_fma(a, b) }
-    } else {
-        gemv_rowmajor_dot_lanes(a, b)
+        return unsafe { gemv_rowmajor_dot_fma(a, b) };
     }
+    gemv_rowmajor_dot_lanes(a, b)
 }
 
+#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "fma")]
 unsafe fn horizontal_dot_fma(a: &[f32], b: &[f32]) -> f32 {
     horizontal_dot_lanes(a, b)
 }
 
+#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "fma")]
 unsafe fn gemv_rowmajor_dot_fma(a: &[f32], b: &[f32]) -> f32 {
     gemv_rowmajor_dot_lanes(a, b)
