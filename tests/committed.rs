@@ -138,3 +138,39 @@ fn the_committed_report_is_what_analysing_the_committed_results_gives() {
         assert!(front(&scratch, file) == front(&repo.join("report"), file), "report/{file} is not what analysing results/ gives: regenerate it");
     }
 }
+
+#[test]
+fn every_committed_figure_prints_its_text_at_eight_points_or_more_at_six_and_a_half_inches() {
+    // A figure printed 6.5 in (468 pt) wide: a text of `font-size` s px in a W-px-wide SVG
+    // prints at s · 468 / W pt. Every text of every figure in report/ must reach 8 pt.
+    let mut svgs = Vec::new();
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "svg") {
+                out.push(path);
+            }
+        }
+    }
+    walk(&crate::common::repo().join("report"), &mut svgs);
+    assert!(svgs.len() > 50, "the report's figures: {}", svgs.len());
+    let attribute = |tag: &str, name: &str| -> Option<f64> {
+        let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        tag[at..].split('"').next()?.trim_end_matches("px").parse().ok()
+    };
+    for svg in &svgs {
+        let text = std::fs::read_to_string(svg).unwrap();
+        let head = &text[text.find("<svg").unwrap()..];
+        let width = attribute(&head[..head.find('>').unwrap()], "width").unwrap_or_else(|| panic!("{}: no width", svg.display()));
+        let mut texts = 0;
+        for tag in text.split("<text").skip(1).map(|t| &t[..t.find('>').unwrap_or(t.len())]) {
+            let size = attribute(tag, "font-size").unwrap_or_else(|| panic!("{}: a text without a font-size", svg.display()));
+            let points = size * 468.0 / width;
+            assert!(points >= 8.0 - 1e-9, "{}: a {size} px text in a {width} px figure prints at {points:.1} pt", svg.display());
+            texts += 1;
+        }
+        assert!(texts > 0, "{}: no text", svg.display());
+    }
+}

@@ -12,6 +12,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 use super::figure::decimals;
+use super::text::{draw_wrapped, Sizes};
 
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default()
@@ -48,20 +49,61 @@ pub fn write_explain_figures(json: &Value, out: &Path, stem: &str) -> anyhow::Re
     Ok(written)
 }
 
-/// Text of `size` px: 16 and up, legible when the figure is printed a page wide.
-fn font(size: u32) -> TextStyle<'static> {
-    ("sans-serif", size).into_font().color(&BLACK)
+/// The figures' width: both panels stacked, each the figure's width, so that their text prints at
+/// 8 pt at 6.5 in.
+const WIDTH: u32 = 1000;
+/// A panel's height, and its key's beneath it.
+const PANEL: u32 = 440;
+const KEY: u32 = 92;
+
+fn sizes() -> Sizes {
+    Sizes::for_width(WIDTH)
 }
 
-/// One legend entry in a strip beside the data: a sample drawn by `sample` at (x, y), its words.
+/// Body text, in black.
+fn font() -> TextStyle<'static> {
+    ("sans-serif", sizes().body).into_font().color(&BLACK)
+}
+
+/// A panel's title above its chart.
+fn panel_title() -> TextStyle<'static> {
+    ("sans-serif", sizes().title).into_font().color(&BLACK)
+}
+
+/// The `k`th legend entry of a key strip under the data (two columns, then the next row): a
+/// sample drawn by `sample` at its left, its words.
 fn entry<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    (x, y): (i32, i32),
+    k: usize,
     words: &str,
     sample: impl Fn(&DrawingArea<DB, plotters::coord::Shift>, i32, i32) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (x, y) = (20 + (k % 2) as i32 * (WIDTH as i32 / 2), 18 + (k / 2) as i32 * (sizes().line() + 6));
     sample(area, x, y)?;
-    area.draw(&Text::new(words.to_string(), (x + 34, y - 9), font(16)))
+    area.draw(&Text::new(words.to_string(), (x + 34, y - sizes().line() / 2), font()))
+}
+
+/// A part of an SVG figure, in pixels.
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+/// The figure's frame: the title (wrapped) on top, then `panels` panels each with its key strip;
+/// returns (panel, key) areas.
+fn frame<'a>(path: &'a Path, title: &str, panels: usize) -> Result<Vec<(Area<'a>, Area<'a>)>, DrawingAreaErrorKind<std::io::Error>> {
+    let sizes = sizes();
+    let title_lines = super::text::wrap(title, WIDTH - 28, sizes.body).len() as u32;
+    let head = title_lines * sizes.line() as u32 + 20;
+    let root = SVGBackend::new(path, (WIDTH, head + panels as u32 * (PANEL + KEY))).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (header, mut rest) = root.split_vertically(head);
+    draw_wrapped(&header, title, (14, 10), WIDTH - 28, sizes.body, font())?;
+    let mut out = Vec::new();
+    for _ in 0..panels {
+        let (panel, below) = rest.split_vertically(PANEL);
+        let (key, next) = below.split_vertically(KEY);
+        out.push((panel, key));
+        rest = next;
+    }
+    Ok(out)
 }
 
 /// The last CEM iteration's mean and std of action dimension 0: μ₀ and σ₀, what the tree draws from.
@@ -76,13 +118,8 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let (h, a) = (cem["horizon"].as_u64().unwrap_or(1) as usize, cem["action_dim"].as_u64().unwrap_or(1) as usize);
     let iterations = cem["iterations"].as_array().cloned().unwrap_or_default();
     let n = iterations.len().max(1);
-    let root = SVGBackend::new(path, (1200, 680)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (header, rest) = root.split_vertically(40);
-    let (body, footer) = rest.split_vertically(540);
-    header.draw(&Text::new(title.to_string(), (14, 12), font(17))).map_err(|e| err(&e))?;
-    let (left, right) = body.split_horizontally(620);
-    let (left_key, right_key) = footer.split_horizontally(620);
+    let areas = frame(path, title, 2).map_err(|e| err(&e))?;
+    let [(left, left_key), (right, right_key)] = <[_; 2]>::try_from(areas).map_err(|_| anyhow!("two panels"))?;
     // Left: mean ± std of action dimension 0 along the horizon, one line per iteration, the
     // action bounds drawn (the range always holds them).
     let per_step = |it: &Value, key: &str| -> Vec<f64> { numbers(&it[key]).chunks(a).map(|c| c[0]).collect() };
@@ -100,20 +137,20 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let pad = 0.04 * (hi - lo).max(1e-9);
     let digits = decimals((hi - lo) / 6.0);
     let mut chart = ChartBuilder::on(&left)
-        .caption("CEM: the Gaussian after each iteration (action 0)", ("sans-serif", 18))
+        .caption("CEM: the Gaussian after each iteration (action 0); the last is μ₀", panel_title())
         .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(74)
+        .x_label_area_size(2 * sizes().body + 6)
+        .y_label_area_size(4 * sizes().body)
         .build_cartesian_2d(-0.5..h as f64 - 0.5, lo - pad..hi + pad)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
-        .label_style(font(16))
-        .axis_desc_style(font(16))
+        .label_style(font())
+        .axis_desc_style(font())
         .x_desc("horizon step")
         .y_desc("action 0: mean ± std")
-        .x_labels(h)
+        .x_labels(h.min(16))
         .x_label_formatter(&|x| if (x - x.round()).abs() < 1e-9 { format!("{x:.0}") } else { String::new() })
         .y_label_formatter(&|y| format!("{y:.digits$}"))
         .draw()
@@ -137,15 +174,15 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let line = |col: RGBColor, width: u32| {
         move |area: &DrawingArea<_, _>, x: i32, y: i32| area.draw(&PathElement::new(vec![(x, y), (x + 26, y)], col.stroke_width(width)))
     };
-    for (i, x) in [(0, 20), (n - 1, 200)] {
-        entry(&left_key, (x, 20), &format!("iteration {}", i + 1), line(ramp(i), 3)).map_err(|e| err(&e))?;
+    for (k, i) in [0, n - 1].into_iter().enumerate() {
+        entry(&left_key, k, &format!("iteration {}", i + 1), line(ramp(i), 3)).map_err(|e| err(&e))?;
     }
     let dashed = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| {
         area.draw(&PathElement::new(vec![(x, y), (x + 10, y)], grey.stroke_width(2)))?;
         area.draw(&PathElement::new(vec![(x + 16, y), (x + 26, y)], grey.stroke_width(2)))
     };
-    entry(&left_key, (380, 20), "action bounds", dashed).map_err(|e| err(&e))?;
-    left_key.draw(&Text::new("bands: ± the iteration's std; the last iteration's mean is μ₀", (20, 46), font(16))).map_err(|e| err(&e))?;
+    entry(&left_key, 2, "action bounds", dashed).map_err(|e| err(&e))?;
+    entry(&left_key, 3, "bands: ± an iteration's std", |_: &DrawingArea<SVGBackend, _>, _, _| Ok(())).map_err(|e| err(&e))?;
     // Right: the elite's returns per iteration, as reward and λ·EV (the elite's means).
     let means: Vec<(f64, f64)> = iterations
         .iter()
@@ -159,17 +196,17 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let (rlo, rhi) = if rlo.is_finite() { (rlo - 0.05 * (rhi - rlo + 1e-9), rhi + 0.05 * (rhi - rlo + 1e-9)) } else { (0.0, 1.0) };
     let digits = decimals((rhi - rlo) / 6.0);
     let mut chart = ChartBuilder::on(&right)
-        .caption("the elite's predicted returns", ("sans-serif", 18))
+        .caption("the elite's predicted returns", panel_title())
         .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(74)
+        .x_label_area_size(2 * sizes().body + 6)
+        .y_label_area_size(4 * sizes().body)
         .build_cartesian_2d(0.5..n as f64 + 0.5, rlo..rhi)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
-        .label_style(font(16))
-        .axis_desc_style(font(16))
+        .label_style(font())
+        .axis_desc_style(font())
         .x_desc("CEM iteration")
         .y_desc("predicted return of the elite")
         .x_labels(n)
@@ -186,10 +223,10 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     chart.draw_series(LineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.0)), blue.stroke_width(2))).map_err(|e| err(&e))?;
     chart.draw_series(DashedLineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.1)), 8, 5, green.stroke_width(2))).map_err(|e| err(&e))?;
     let dot = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| area.draw(&Circle::new((x + 13, y), 3, dots.filled()));
-    entry(&right_key, (20, 20), "an elite's return", dot).map_err(|e| err(&e))?;
-    entry(&right_key, (20, 46), "elite mean Σ reward", line(blue, 2)).map_err(|e| err(&e))?;
-    entry(&right_key, (300, 46), "elite mean λ·Σ EV", dashed_in(green)).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
+    entry(&right_key, 0, "an elite's return", dot).map_err(|e| err(&e))?;
+    entry(&right_key, 2, "elite mean Σ reward", line(blue, 2)).map_err(|e| err(&e))?;
+    entry(&right_key, 3, "elite mean λ·Σ EV", dashed_in(green)).map_err(|e| err(&e))?;
+    right.present().map_err(|e| err(&e))?;
     Ok(())
 }
 
@@ -224,18 +261,13 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
             x[i] = (k as f64 + 0.5) / m as f64;
         }
     }
-    let root = SVGBackend::new(path, (1300, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (header, rest) = root.split_vertically(40);
-    let (body, footer) = rest.split_vertically(560);
-    header.draw(&Text::new(title.to_string(), (14, 12), font(17))).map_err(|e| err(&e))?;
-    let (left, right) = body.split_horizontally(740);
-    let (left_key, right_key) = footer.split_horizontally(740);
+    let areas = frame(path, title, 2).map_err(|e| err(&e))?;
+    let [(left, left_key), (right, right_key)] = <[_; 2]>::try_from(areas).map_err(|_| anyhow!("two panels"))?;
     let mut chart = ChartBuilder::on(&left)
-        .caption("the search tree (black: the path of the action taken)", ("sans-serif", 18))
+        .caption("the search tree (black: the path of the action taken)", panel_title())
         .margin(14)
         .x_label_area_size(10)
-        .y_label_area_size(54)
+        .y_label_area_size(3 * sizes().body)
         .build_cartesian_2d(0.0..1.0, (max_depth as f64 + 0.5)..-0.5)
         .map_err(|e| err(&e))?;
     chart
@@ -243,8 +275,8 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         .disable_x_mesh()
         .disable_x_axis()
         .light_line_style(TRANSPARENT)
-        .label_style(font(16))
-        .axis_desc_style(font(16))
+        .label_style(font())
+        .axis_desc_style(font())
         .y_desc("depth")
         .y_labels(max_depth + 1)
         .y_label_formatter(&|y| format!("{y:.0}"))
@@ -268,20 +300,21 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     }
     // The keys, beside the tree: Q's colour bar and the node sizes.
     let digits = decimals((qhi - qlo).abs().max(1e-9) / 4.0);
-    left_key.draw(&Text::new("Q", (20, 14), font(16))).map_err(|e| err(&e))?;
-    for k in 0..200 {
-        let colour = heat(k as f64 / 199.0);
-        left_key.draw(&Rectangle::new([(44 + k, 10), (45 + k, 30)], colour.filled())).map_err(|e| err(&e))?;
+    left_key.draw(&Text::new("Q", (20, 14), font())).map_err(|e| err(&e))?;
+    for k in 0..240 {
+        let colour = heat(k as f64 / 239.0);
+        left_key.draw(&Rectangle::new([(48 + k, 12), (49 + k, 34)], colour.filled())).map_err(|e| err(&e))?;
     }
-    left_key.draw(&Text::new(format!("{qlo:.digits$}"), (40, 36), font(16))).map_err(|e| err(&e))?;
-    left_key.draw(&Text::new(format!("{qhi:.digits$}"), (206, 36), font(16))).map_err(|e| err(&e))?;
-    left_key.draw(&Text::new("visits", (300, 14), font(16))).map_err(|e| err(&e))?;
-    let mut at = 360;
+    let (q_low, q_high) = (format!("{qlo:.digits$}"), format!("{qhi:.digits$}"));
+    left_key.draw(&Text::new(q_low, (44, 42), font())).map_err(|e| err(&e))?;
+    left_key.draw(&Text::new(q_high.clone(), (288 - super::text::text_width(&q_high, sizes().body) as i32, 42), font())).map_err(|e| err(&e))?;
+    left_key.draw(&Text::new("visits", (WIDTH as i32 / 2, 14), font())).map_err(|e| err(&e))?;
+    let mut at = WIDTH as i32 / 2 + 80;
     for visits in [1.0, (max_visits / 4.0).round().max(1.0), max_visits] {
         let r = radius(visits) as i32;
         left_key.draw(&Circle::new((at + r, 22), r, RGBColor(150, 150, 150).filled())).map_err(|e| err(&e))?;
-        left_key.draw(&Text::new(format!("{visits:.0}"), (at + 2 * r + 6, 14), font(16))).map_err(|e| err(&e))?;
-        at += 2 * r + 60;
+        left_key.draw(&Text::new(format!("{visits:.0}"), (at + 2 * r + 6, 14), font())).map_err(|e| err(&e))?;
+        at += 2 * r + 70;
     }
     // Right: the root children's action 0 and visits, zoomed to where they lie, over the density
     // of N(μ₀, σ₀) (scaled to the most visited child) they were drawn from.
@@ -305,17 +338,17 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let top = children.iter().filter_map(|c| c["visits"].as_u64()).max().unwrap_or(1).max(1) as f64 * 1.15;
     let digits = decimals((xhi - xlo) / 5.0);
     let mut chart = ChartBuilder::on(&right)
-        .caption("the root's children", ("sans-serif", 18))
+        .caption("the root's children (stems: visits, coloured by Q)", panel_title())
         .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
+        .x_label_area_size(2 * sizes().body + 6)
+        .y_label_area_size(3 * sizes().body)
         .build_cartesian_2d(xlo..xhi, 0.0..top)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
-        .label_style(font(16))
-        .axis_desc_style(font(16))
+        .label_style(font())
+        .axis_desc_style(font())
         .x_desc("action 0 of the child")
         .y_desc("visits")
         .x_labels(6)
@@ -351,15 +384,17 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         }
     };
     let sigma_words = gaussian.map_or("N(μ₀, σ₀)".to_string(), |(mu, sigma)| format!("N(μ₀ = {mu:.3}, σ₀ = {sigma:.3}), scaled"));
-    entry(&right_key, (20, 14), &sigma_words, dashed_in(blue)).map_err(|e| err(&e))?;
-    entry(&right_key, (20, 40), "the action taken", line(BLACK, 2)).map_err(|e| err(&e))?;
+    entry(&right_key, 0, &sigma_words, dashed_in(blue)).map_err(|e| err(&e))?;
+    entry(&right_key, 1, "the action taken", line(BLACK, 2)).map_err(|e| err(&e))?;
     let bounds_words = match (low, high) {
         (Some(l), Some(h)) if (xlo..=xhi).contains(&l) || (xlo..=xhi).contains(&h) => format!("bounds [{l}, {h}] (dotted)"),
         (Some(l), Some(h)) => format!("bounds [{l}, {h}]: outside this view"),
         _ => "no action bounds".into(),
     };
-    right_key.draw(&Text::new(bounds_words, (280, 32), font(16))).map_err(|e| err(&e))?;
-    right_key.draw(&Text::new("stems: a child's visits, coloured by its Q", (20, 66), font(16))).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
+    let dotted = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| {
+        (0..4).try_for_each(|k| area.draw(&PathElement::new(vec![(x + 7 * k, y), (x + 7 * k + 3, y)], grey.stroke_width(2))))
+    };
+    entry(&right_key, 2, &bounds_words, dotted).map_err(|e| err(&e))?;
+    right.present().map_err(|e| err(&e))?;
     Ok(())
 }

@@ -13,6 +13,7 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::path::Path;
 
+use super::text::{draw_notes, draw_wrapped, notes_height, wrap, Sizes};
 use super::Curve;
 
 /// Okabe–Ito's colour-blind-safe palette, then black and two darker hues; the paper's three
@@ -132,6 +133,32 @@ pub fn label_styles(labels: &[&str]) -> Vec<Style> {
         .collect()
 }
 
+/// One legend entry on `legend` (`width` px wide) whose first line is centred at `y`: `style`'s
+/// line sample and marker, `label` wrapped beside them, and `sub` beneath it in grey; the y of
+/// the next entry.
+pub fn legend_entry<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, Shift>,
+    style: &Style,
+    y: i32,
+    (label, sub): (&str, Option<&str>),
+    width: u32,
+    sizes: Sizes,
+) -> Result<i32, DrawingAreaErrorKind<DB::ErrorType>> {
+    for segment in legend_sample(style, (6, 46), y) {
+        legend.draw(&PathElement::new(segment, style.colour.stroke_width(2)))?;
+    }
+    draw_marker(legend, style.marker, (25, y), style.colour)?;
+    let top = y - sizes.line() / 2;
+    let after = draw_wrapped(legend, label, (52, top), width.saturating_sub(58), sizes.body, ("sans-serif", sizes.body))?;
+    let after = match sub {
+        Some(sub) => {
+            draw_wrapped(legend, sub, (52, after), width.saturating_sub(58), sizes.body, ("sans-serif", sizes.body).into_font().color(&RGBColor(80, 80, 80)))?
+        }
+        None => after,
+    };
+    Ok(after + sizes.line() / 2 + 8)
+}
+
 /// A legend's line sample from x = `from` to `to` at height `y`, in `style`'s dash.
 pub fn legend_sample(style: &Style, (from, to): (i32, i32), y: i32) -> Vec<Vec<(i32, i32)>> {
     match dash_pattern(style.dash) {
@@ -145,20 +172,27 @@ pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Ranged
 
 /// The chart of a per-episode figure on `plot`: `caption` above, episodes `x` (whole numbers
 /// labelled) by `y`, a light grid, ticks with the decimals the range needs, the axes described by
-/// `desc` (x, y). Text 16–24 px: at least 8 pt when a figure is printed 6.5 in wide.
+/// `desc` (x, y), in `sizes` (the figure's: at least 8 pt when it is printed 6.5 in wide).
 pub fn episode_chart<'a, DB: DrawingBackend>(
     plot: &'a DrawingArea<DB, Shift>,
     caption: &str,
     (x_lo, x_hi): (i64, i64),
     (lo, hi): (f64, f64),
     desc: (&str, &str),
+    sizes: Sizes,
 ) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
     let digits = decimals((hi - lo) / 8.0);
+    // The caption left-aligned above the chart, wrapped to its width (a budget note makes it long).
+    let lines = if caption.is_empty() { Vec::new() } else { wrap(caption, plot.dim_in_pixel().0.saturating_sub(32), sizes.title) };
+    let line = (sizes.title as f64 * 1.1).ceil() as i32;
+    for (j, l) in lines.iter().enumerate() {
+        plot.draw(&Text::new(l.clone(), (16, 8 + line * j as i32), ("sans-serif", sizes.title)))?;
+    }
     let mut chart = ChartBuilder::on(plot)
-        .caption(caption, ("sans-serif", 24))
         .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(84)
+        .margin_top(16 + line * lines.len() as i32)
+        .x_label_area_size(2 * sizes.body + 12)
+        .y_label_area_size(4 * sizes.body)
         .build_cartesian_2d(x_lo as f64 - 0.5..x_hi as f64 + 0.5, lo..hi)?;
     chart
         .configure_mesh()
@@ -170,8 +204,8 @@ pub fn episode_chart<'a, DB: DrawingBackend>(
         .y_labels(8)
         .y_label_formatter(&|y| format!("{y:.digits$}"))
         .y_desc(desc.1)
-        .label_style(("sans-serif", 18))
-        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", sizes.body))
+        .axis_desc_style(("sans-serif", sizes.body))
         .draw()?;
     Ok(chart)
 }
@@ -268,7 +302,7 @@ pub struct Figure<'a> {
 }
 
 const WIDTH: u32 = 1040;
-const LEGEND: u32 = 270;
+const LEGEND: u32 = 300;
 
 /// Draw `marker` centred at `at`, in a chart's coordinates or a legend's pixels alike.
 pub fn draw_marker<DB: DrawingBackend, CT: CoordTranslate>(
@@ -292,7 +326,12 @@ impl Figure<'_> {
     /// Mountain Car's late half) on its own axis in `area`: each planner's mean and band there,
     /// the y-range fitted to them, so the gap a verdict rests on is visible however wide the
     /// main plot's range.
-    fn zoomed_window<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, styles: &[Style]) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    fn zoomed_window<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        styles: &[Style],
+        sizes: Sizes,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let Some(first) = self.curves.first() else { return Ok(()) };
         let planned: Vec<i64> = first.episodes.iter().zip(&first.seed_phase).filter(|(_, &s)| !s).map(|(&e, _)| e).collect();
         let Some((from, to, what)) = super::paired_figure::window(self.env, &planned) else { return Ok(()) };
@@ -308,16 +347,16 @@ impl Figure<'_> {
         let pad = 0.06 * (hi - lo).max(1e-6);
         let digits = decimals((hi - lo) / 4.0);
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("zoom: {}", what.trim_start_matches("claims' window: ")), ("sans-serif", 16))
+            .caption(format!("zoom: {}", what.trim_start_matches("claims' window: ")), ("sans-serif", sizes.body))
             .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(56)
+            .x_label_area_size(sizes.body + 10)
+            .y_label_area_size(3 * sizes.body)
             .build_cartesian_2d(from as f64 - 0.5..to as f64 + 0.5, lo - pad..hi + pad)?;
         chart
             .configure_mesh()
             .light_line_style(TRANSPARENT)
-            .label_style(("sans-serif", 16))
-            .x_labels((to - from + 1).min(6) as usize)
+            .label_style(("sans-serif", sizes.body))
+            .x_labels((to - from + 1).min(4) as usize)
             .x_label_formatter(&|x| if (x - x.round()).abs() < 1e-9 { format!("{x:.0}") } else { String::new() })
             .y_labels(4)
             .y_label_formatter(&|y| format!("{y:.digits$}"))
@@ -348,13 +387,14 @@ impl Figure<'_> {
         // What lies beyond the range is drawn at its edge (a mean's value printed there).
         let clamp = |y: f64| y.clamp(lo, hi);
 
-        let note_height = 22 * self.notes.len() as u32 + 10;
+        let sizes = Sizes::for_width(WIDTH);
+        let note_height = notes_height(&self.notes, WIDTH, sizes);
         let root = SVGBackend::new(path, (WIDTH, 560 + note_height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_err(&e))?;
         let (body, notes) = root.split_vertically(560);
         let (plot, legend) = body.split_horizontally(WIDTH - LEGEND);
         let caption = format!("{}: {}", self.env, self.quantity.title);
-        let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("episode", &self.quantity.axis)).map_err(|e| plot_err(&e))?;
+        let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("episode", &self.quantity.axis), sizes).map_err(|e| plot_err(&e))?;
 
         // Seed episodes act uniformly at random on the same data for every planner: one grey
         // ground, one grey curve (the first curve's), and the planners from their first planned
@@ -375,7 +415,8 @@ impl Figure<'_> {
             // Random seed episodes far below (or above) the planners': their mean, written once.
             if let Some(&i) = seeds.iter().find(|&&i| clamp(first.mean[i]) != first.mean[i]) {
                 let y = if first.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 1.2 };
-                let label = Text::new(format!("seed episodes: mean {:.0}", first.mean[i]), (x_lo as f64 - 0.3, y), ("sans-serif", 16).into_font().color(&GREY));
+                let label =
+                    Text::new(format!("seed episodes: mean {:.0}", first.mean[i]), (x_lo as f64 - 0.3, y), ("sans-serif", sizes.body).into_font().color(&GREY));
                 chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
             }
         }
@@ -395,7 +436,7 @@ impl Figure<'_> {
             let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, clamp(c.mean[i]))).collect();
             for &i in planned.iter().filter(|&&i| clamp(c.mean[i]) != c.mean[i]) {
                 let y = if c.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 0.2 };
-                let label = Text::new(format!("{:.0}", c.mean[i]), (c.episodes[i] as f64 + 0.15, y), ("sans-serif", 16).into_font().color(&col));
+                let label = Text::new(format!("{:.0}", c.mean[i]), (c.episodes[i] as f64 + 0.15, y), ("sans-serif", sizes.body).into_font().color(&col));
                 chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
             }
             draw_line(&mut chart, points.clone(), style).map_err(|e| plot_err(&e))?;
@@ -407,37 +448,28 @@ impl Figure<'_> {
             }
         }
 
-        // The legend, beside the plot.
-        let entry = |i: usize| 60 + 44 * i as i32;
-        let mut i = 0;
+        // The legend, beside the plot: each planner's label, and beneath it the seeds (and
+        // the reference); a sweep's labels are long, so they wrap.
+        let mut y = 50;
         if seed_shown {
-            legend.draw(&PathElement::new(vec![(10, entry(0)), (40, entry(0))], GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
-            legend.draw(&Text::new("seed episodes (random)", (52, entry(0) - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
-            i += 1;
+            legend.draw(&PathElement::new(vec![(10, y), (40, y)], GREY.stroke_width(2))).map_err(|e| plot_err(&e))?;
+            y = draw_wrapped(&legend, "seed episodes (random)", (52, y - sizes.line() / 2), LEGEND - 58, sizes.body, ("sans-serif", sizes.body))
+                .map_err(|e| plot_err(&e))?
+                + sizes.line() / 2
+                + 8;
         }
         for (c, style) in curves.iter().zip(&styles) {
-            let y = entry(i);
             let seeds = c.seeds.iter().max().copied().unwrap_or(0);
-            for segment in legend_sample(style, (6, 46), y) {
-                legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
-            }
-            draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
-            // The label, and beneath it the seeds (and the reference): a sweep's labels are long.
             let role = if self.references.contains(&c.planner) { "reference, " } else { "" };
-            legend.draw(&Text::new(c.planner.clone(), (52, y - 10), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
-            legend
-                .draw(&Text::new(format!("({role}n = {seeds})"), (52, y + 9), ("sans-serif", 16).into_font().color(&RGBColor(80, 80, 80))))
-                .map_err(|e| plot_err(&e))?;
-            i += 1;
+            let sub = format!("({role}n = {seeds})");
+            y = legend_entry(&legend, style, y, (&c.planner, Some(&sub)), LEGEND, sizes).map_err(|e| plot_err(&e))?;
         }
-        if self.zoom && i <= 5 {
-            self.zoomed_window(&legend.split_vertically(300).1, &styles).map_err(|e| plot_err(&e))?;
+        // The zoom beneath the legend, where at least 240 px are left.
+        let room = 560 - y - 10;
+        if self.zoom && room >= 240 {
+            self.zoomed_window(&legend.split_vertically(560 - room.min(300)).1, &styles, sizes).map_err(|e| plot_err(&e))?;
         }
-        for (j, note) in self.notes.iter().enumerate() {
-            notes
-                .draw(&Text::new(note.clone(), (20, 4 + 22 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60))))
-                .map_err(|e| plot_err(&e))?;
-        }
+        draw_notes(&notes, &self.notes, WIDTH, sizes).map_err(|e| plot_err(&e))?;
         root.present().map_err(|e| plot_err(&e))?;
         Ok(())
     }

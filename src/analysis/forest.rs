@@ -9,6 +9,7 @@ use std::path::Path;
 
 use super::figure::decimals;
 use super::stats::Difference;
+use super::text::{draw_wrapped, wrap, Sizes};
 
 /// One row: what is compared (`top`, `label` on the left), the verdict or finding (`right`, in
 /// `colour`, and `right_sub` under it), and the numbers.
@@ -24,32 +25,39 @@ pub struct ForestRow {
 }
 
 const WIDTH: u32 = 1000;
-const ROW: u32 = 74;
-const HEAD: u32 = 70;
-const LEFT: u32 = 390;
-const RIGHT: u32 = 210;
-/// 18 px: 8 pt and more when the figure is printed 6.5 in wide.
-const FONT: u32 = 18;
+const LEFT: u32 = 400;
+const RIGHT: u32 = 200;
 
 /// Draw `rows` under `title` and a `key` line saying how to read them.
 pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> anyhow::Result<()> {
     let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
-    let root = SVGBackend::new(path, (WIDTH, HEAD + ROW * rows.len() as u32 + 20)).into_drawing_area();
+    let sizes = Sizes::for_width(WIDTH);
+    let line = sizes.line();
+    // Every row as tall as the most lines a row's words wrap to (and the axis needs).
+    let lines = |row: &ForestRow| {
+        let left = wrap(&row.top, LEFT - 24, sizes.body).len() + wrap(&row.label, LEFT - 24, sizes.body).len();
+        left.max(wrap(&row.right, RIGHT - 14, sizes.body).len() + wrap(&row.right_sub, RIGHT - 14, sizes.body).len())
+    };
+    let row_height = (rows.iter().map(lines).max().unwrap_or(2).max(3) as i32 * line + 16) as u32;
+    let key_lines = wrap(key, WIDTH - 32, sizes.body);
+    let head = (sizes.title as f64 * 1.1).ceil() as u32 + key_lines.len() as u32 * line as u32 + 24;
+    let root = SVGBackend::new(path, (WIDTH, head + row_height * rows.len() as u32 + 20)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let grey = RGBColor(60, 60, 60);
-    let text = |size: u32| ("sans-serif", size).into_font().color(&grey);
-    root.draw(&Text::new(title.to_string(), (16, 10), ("sans-serif", 24))).map_err(|e| plot_err(&e))?;
-    root.draw(&Text::new(key.to_string(), (16, 40), text(FONT - 2))).map_err(|e| plot_err(&e))?;
-    let (_, body) = root.split_vertically(HEAD);
+    let text = ("sans-serif", sizes.body).into_font().color(&grey);
+    root.draw(&Text::new(title.to_string(), (16, 10), ("sans-serif", sizes.title))).map_err(|e| plot_err(&e))?;
+    let (top, body) = root.split_vertically(head);
+    draw_wrapped(&top, key, (16, (sizes.title as f64 * 1.1).ceil() as i32 + 16), WIDTH - 32, sizes.body, text.clone()).map_err(|e| plot_err(&e))?;
     let panels = body.split_evenly((rows.len().max(1), 1));
     for (row, panel) in rows.iter().zip(panels) {
         let (label, plot) = panel.split_horizontally(LEFT);
         let (plot, verdict) = plot.split_horizontally(WIDTH - LEFT - RIGHT);
-        label.draw(&Text::new(row.top.clone(), (16, 10), text(FONT - 1))).map_err(|e| plot_err(&e))?;
-        label.draw(&Text::new(row.label.clone(), (16, 34), ("sans-serif", FONT).into_font())).map_err(|e| plot_err(&e))?;
+        let below = draw_wrapped(&label, &row.top, (16, 6), LEFT - 24, sizes.body, text.clone()).map_err(|e| plot_err(&e))?;
+        draw_wrapped(&label, &row.label, (16, below), LEFT - 24, sizes.body, ("sans-serif", sizes.body)).map_err(|e| plot_err(&e))?;
         let col = row.colour;
-        verdict.draw(&Text::new(row.right.clone(), (10, 10), ("sans-serif", FONT).into_font().color(&col))).map_err(|e| plot_err(&e))?;
-        verdict.draw(&Text::new(row.right_sub.clone(), (10, 34), text(FONT - 3))).map_err(|e| plot_err(&e))?;
+        let below = draw_wrapped(&verdict, &row.right, (10, 6), RIGHT - 14, sizes.body, ("sans-serif", sizes.body).into_font().color(&col))
+            .map_err(|e| plot_err(&e))?;
+        draw_wrapped(&verdict, &row.right_sub, (10, below), RIGHT - 14, sizes.body, text.clone()).map_err(|e| plot_err(&e))?;
         let Some(d) = row.difference else { continue };
         // This row's range: the dots, the interval, 0 and ±M.
         let margin = row.margin.filter(|m| m.is_finite());
@@ -59,17 +67,21 @@ pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> 
         let pad = if hi > lo { (hi - lo) * 0.08 } else { 0.5 * hi.abs().max(1.0) };
         let (lo, hi) = (lo - pad, hi + pad);
         let digits = decimals((hi - lo) / 4.0);
-        let mut chart =
-            ChartBuilder::on(&plot).margin_top(6).margin_right(12).x_label_area_size(26).build_cartesian_2d(lo..hi, -1.0..1.0).map_err(|e| plot_err(&e))?;
+        let mut chart = ChartBuilder::on(&plot)
+            .margin_top(6)
+            .margin_right(16)
+            .x_label_area_size(sizes.body + 10)
+            .build_cartesian_2d(lo..hi, -1.0..1.0)
+            .map_err(|e| plot_err(&e))?;
         chart
             .configure_mesh()
             .disable_y_mesh()
             .disable_y_axis()
             .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(232, 232, 232))
-            .x_labels(5)
+            .x_labels(4)
             .x_label_formatter(&|x| format!("{x:.digits$}"))
-            .label_style(("sans-serif", FONT - 3))
+            .label_style(("sans-serif", sizes.body))
             .draw()
             .map_err(|e| plot_err(&e))?;
         chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, -1.0), (0.0, 1.0)], BLACK.stroke_width(1)))).map_err(|e| plot_err(&e))?;

@@ -19,6 +19,7 @@ pub mod stats;
 mod success;
 mod success_figure;
 mod summary;
+mod text;
 mod trajectory_figure;
 
 pub use curves::{episode_curves, Curve};

@@ -13,9 +13,10 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{draw_marker, episode_chart, label_styles, legend_sample, Style};
+use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, Style};
 use super::metrics::PAIRS;
 use super::stats::{t_interval, Interval};
+use super::text::{draw_notes, draw_wrapped, notes_height, Sizes};
 
 /// A − B per planned episode in one environment.
 pub struct PairedCurve {
@@ -96,14 +97,16 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
     let episodes: Vec<i64> = curves.first().map(|c| c.episodes.clone()).unwrap_or_default();
     let (x_lo, x_hi) = (episodes.first().copied().unwrap_or(0), episodes.last().copied().unwrap_or(1));
 
-    let note_height = 24 * notes.len() as u32 + 10;
-    let root = SVGBackend::new(path, (1000, 560 + note_height)).into_drawing_area();
+    const WIDTH: u32 = 1000;
+    const LEGEND: u32 = 300;
+    let sizes = Sizes::for_width(WIDTH);
+    let root = SVGBackend::new(path, (WIDTH, 560 + notes_height(notes, WIDTH, sizes))).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let (body, below) = root.split_vertically(560);
-    let (plot, legend) = body.split_horizontally(740);
+    let (plot, legend) = body.split_horizontally(WIDTH - LEGEND);
     let caption = format!("{env}: MCTS-CEM minus each baseline, paired per seed{title_note}");
-    let mut chart =
-        episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("planned episode", "return difference (mean, 95% t interval)")).map_err(|e| plot_err(&e))?;
+    let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("planned episode", "return difference (mean, 95% t interval)"), sizes)
+        .map_err(|e| plot_err(&e))?;
     let shade = RGBColor(240, 228, 66).mix(0.25);
     let window = window(env, &episodes);
     if let Some((from, to, _)) = window {
@@ -133,27 +136,21 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
             let label = format!("{:.0}", c.intervals[k].mean);
             let y = if c.intervals[k].mean > hi { hi - pad * 0.9 } else { lo + pad * 0.3 };
             chart
-                .draw_series(std::iter::once(Text::new(label, (at(k) + 0.1, y), ("sans-serif", 15).into_font().color(&style.colour))))
+                .draw_series(std::iter::once(Text::new(label, (at(k) + 0.1, y), ("sans-serif", sizes.body).into_font().color(&style.colour))))
                 .map_err(|e| plot_err(&e))?;
         }
     }
-    for (i, (c, style)) in curves.iter().zip(&styles).enumerate() {
-        let y = 70 + 30 * i as i32;
-        for segment in legend_sample(style, (6, 46), y) {
-            legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
-        }
-        draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
+    let mut y = 70;
+    for (c, style) in curves.iter().zip(&styles) {
         let n = c.intervals.iter().map(|i| i.n).max().unwrap_or(0);
-        legend.draw(&Text::new(format!("{} − {} (n = {n})", c.a, c.b), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        y = legend_entry(&legend, style, y, (&format!("{} − {}", c.a, c.b), Some(&format!("(n = {n})"))), LEGEND, sizes).map_err(|e| plot_err(&e))?;
     }
     if let Some((_, _, what)) = window {
-        let y = 70 + 30 * curves.len() as i32;
         legend.draw(&Rectangle::new([(10, y - 8), (40, y + 8)], shade.filled())).map_err(|e| plot_err(&e))?;
-        legend.draw(&Text::new(format!("shaded: {what}"), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        draw_wrapped(&legend, &format!("shaded: {what}"), (52, y - sizes.line() / 2), LEGEND - 58, sizes.body, ("sans-serif", sizes.body))
+            .map_err(|e| plot_err(&e))?;
     }
-    for (j, note) in notes.iter().enumerate() {
-        below.draw(&Text::new(note.clone(), (20, 4 + 24 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;
-    }
+    draw_notes(&below, notes, WIDTH, sizes).map_err(|e| plot_err(&e))?;
     root.present().map_err(|e| plot_err(&e))?;
     Ok(())
 }

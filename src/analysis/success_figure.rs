@@ -10,8 +10,9 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{draw_marker, episode_chart, label_styles, legend_sample, Style};
+use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, Style};
 use super::success::ENV;
+use super::text::{draw_notes, notes_height, Sizes};
 
 /// One planned episode of one seed of one planner.
 struct Outcome {
@@ -60,17 +61,19 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
     let limit = outcomes.iter().map(|o| o.steps).fold(1.0, f64::max);
     let styles: Vec<Style> = label_styles(&names);
 
-    let note_height = 24 * notes.len() as u32 + 10;
-    let root = SVGBackend::new(path, (1000, 860 + note_height)).into_drawing_area();
+    const WIDTH: u32 = 1000;
+    const LEGEND: u32 = 260;
+    let sizes = Sizes::for_width(WIDTH);
+    let root = SVGBackend::new(path, (WIDTH, 860 + notes_height(notes, WIDTH, sizes))).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let (body, below) = root.split_vertically(860);
-    let (plots, legend) = body.split_horizontally(760);
+    let (plots, legend) = body.split_horizontally(WIDTH - LEGEND);
     let (top, bottom) = plots.split_vertically(440);
     let dodge = |k: usize| if names.len() > 1 { 0.3 * (k as f64 / (names.len() - 1) as f64 - 0.5) } else { 0.0 };
     let halves = |chart: &mut super::figure::Chart<'_, SVGBackend>, lo: f64, hi: f64| -> Result<(), String> {
         if let Some(x) = split {
             chart.draw_series(DashedLineSeries::new(vec![(x, lo), (x, hi)], 8, 5, BLACK.stroke_width(1))).map_err(|e| e.to_string())?;
-            let font = ("sans-serif", 17).into_font().color(&RGBColor(90, 90, 90));
+            let font = ("sans-serif", sizes.body).into_font().color(&RGBColor(90, 90, 90));
             chart
                 .draw_series([Text::new("early half", (x_lo + 0.1, hi), font.clone()), Text::new("late half", (x + 0.1, hi), font)])
                 .map_err(|e| e.to_string())?;
@@ -80,7 +83,8 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
 
     let (first, last) = (eps[0], eps[eps.len() - 1]);
     let caption = format!("{ENV}: success per planned episode{title_note}");
-    let mut chart = episode_chart(&top, &caption, (first, last), (-0.05, 1.12), ("", "success rate (k of n seeds, 95% Wilson)")).map_err(|e| plot_err(&e))?;
+    let mut chart =
+        episode_chart(&top, &caption, (first, last), (-0.05, 1.12), ("", "success rate (k of n seeds, 95% Wilson)"), sizes).map_err(|e| plot_err(&e))?;
     halves(&mut chart, -0.05, 1.08).map_err(|e| plot_err(&e))?;
     for (k, (name, style)) in names.iter().zip(&styles).enumerate() {
         let mut points = Vec::new();
@@ -102,7 +106,7 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
     }
 
     let desc = ("planned episode", "raw steps to the goal (× = missed)");
-    let mut chart = episode_chart(&bottom, "", (first, last), (0.0, limit * 1.1), desc).map_err(|e| plot_err(&e))?;
+    let mut chart = episode_chart(&bottom, "", (first, last), (0.0, limit * 1.1), desc, sizes).map_err(|e| plot_err(&e))?;
     halves(&mut chart, 0.0, limit * 1.1).map_err(|e| plot_err(&e))?;
     chart
         .draw_series(std::iter::once(PathElement::new(vec![(x_lo, limit), (x_hi, limit)], RGBColor(150, 150, 150).stroke_width(1))))
@@ -118,18 +122,12 @@ pub fn write_success_figure(path: &Path, results: &DataFrame, title_note: &str, 
         }
     }
 
-    for (i, (name, style)) in names.iter().zip(&styles).enumerate() {
-        let y = 70 + 30 * i as i32;
+    let mut y = 70;
+    for (name, style) in names.iter().zip(&styles) {
         let n = outcomes.iter().filter(|o| o.planner == *name && o.episode == eps[0]).count();
-        for segment in legend_sample(style, (6, 46), y) {
-            legend.draw(&PathElement::new(segment, style.colour.stroke_width(2))).map_err(|e| plot_err(&e))?;
-        }
-        draw_marker(&legend, style.marker, (25, y), style.colour).map_err(|e| plot_err(&e))?;
-        legend.draw(&Text::new(format!("{name} (n = {n})"), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
+        y = legend_entry(&legend, style, y, (name, Some(&format!("(n = {n})"))), LEGEND, sizes).map_err(|e| plot_err(&e))?;
     }
-    for (j, note) in notes.iter().enumerate() {
-        below.draw(&Text::new(note.clone(), (20, 4 + 24 * j as i32), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;
-    }
+    draw_notes(&below, notes, WIDTH, sizes).map_err(|e| plot_err(&e))?;
     root.present().map_err(|e| plot_err(&e))?;
     Ok(true)
 }

@@ -12,6 +12,7 @@ use super::claims::{claims_markdown, TestedClaim};
 use super::metrics::{Comparison, PlannerRow};
 use super::provenance::TrialRecord;
 use super::success::SuccessRow;
+use super::text::{draw_notes, draw_wrapped, min_size, notes_height, wrap, Sizes};
 
 /// Distinct values, in first-seen order, joined.
 fn distinct(values: impl Iterator<Item = String>) -> String {
@@ -233,47 +234,60 @@ impl Summary<'_> {
         out
     }
 
-    /// The main table drawn as an SVG (plotters), with the "Produced by" line under it.
+    /// The main table drawn as an SVG (plotters), with the "Produced by" line under it: one block
+    /// per metric (env, planner, seeds, the metric, its interval), stacked, so that the table fits
+    /// a page's width with its text at 8 pt.
     pub fn write_svg(&self, path: &Path) -> anyhow::Result<()> {
         let (header, table) = main_table(self.rows);
         let widths: Vec<usize> =
             (0..header.len()).map(|c| table.iter().map(|r| r[c].chars().count()).chain([header[c].chars().count()]).max().unwrap_or(1)).collect();
-        let char_w = 8;
-        let row_h = 24;
-        let note = produced_by(self.provenance);
-        let width = (widths.iter().map(|w| w * char_w + 16).sum::<usize>()).max(note.chars().count() * 7) + 32;
-        let height = (table.len() + 1) * row_h + 88;
+        let blocks: Vec<Vec<usize>> = (3..header.len()).step_by(2).map(|m| vec![0, 1, 2, m, m + 1]).collect();
+        // Monospace glyphs are 0.6 of the font's px size; the size follows the width it needs.
+        const GAP: usize = 2;
+        let chars = blocks.iter().map(|b| b.iter().map(|&c| widths[c] + GAP).sum::<usize>()).max().unwrap_or(40);
+        let (mut width, mut size) = (1000u32, min_size(1000));
+        for _ in 0..3 {
+            let char_w = 0.6 * size as f64 / 1.24;
+            width = width.max((chars as f64 * char_w).ceil() as u32 + 48);
+            size = min_size(width);
+        }
+        let char_w = 0.6 * size as f64 / 1.24;
+        let sizes = Sizes::for_width(width);
+        let row_h = sizes.line() + 6;
+        let note = vec![produced_by(self.provenance)];
+        let title = format!("{}: returns per environment and planner (mean ± std over seeds, 95% t CI)", self.manifest);
+        let title_lines = wrap(&title, width - 32, size).len() as i32;
+        let block_h = (table.len() as i32 + 1) * row_h + 16;
+        let top = title_lines * sizes.line() + 24;
+        let height = top + block_h * blocks.len() as i32 + notes_height(&note, width, sizes) as i32;
         let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", path.display());
-        let root = SVGBackend::new(path, (width as u32, height as u32)).into_drawing_area();
+        let root = SVGBackend::new(path, (width, height as u32)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let font = |bold: bool| {
-            let f = ("monospace", 14).into_font();
+            let f = ("monospace", size).into_font();
             if bold {
                 f.style(FontStyle::Bold).color(&BLACK)
             } else {
                 f.color(&BLACK)
             }
         };
-        root.draw(&Text::new(
-            format!("{}: returns per environment and planner (mean ± std over seeds, 95% t CI)", self.manifest),
-            (16, 12),
-            ("sans-serif", 16).into_font().color(&BLACK),
-        ))
-        .map_err(|e| err(&e))?;
-        let top = 40;
-        for (r, line) in std::iter::once(&header).chain(&table).enumerate() {
-            let y = (top + r * row_h) as i32;
-            if r % 2 == 1 {
-                root.draw(&Rectangle::new([(16, y - 4), (width as i32 - 16, y + row_h as i32 - 4)], RGBColor(240, 240, 240).filled())).map_err(|e| err(&e))?;
-            }
-            let mut x = 24;
-            for (c, cell) in line.iter().enumerate() {
-                root.draw(&Text::new(cell.clone(), (x as i32, y), font(r == 0))).map_err(|e| err(&e))?;
-                x += widths[c] * char_w + 16;
+        draw_wrapped(&root, &title, (16, 12), width - 32, size, ("sans-serif", size).into_font().color(&BLACK)).map_err(|e| err(&e))?;
+        for (b, columns) in blocks.iter().enumerate() {
+            let y0 = top + b as i32 * block_h;
+            for (r, line) in std::iter::once(&header).chain(&table).enumerate() {
+                let y = y0 + r as i32 * row_h;
+                if r % 2 == 1 {
+                    root.draw(&Rectangle::new([(16, y - 3), (width as i32 - 16, y + row_h - 3)], RGBColor(240, 240, 240).filled())).map_err(|e| err(&e))?;
+                }
+                let mut x = 24.0;
+                for &c in columns {
+                    root.draw(&Text::new(line[c].clone(), (x as i32, y), font(r == 0))).map_err(|e| err(&e))?;
+                    x += (widths[c] + GAP) as f64 * char_w;
+                }
             }
         }
-        let y = (top + (table.len() + 1) * row_h + 8) as i32;
-        root.draw(&Text::new(note, (16, y), ("sans-serif", 12).into_font().color(&RGBColor(80, 80, 80)))).map_err(|e| err(&e))?;
+        let (_, below) = root.split_vertically(top + block_h * blocks.len() as i32);
+        draw_notes(&below, &note, width, sizes).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
         Ok(())
     }

@@ -10,7 +10,8 @@ use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use super::figure::{decimals, draw_line, label_styles, legend_sample, split_label};
+use super::figure::{decimals, draw_line, label_styles, legend_entry, split_label};
+use super::text::{draw_notes, draw_wrapped, notes_height, Sizes};
 
 /// How an environment's trajectory is drawn: the state column and its axis label, reference
 /// lines (the goal, upright, whole turns), and the action bound (every built-in environment's
@@ -151,19 +152,25 @@ fn draw(path: &Path, title: &str, drawn: &Drawn, episodes: &[Episode], budget: &
     let (a_lo, a_hi) = (bounds.iter().copied().fold(a_lo, f64::min), a_hi);
     let action_axis = if one_dimensional { "action (the planner's, unclipped; bounds dashed)" } else { "max |action_i| (unclipped; bound dashed)" };
 
-    let root = SVGBackend::new(path, (1000, 720)).into_drawing_area();
+    const WIDTH: u32 = 1000;
+    const LEGEND: u32 = 290;
+    let sizes = Sizes::for_width(WIDTH);
+    let budget = vec![budget.to_string()];
+    // The title wrapped above the panels, the budget beneath.
+    let title_lines = super::text::wrap(title, WIDTH - 40, sizes.title).len() as u32;
+    let header = title_lines * (sizes.title as f64 * 1.05).ceil() as u32 + 16;
+    let root = SVGBackend::new(path, (WIDTH, header + 720 + notes_height(&budget, WIDTH, sizes))).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
-    let (body, notes) = root.split_vertically(690);
-    let (plots, legend) = body.split_horizontally(700);
+    let (top, rest) = root.split_vertically(header);
+    draw_wrapped(&top, title, (20, 10), WIDTH - 40, sizes.title, ("sans-serif", sizes.title)).map_err(|e| plot_err(&e))?;
+    let (body, notes) = rest.split_vertically(720);
+    let (plots, legend) = body.split_horizontally(WIDTH - LEGEND);
     let panels = plots.split_evenly((2, 1));
     for (p, panel) in panels.iter().enumerate() {
         let (lo, hi, desc) = if p == 0 { (q_lo, q_hi, drawn.axis) } else { (a_lo, a_hi, action_axis) };
         let digits = decimals((hi - lo) / 6.0);
         let mut builder = ChartBuilder::on(panel);
-        builder.margin(12).x_label_area_size(40).y_label_area_size(84);
-        if p == 0 {
-            builder.caption(title, ("sans-serif", 20));
-        }
+        builder.margin(12).x_label_area_size(2 * sizes.body + 6).y_label_area_size(4 * sizes.body);
         let mut chart = builder.build_cartesian_2d(0.0..x_hi + 1.0, lo..hi).map_err(|e| plot_err(&e))?;
         chart
             .configure_mesh()
@@ -174,8 +181,8 @@ fn draw(path: &Path, title: &str, drawn: &Drawn, episodes: &[Episode], budget: &
             .y_desc(desc)
             .y_labels(6)
             .y_label_formatter(&|y| format!("{y:.digits$}"))
-            .label_style(("sans-serif", 17))
-            .axis_desc_style(("sans-serif", 17))
+            .label_style(("sans-serif", sizes.body))
+            .axis_desc_style(("sans-serif", sizes.body))
             .draw()
             .map_err(|e| plot_err(&e))?;
         let lines: Vec<f64> = if p == 0 { references.iter().map(|r| r.0).collect() } else { bounds.clone() };
@@ -193,21 +200,17 @@ fn draw(path: &Path, title: &str, drawn: &Drawn, episodes: &[Episode], budget: &
     }
     let mut y = 60;
     for (e, style) in episodes.iter().zip(&styles) {
-        for segment in legend_sample(style, (6, 46), y) {
-            legend.draw(&PathElement::new(segment, style.colour.stroke_width(3))).map_err(|e| plot_err(&e))?;
-        }
         let (base, variant) = split_label(&e.planner);
         let label = if variant.is_empty() { base.to_string() } else { e.planner.clone() };
         let decisions = e.steps.iter().filter(|s| s.2.is_some()).count();
-        legend.draw(&Text::new(format!("{label} ({decisions} decisions)"), (52, y - 9), ("sans-serif", 17))).map_err(|e| plot_err(&e))?;
-        y += 28;
+        y = legend_entry(&legend, style, y, (&label, Some(&format!("({decisions} decisions)"))), LEGEND, sizes).map_err(|e| plot_err(&e))?;
     }
     if let Some((_, name)) = references.iter().find(|r| !r.1.is_empty()).or(drawn.references.first()) {
         legend.draw(&PathElement::new(vec![(10, y), (18, y)], BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
         legend.draw(&PathElement::new(vec![(26, y), (34, y)], BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
-        legend.draw(&Text::new(name.to_string(), (52, y - 9), ("sans-serif", 16))).map_err(|e| plot_err(&e))?;
+        draw_wrapped(&legend, name, (52, y - sizes.line() / 2), LEGEND - 58, sizes.body, ("sans-serif", sizes.body)).map_err(|e| plot_err(&e))?;
     }
-    notes.draw(&Text::new(budget.to_string(), (20, 4), ("sans-serif", 16).into_font().color(&RGBColor(60, 60, 60)))).map_err(|e| plot_err(&e))?;
+    draw_notes(&notes, &budget, WIDTH, sizes).map_err(|e| plot_err(&e))?;
     root.present().map_err(|e| plot_err(&e))?;
     Ok(())
 }
