@@ -2,12 +2,13 @@
 //! HalfCheetah sizes, through candle (the reference) and through the planners' path
 //! (`model::inference`), and one training epoch on 5,000 transitions at each configuration's
 //! sizes, each as sustained GFLOP/s next to the best f32 matmul of the same run. FLOPs count
-//! the matmuls (2·m·n·k) only. Writes results/bench/model.json: one row per kernel × config.
+//! the matmuls (2·m·n·k) only; the machine's physical f32 peak from an FMA-throughput loop beside
+//! them. Writes results/bench/model.json: one row per kernel × config.
 
 mod common;
 
 use candle_core::{Device, Tensor};
-use common::{median_seconds, peak_gflops, randn, write_rows};
+use common::{fma_peak_gflops, median_seconds, peak_gflops, randn, write_rows};
 use mcts_cem::experiment::{epoch_flops, flops_per_eval};
 use mcts_cem::model::{train, Ensemble, EnsembleShape, LearnedModel, ModelConfig, Parameters, ReplayBuffer, Transition};
 use mcts_cem::plan::Dynamics;
@@ -36,6 +37,11 @@ fn main() {
     println!("best f32 matmul 1024³: {peak:.1} GFLOP/s");
     let mut rows = vec![serde_json::json!({"kernel": "matmul 1024³", "config": "-", "seconds": 2.0 * 1024f64.powi(3) / peak / 1e9,
         "flops": 2.0 * 1024f64.powi(3), "gflops_sustained": peak, "peak_gflops": peak, "fraction_of_peak": 1.0})];
+    if let Some((physical, vectors)) = fma_peak_gflops(rayon::current_num_threads()) {
+        println!("FMA-throughput loop ({vectors}): {physical:.1} GFLOP/s");
+        rows.push(serde_json::json!({"kernel": "fma loop", "config": "-", "vectors": vectors, "gflops_sustained": physical,
+            "peak_gflops": peak, "fraction_of_peak": physical / peak}));
+    }
     let mut row = |kernel: &str, config: &str, seconds: f64, flops: f64| {
         let gflops = flops / seconds / 1e9;
         println!("{kernel:<36} {config:<20} {:>10.2} ms {gflops:>7.1} GFLOP/s {:>5.1}% of peak", seconds * 1e3, 100.0 * gflops / peak);

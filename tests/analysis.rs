@@ -175,7 +175,10 @@ fn any_per_episode_column_is_drawn_on_request_and_an_unknown_one_is_bad_input() 
     }
     // The trajectory figure: the last planned episode of the lowest seed every planner finished.
     let trajectory = std::fs::read_to_string(report.join("tiny/pendulum-trajectory.svg")).unwrap();
-    assert!(trajectory.contains("the last planned episode of seed 1") && trajectory.contains("cem (10 decisions)"), "{trajectory}");
+    assert!(
+        trajectory.contains("the last planned episode of seed 1") && trajectory.contains("\ncem\n") && trajectory.contains("(10 decisions)"),
+        "{trajectory}"
+    );
     let bad = analyze(&["--metric", "not_a_column"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("not_a_column") && stderr(&bad).contains("\"model_error\""), "{}", stderr(&bad));

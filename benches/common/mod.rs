@@ -4,6 +4,10 @@
 
 use std::time::Instant;
 
+mod fma_peak;
+#[allow(unused_imports)] // the model bench uses it, the others do not
+pub use fma_peak::fma_peak_gflops;
+
 use mcts_cem::model::{matmul, Operand};
 use mcts_cem::rng::{standard_normal, stream};
 
@@ -61,8 +65,15 @@ pub fn peak_rss_bytes() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// Write `rows` (a JSON array) to results/bench/`name`.json.
-pub fn write_rows(name: &str, rows: Vec<serde_json::Value>) {
+/// Write `rows` (a JSON array) to results/bench/`name`.json, each with the CPU's features and
+/// the threads of the pool.
+pub fn write_rows(name: &str, mut rows: Vec<serde_json::Value>) {
+    // Every row says on which CPU and how many threads it ran, so the report never names the
+    // machine that renders it instead of the one that measured.
+    for row in &mut rows {
+        row["cpu_features"] = serde_json::json!(mcts_cem::experiment::cpu_features());
+        row["threads"] = serde_json::json!(rayon::current_num_threads());
+    }
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/bench");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.json"));

@@ -72,19 +72,29 @@ pub fn bench_report(bench: &Path, results: &Path, manifests: &[PathBuf], threads
     let rows = plan.as_array().context("plan.json: expected an array of rows")?;
     let kernels = model.as_array().context("model.json: expected an array of rows")?;
     let peak = rows.iter().filter_map(|r| num(r, "peak_gflops")).fold(0.0, f64::max);
+    let physical = kernels.iter().find(|k| text(k, "kernel") == "fma loop");
     let pct = |x: f64| format!("{:.0}%", 100.0 * x);
+    // The machine that measured (its rows say; older rows did not, then the one rendering).
+    let features = rows
+        .first()
+        .and_then(|r| r.get("cpu_features"))
+        .and_then(Value::as_array)
+        .map_or_else(|| crate::experiment::cpu_features().join(", "), |f| f.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(", "));
 
     let mut md = String::new();
     writeln!(md, "# Benchmarks\n")?;
     writeln!(
         md,
-        "Written by `make bench` from `results/bench/*.json` on this machine ({} cores, features: {}). \
-         Peak: the best f32 1024³ matmul of the same run, **{peak:.1} GFLOP/s** (the gemm kernel candle and the planners call). \
+        "Written by `make bench` from `results/bench/*.json`, measured on a machine with {} threads and the features {features}. \
+         Peak: the best f32 1024³ matmul of the same run, **{peak:.1} GFLOP/s** (the gemm kernel candle and the planners call){}. \
          FLOPs count the matmuls of the ensemble and the reward model on every member evaluation. \
          \"Before\": the first bench run of the speed work (`results/bench/*-before.json`, candle forward and autograd). \
          Figures are single runs on a shared machine: ±10–20%.\n",
-        std::thread::available_parallelism().map_or(1, |n| n.get()),
-        crate::experiment::cpu_features().join(", ")
+        rows.first().and_then(|r| r.get("threads")).and_then(Value::as_u64).unwrap_or(std::thread::available_parallelism().map_or(1, |n| n.get()) as u64),
+        physical.and_then(|k| num(k, "gflops_sustained")).map_or(String::new(), |g| format!(
+            "; the machine's physical f32 peak, from an FMA-throughput loop on every thread ({} vectors), **{g:.1} GFLOP/s**",
+            text(physical.unwrap(), "vectors")
+        )),
     )?;
 
     writeln!(md, "## Planning: one decision\n")?;
@@ -120,7 +130,7 @@ pub fn bench_report(bench: &Path, results: &Path, manifests: &[PathBuf], threads
     writeln!(md, "## Model kernels\n")?;
     writeln!(md, "| kernel | config | seconds | GFLOP/s | of peak | before |")?;
     writeln!(md, "|---|---|---:|---:|---:|---|")?;
-    for k in kernels.iter().filter(|k| text(k, "config") != "-") {
+    for k in kernels.iter().filter(|k| text(k, "config") != "-" && num(k, "seconds").is_some()) {
         let (kernel, config) = (text(k, "kernel"), text(k, "config"));
         let before = match (kernel, config) {
             ("ensemble step (planners' path)", "sparse-mountain-car") => before_kernel(&model_before, "Mountain Car"),
@@ -141,6 +151,7 @@ pub fn bench_report(bench: &Path, results: &Path, manifests: &[PathBuf], threads
     }
 
     targets(&mut md, rows, kernels, peak)?;
+    super::peer_sitting::sitting(&mut md, &bench.join("sitting"))?;
 
     writeln!(md, "\n## Projected wall time of the paper manifests\n")?;
     let rates = Rates::load(bench)?;
@@ -204,6 +215,21 @@ fn targets(md: &mut String, rows: &[Value], kernels: &[Value], peak: f64) -> any
             flops / (target * peak * 1e9),
             if frac >= target { "yes" } else { "no" }
         )?;
+    }
+    if let Some(r) = plan("halfcheetah", "cem") {
+        let gflops = num(r, "gflops_sustained").unwrap_or(0.0);
+        let physical = kernels.iter().find(|k| text(k, "kernel") == "fma loop").and_then(|k| num(k, "gflops_sustained"));
+        for (of, reference) in [("the physical f32 peak (FMA loop)", physical), ("the same run's best matmul", Some(peak))] {
+            if let Some(reference) = reference {
+                let frac = gflops / reference;
+                writeln!(
+                    md,
+                    "| CEM decision, halfcheetah: ≥ 65% of {of} | 65% | {gflops:.1} of {reference:.1} GFLOP/s = {} | {} |",
+                    pct(frac),
+                    if frac >= 0.65 { "yes" } else { "no" }
+                )?;
+            }
+        }
     }
     for config in ["pendulum", "sparse-mountain-car", "halfcheetah"] {
         if let (Some(cem), Some(tree)) = (plan(config, "cem"), plan(config, "mcts-cem")) {

@@ -10,6 +10,7 @@ pub mod estimate;
 mod explain;
 pub mod manifest;
 mod merge;
+mod peer_sitting;
 mod provenance;
 pub mod records;
 mod runner;
