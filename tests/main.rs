@@ -3,6 +3,7 @@
 mod common;
 
 mod analysis;
+mod colored_noise_oracle;
 mod committed;
 mod determinism;
 mod docs;
@@ -16,6 +17,7 @@ mod half_cheetah_oracle;
 mod info_gain_oracle;
 mod manifest_validation;
 mod matmul;
+mod memory;
 mod model;
 mod mountain_car_oracle;
 mod pendulum_oracle;

@@ -393,6 +393,12 @@ fn explain_command(args: ExplainArgs) -> anyhow::Result<i32> {
     if explained.matches {
         println!("reproduced: the re-run decision's action {:?} equals the recorded one, bit for bit", explained.action);
         Ok(0)
+    } else if let Some(earlier) = &explained.earlier_mismatch {
+        eprintln!(
+            "error: not reproduced: replaying the episode to this decision, decision {} chose {:?}, the trial recorded {:?}",
+            earlier.step, earlier.action, earlier.recorded
+        );
+        Ok(1)
     } else {
         eprintln!("error: not reproduced: the re-run decision chose {:?}, the trial recorded {:?}", explained.action, explained.recorded);
         Ok(1)

@@ -65,6 +65,8 @@ pub fn run_episode(
     let (mut ret, mut plan_seconds) = (0.0, 0.0);
     let mut stats = Vec::new();
     let mut trajectory = Vec::new();
+    // What the planner carries between this episode's decisions (none at its start).
+    let mut memory = None;
     let terminated = loop {
         crate::faults::await_signal_before_decision();
         if crate::interrupt::requested() {
@@ -72,7 +74,10 @@ pub fn run_episode(
         }
         let started = Instant::now();
         let step_index = stats.len();
-        let decision = planner.plan(&obs, model, &mut streams(step_index)).map_err(|source| EpisodeError::Decision { step: step_index, source })?;
+        let (decision, next) = planner
+            .plan_with_memory(&obs, model, &mut streams(step_index), memory.take())
+            .map_err(|source| EpisodeError::Decision { step: step_index, source })?;
+        memory = next;
         plan_seconds += started.elapsed().as_secs_f64();
         stats.push(decision.stats);
         let state = env.state();

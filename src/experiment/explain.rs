@@ -2,7 +2,8 @@
 //! before the episode is rebuilt from the trial's trajectory file, the model retrained from it
 //! with the episode's own streams (deterministic), and the planner run on the recorded
 //! observation with the decision's own streams — so the action must come out equal, bit for bit,
-//! to the recorded one (a reproducibility check). What the planner computed on the way (the CEM
+//! to the recorded one (a reproducibility check). A planner with memory (iCEM's warm start) has
+//! the episode's earlier decisions replayed first, each action checked, their memory carried. What the planner computed on the way (the CEM
 //! iterations, the search tree) comes back as JSON, which `analysis::explain_figure` draws.
 
 use std::path::{Path, PathBuf};
@@ -23,6 +24,16 @@ pub struct Explained {
     pub matches: bool,
     pub recorded: Vec<f64>,
     pub action: Vec<f64>,
+    /// For a planner with memory: the first of the episode's earlier decisions whose replay
+    /// did not give its recorded action (then `matches` is false).
+    pub earlier_mismatch: Option<EarlierMismatch>,
+}
+
+/// An earlier decision of the episode, replayed, that chose another action than recorded.
+pub struct EarlierMismatch {
+    pub step: usize,
+    pub action: Vec<f64>,
+    pub recorded: Vec<f64>,
 }
 
 /// Re-run decision `step` of planned episode `episode` of the trial whose provenance is
@@ -54,13 +65,31 @@ pub fn explain(seed_json: &Path, episode: usize, step: usize) -> Result<Explaine
     let bounds = env.action_bounds().clone();
     let planner = trial.planner.build(&bounds);
     let true_reward = trial.env.true_reward();
-    let mut streams = EpisodeStreams::decision(&trial, Phase::Plan, episode, step);
-    let decision = planning_model(&trial, &model, &true_reward, |m| planner.plan(&row.obs, Some(m), &mut streams))
-        .map_err(|e| bad(seed_json, format!("episode {episode}, decision {step}: {e}")))?;
+    // A planner with memory: decisions 0 … step − 1 replayed first from the recorded
+    // observations, each action checked bit for bit, their memory carried to the decision.
+    let same = |a: &[f64], b: &[f64]| a.iter().map(|x| x.to_bits()).eq(b.iter().map(|x| x.to_bits()));
+    let (decision, earlier_mismatch) = planning_model(&trial, &model, &true_reward, |m| {
+        let (mut memory, mut mismatch) = (None, None);
+        let first = if planner.remembers() { 0 } else { step };
+        for (i, earlier) in recorded.steps.iter().enumerate().take(step + 1).skip(first) {
+            let mut streams = EpisodeStreams::decision(&trial, Phase::Plan, episode, i);
+            let (decision, next) = planner.plan_with_memory(&earlier.obs, Some(m), &mut streams, memory.take()).map_err(|e| format!("decision {i}: {e}"))?;
+            if i == step {
+                return Ok((decision, mismatch));
+            }
+            let recorded = earlier.action.clone().unwrap_or_default();
+            if mismatch.is_none() && !same(&decision.action, &recorded) {
+                mismatch = Some(EarlierMismatch { step: i, action: decision.action.clone(), recorded });
+            }
+            memory = next;
+        }
+        unreachable!("the loop returns at decision {step}")
+    })
+    .map_err(|e: String| bad(seed_json, format!("episode {episode}, decision {step}: {e}")))?;
     let recorded_action = row.action.clone().expect("filtered above");
-    let matches = decision.action.iter().map(|x| x.to_bits()).eq(recorded_action.iter().map(|x| x.to_bits()));
+    let matches = earlier_mismatch.is_none() && same(&decision.action, &recorded_action);
     let json = describe(&decision, &trial.id(), trial.planner.kind(), episode, step, &row.obs, &recorded_action, matches, &bounds.low, &bounds.high);
-    Ok(Explained { json, matches, recorded: recorded_action, action: decision.action })
+    Ok(Explained { json, matches, recorded: recorded_action, action: decision.action, earlier_mismatch })
 }
 
 /// `seed-<k>.json` → `trajectory-<k>.csv` beside it.

@@ -25,7 +25,7 @@ pub use checkpoint::{CodeChange, TrialState};
 pub use episode::{run_episode, EpisodeOutcome};
 pub use error::{CheckpointError, EpisodeError, TrajectoryError, TrialError};
 pub use estimate::{epoch_flops, flops_per_eval, Rates};
-pub use explain::{explain, Explained};
+pub use explain::{explain, EarlierMismatch, Explained};
 pub use manifest::Manifest;
 pub use merge::merge;
 pub use provenance::{cpu_features, kernels, Machine, Provenance, TrialStatusTag};

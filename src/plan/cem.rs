@@ -195,10 +195,10 @@ impl SequenceGaussian {
 }
 
 /// Per candidate: the return Σ_t r_t + λ·EV_t, and its parts Σ_t r_t and Σ_t EV_t.
-struct Scores {
-    returns: Vec<f64>,
-    rewards: Vec<f64>,
-    gains: Vec<f64>,
+pub(super) struct Scores {
+    pub returns: Vec<f64>,
+    pub rewards: Vec<f64>,
+    pub gains: Vec<f64>,
 }
 
 /// Fit the sequence Gaussian from `obs` (seed paper §4.1.1). Candidates come from
@@ -258,7 +258,7 @@ pub fn fit(config: &CemConfig, model: &dyn Dynamics, obs: &[f64], bounds: &Actio
 
 /// Tschantz's rollout: per candidate Σ_t mean_m r(s_t, a_t) + λ·EV_t, with EV_t measured on the
 /// members' predicted state changes at step t (seed Eq. 18; docs/design.md §2).
-fn rollout(
+pub(super) fn rollout(
     config: &CemConfig,
     model: &dyn Dynamics,
     obs: &[f64],

@@ -1,7 +1,7 @@
 //! The `cem` planner (Tschantz et al. 2020's planner, the paper's baseline): a CEM fit per
 //! decision (reward + λ·EV), the first action of its mean.
 
-use super::cem::{fit as cem_fit, CemConfig};
+use super::cem::{fit as cem_fit, CemConfig, CemFit};
 use super::dynamics::Dynamics;
 use super::error::PlanError;
 use super::registry::{PlannerSettings, Planners};
@@ -49,21 +49,23 @@ impl Planner for CemPlanner {
     fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
         let model = model.ok_or(PlanError::NeedsModel("cem"))?;
         let fit = cem_fit(&self.config, model, obs, &self.bounds, streams)?;
-        let informed = self.config.lambda > 0.0;
         let action = fit.gaussian.mean[..self.bounds.dim()].to_vec();
-        Ok(Decision {
-            action,
-            stats: DecisionStats {
-                predicted_return: Some(fit.predicted_return),
-                predicted_reward: Some(fit.predicted_reward),
-                predicted_ev: informed.then_some(fit.predicted_ev),
-                info_gain: informed.then_some(fit.info_gain),
-                sigma0: Some(fit.gaussian.first_step_std()),
-                model_evals: fit.model_evals,
-                nan_returns: fit.nan_returns,
-                ..DecisionStats::default()
-            },
-            explanation: Explanation { cem: Some(fit), search: None },
-        })
+        Ok(Decision { action, stats: fit_stats(&fit, self.config.lambda), explanation: Explanation { cem: Some(fit), search: None } })
+    }
+}
+
+/// A CEM-family fit's statistics for the decision's record (iCEM's too): the predicted return
+/// and its parts, the information gain where λ > 0, σ₀, the model evaluations and NaN returns.
+pub(super) fn fit_stats(fit: &CemFit, lambda: f64) -> DecisionStats {
+    let informed = lambda > 0.0;
+    DecisionStats {
+        predicted_return: Some(fit.predicted_return),
+        predicted_reward: Some(fit.predicted_reward),
+        predicted_ev: informed.then_some(fit.predicted_ev),
+        info_gain: informed.then_some(fit.info_gain),
+        sigma0: Some(fit.gaussian.first_step_std()),
+        model_evals: fit.model_evals,
+        nan_returns: fit.nan_returns,
+        ..DecisionStats::default()
     }
 }

@@ -1,17 +1,20 @@
 //! The `mcts-cem` planner, the paper's method: the root Gaussian fitted by CEM (reward + λ·EV),
-//! kept fixed, and the tree search drawing child and rollout actions from its marginals.
+//! kept fixed, and the tree search drawing child and rollout actions from its marginals. With
+//! `root_fit = "icem"` the root fit is iCEM's (MCTS-iCEM, a baseline beyond the paper: the
+//! warm start carried between decisions, everything else Algorithm 1).
 
 use super::error::PlanError;
 use serde::{Deserialize, Serialize};
 
 use super::action_source::Marginals;
-use super::cem::{fit, CemConfig};
+use super::cem::{fit, ActionClip, CemConfig};
 use super::dynamics::Dynamics;
+use super::icem::{fit as icem_fit, IcemConfig, IcemMemory, IcemSettings};
 use super::registry::{PlannerSettings, Planners};
 use super::search::{search, tree_stats, SearchSpec};
 use super::streams::DecisionStreams;
 use super::tree_config::TreeConfig;
-use super::{Decision, DecisionStats, Explanation, Planner};
+use super::{Decision, DecisionStats, Explanation, Memory, Planner};
 use crate::env::ActionBounds;
 use crate::model::ModelConfig;
 use crate::registry::{Settings, Typed};
@@ -28,11 +31,49 @@ pub struct MctsCemConfig {
     pub cem: CemConfig,
     #[serde(default)]
     pub tree: TreeConfig,
+    /// Which fit gives the tree its root Gaussian: `"cem"` (the paper's) or `"icem"` (iCEM with
+    /// `[planners.cem]`'s sizes and objective and `[planners.icem]`'s settings; its samples and
+    /// the tree's actions clipped to the bounds). Left out of the configuration hash at `"cem"`.
+    #[serde(default, skip_serializing_if = "RootFit::is_cem")]
+    pub root_fit: RootFit,
+    /// iCEM's settings, with `root_fit = "icem"` only (its defaults when left out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub icem: Option<IcemSettings>,
+}
+
+/// The optimiser of MCTS-CEM's root Gaussian.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RootFit {
+    /// Tschantz's CEM, the paper's.
+    #[default]
+    Cem,
+    /// iCEM (Pinneri et al. 2020; `plan/icem.rs`).
+    Icem,
+}
+
+impl RootFit {
+    fn is_cem(&self) -> bool {
+        *self == RootFit::Cem
+    }
+}
+
+impl MctsCemConfig {
+    /// The iCEM fit of the root, where `root_fit = "icem"`.
+    fn icem(&self) -> Option<IcemConfig> {
+        (self.root_fit == RootFit::Icem).then(|| IcemConfig { cem: self.cem.clone(), icem: self.icem.clone().unwrap_or_default() })
+    }
 }
 
 impl Settings for MctsCemConfig {
     fn validate(&self) -> Result<(), SettingError> {
         self.cem.validate().map_err(|e| SettingError::new(format!("cem.{}", e.key), e.message))?;
+        if self.icem.is_some() && self.root_fit != RootFit::Icem {
+            return Err(SettingError::new("icem", "applies only with `root_fit = \"icem\"`".to_string()));
+        }
+        if let Some(icem) = self.icem() {
+            icem.validate()?;
+        }
         self.tree.validate()
     }
 }
@@ -45,7 +86,8 @@ impl PlannerSettings for MctsCemConfig {
         Box::new(MctsCemPlanner::new(self.clone(), bounds.clone()))
     }
     fn decision_flops(&self, members: usize, flops_per_eval: f64) -> Vec<(&'static str, f64)> {
-        vec![("cem", self.cem.flops(members, flops_per_eval)), ("tree", self.tree.flops(self.cem.horizon, members, flops_per_eval))]
+        let root = self.icem().map_or_else(|| self.cem.flops(members, flops_per_eval), |icem| icem.flops(members, flops_per_eval));
+        vec![("cem", root), ("tree", self.tree.flops(self.cem.horizon, members, flops_per_eval))]
     }
 }
 
@@ -67,12 +109,34 @@ pub const OFF_MEAN: f64 = 0.1;
 impl Planner for MctsCemPlanner {
     /// Fit the root Gaussian with CEM (reward + λ·EV), keep it fixed, search with its marginals.
     fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError> {
+        self.plan_with_memory(obs, model, streams, None).map(|(decision, _)| decision)
+    }
+
+    /// With `root_fit = "icem"`, the root fit's warm start.
+    fn remembers(&self) -> bool {
+        self.config.root_fit == RootFit::Icem
+    }
+
+    fn plan_with_memory(
+        &self,
+        obs: &[f64],
+        model: Option<&dyn Dynamics>,
+        streams: &mut DecisionStreams,
+        memory: Option<Memory>,
+    ) -> Result<(Decision, Option<Memory>), PlanError> {
         let model = model.ok_or(PlanError::NeedsModel("mcts-cem"))?;
         let (cem, tree) = (&self.config.cem, &self.config.tree);
         let dim = self.bounds.dim();
-        let root = fit(cem, model, obs, &self.bounds, streams)?;
+        let (root, clip, memory) = match self.config.icem() {
+            None => (fit(cem, model, obs, &self.bounds, streams)?, cem.action_clip, None),
+            Some(icem) => {
+                let previous = memory.and_then(|m| m.downcast::<IcemMemory>().ok());
+                let out = icem_fit(&icem, model, obs, &self.bounds, streams, previous.as_deref())?;
+                (out.fit, ActionClip::Bounds, Some(Box::new(out.memory) as Memory))
+            }
+        };
         let tree_ig = tree.tree_info_gain.then_some((cem.lambda, cem));
-        let source = Marginals { gaussian: root.gaussian.clone(), clip: cem.action_clip, bounds: self.bounds.clone() };
+        let source = Marginals { gaussian: root.gaussian.clone(), clip, bounds: self.bounds.clone() };
         let rollout_ig = tree.rollout_info_gain.then_some((cem.lambda, cem));
         let spec = SearchSpec { config: tree, horizon: cem.horizon, model, source: &source, tree_info_gain: tree_ig, rollout_info_gain: rollout_ig };
         let result = search(&spec, obs, dim, streams)?;
@@ -88,7 +152,7 @@ impl Planner for MctsCemPlanner {
             off_mean: Some(distance > OFF_MEAN),
             ..tree_stats(&result, root.model_evals, &self.bounds, tree.tree_info_gain || tree.rollout_info_gain)
         };
-        Ok(Decision { action, stats, explanation: Explanation { cem: Some(root), search: Some(result) } })
+        Ok((Decision { action, stats, explanation: Explanation { cem: Some(root), search: Some(result) } }, memory))
     }
 }
 
@@ -127,7 +191,7 @@ mod tests {
     fn mcts_cem(lambda: f64) -> MctsCemPlanner {
         let cem = CemConfig { horizon: 3, iterations: 3, candidates: 40, top_k: 8, lambda, use_mean: false, ..CemConfig::default() };
         let tree = TreeConfig { simulations: 30, children: 3, max_depth: 2, ..TreeConfig::default() };
-        MctsCemPlanner::new(MctsCemConfig { cem, tree }, ActionBounds { low: vec![-1.0], high: vec![1.0] })
+        MctsCemPlanner::new(MctsCemConfig { cem, tree, root_fit: RootFit::Cem, icem: None }, ActionBounds { low: vec![-1.0], high: vec![1.0] })
     }
 
     #[test]
@@ -196,5 +260,34 @@ mod tests {
         assert!(s.sigma0.unwrap() > 0.0 && s.child_action_std.unwrap() > 0.0 && s.child_q_std.unwrap() >= 0.0, "{s:?}");
         assert_eq!(s.predicted_reward, s.predicted_return, "no EV in the tree without tree_info_gain");
         assert_eq!(s.predicted_ev, None);
+    }
+
+    #[test]
+    fn with_an_icem_root_fit_the_tree_draws_from_icems_gaussian_and_the_warm_start_is_carried() {
+        let model = FixedDeltas { var: 0.01 };
+        let mut planner = mcts_cem(0.0);
+        assert!(!planner.remembers());
+        let default = serde_json::to_value(&planner.config).unwrap();
+        assert!(default.get("root_fit").is_none() && default.get("icem").is_none(), "left out at the paper's root fit: {default}");
+        planner.config.root_fit = RootFit::Icem;
+        planner.config.cem.top_k = 5;
+        assert!(planner.remembers());
+        let streams = || DecisionStreams::new(&["mcts-icem"]);
+        let (first, memory) = planner.plan_with_memory(&[0.5], Some(&model), &mut streams(), None).unwrap();
+        let memory = memory.expect("iCEM's warm start");
+        let kept = memory.downcast_ref::<IcemMemory>().unwrap().clone();
+        let gaussian = &first.explanation.cem.as_ref().unwrap().gaussian;
+        assert_eq!(&kept.mean[..2], &gaussian.mean[1..], "the memory is iCEM's shifted mean");
+        let tree = &first.explanation.search.as_ref().unwrap().tree;
+        assert!((1..tree.len()).all(|i| tree.action(NodeId(i as u32))[0].abs() <= 1.0), "the tree's actions clipped, as iCEM's samples");
+        let (second, _) = planner.plan_with_memory(&[0.5], Some(&model), &mut streams(), Some(memory)).unwrap();
+        let cold = planner.plan(&[0.5], Some(&model), &mut streams()).unwrap();
+        assert_eq!(cold.action, first.action, "`plan` is the episode's first decision");
+        assert_ne!(second.explanation.cem.unwrap().gaussian, first.explanation.cem.unwrap().gaussian, "the warm start changes the fit");
+        let json = serde_json::to_value(&planner.config).unwrap();
+        assert_eq!(json["root_fit"], "icem");
+        planner.config.root_fit = RootFit::Cem;
+        planner.config.icem = Some(IcemSettings::default());
+        assert_eq!(Settings::validate(&planner.config).unwrap_err().key, "icem", "iCEM's settings without its root fit");
     }
 }

@@ -7,25 +7,32 @@
 mod action_source;
 mod cem;
 mod cem_planner;
+mod colored_noise;
 mod dynamics;
 mod error;
+mod icem;
 pub mod info_gain;
 mod mcts_cem;
 mod mcts_random;
+mod mppi;
 mod random;
 mod registry;
 mod search;
 mod streams;
 mod tree;
 mod tree_config;
+mod warm_start;
 
 pub use action_source::{ActionSource, Marginals, Uniform};
 pub use cem::{fit as cem_fit, ActionClip, CemConfig, CemFit, CemIteration, SequenceGaussian};
 pub use cem_planner::CemPlanner;
+pub use colored_noise::ColoredNoise;
 pub use dynamics::{next_states, Dynamics, RewardOnNextState, WithTrueReward};
 pub use error::PlanError;
-pub use mcts_cem::{MctsCemConfig, MctsCemPlanner, OFF_MEAN};
+pub use icem::{fit as icem_fit, IcemConfig, IcemFit, IcemMemory, IcemSettings};
+pub use mcts_cem::{MctsCemConfig, MctsCemPlanner, RootFit, OFF_MEAN};
 pub use mcts_random::{MctsRandomConfig, MctsRandomPlanner};
+pub use mppi::{fit as mppi_fit, MppiConfig, MppiMemory};
 pub use random::{RandomConfig, RandomPlanner};
 pub use registry::{PlannerConfig, PlannerSettings, Planners, BUILT_IN};
 pub use search::{search, SearchResult, SearchSpec};
@@ -83,9 +90,37 @@ pub struct Explanation {
     pub search: Option<SearchResult>,
 }
 
+/// What a planner carries from one decision to the next within an episode (iCEM's shifted mean
+/// and kept elites): opaque to the runner, which hands it back to the next decision. There is
+/// none at an episode's start, so a checkpoint (taken between episodes) never holds any, and a
+/// decision re-runs exactly from its episode's start (`mcts-cem explain` replays decisions 0 … S).
+pub type Memory = Box<dyn std::any::Any + Send>;
+
 /// A planner is stateless between decisions (`&self`): a decision is a function of the
-/// observation, the model and its streams, so any one decision can be re-run alone.
+/// observation, the model, its streams and — for a planner that [`remembers`](Planner::remembers)
+/// — the [`Memory`] of the episode's earlier decisions.
 pub trait Planner: Send + Sync {
-    /// Choose an action for `obs`. Model-based planners fail without a `model`.
+    /// Choose an action for `obs` (as the first decision of an episode, for a planner with
+    /// memory). Model-based planners fail without a `model`.
     fn plan(&self, obs: &[f64], model: Option<&dyn Dynamics>, streams: &mut DecisionStreams) -> Result<Decision, PlanError>;
+
+    /// Whether a decision depends on the episode's earlier ones (then the runner carries the
+    /// memory [`plan_with_memory`](Planner::plan_with_memory) returns). By default not.
+    fn remembers(&self) -> bool {
+        false
+    }
+
+    /// Choose an action for `obs` given the `memory` of this episode's earlier decisions (`None`
+    /// at its start), and return the memory for the next decision. By default: [`plan`](Planner::plan),
+    /// and no memory.
+    fn plan_with_memory(
+        &self,
+        obs: &[f64],
+        model: Option<&dyn Dynamics>,
+        streams: &mut DecisionStreams,
+        memory: Option<Memory>,
+    ) -> Result<(Decision, Option<Memory>), PlanError> {
+        let _ = memory;
+        self.plan(obs, model, streams).map(|decision| (decision, None))
+    }
 }

@@ -4,7 +4,7 @@
 
 use std::sync::RwLock;
 
-use super::{cem_planner, mcts_cem, mcts_random, random, Planner};
+use super::{cem_planner, icem, mcts_cem, mcts_random, mppi, random, Planner};
 use crate::env::ActionBounds;
 use crate::model::ModelConfig;
 use crate::registry::{Boxes, Family, Kind, Settings, Tagged};
@@ -35,7 +35,7 @@ pub trait PlannerSettings: Settings {
 pub struct Planners;
 
 /// The planners this crate ships, in the order messages list them.
-pub static BUILT_IN: [&'static dyn Kind<Planners>; 4] = [&random::KIND, &cem_planner::KIND, &mcts_random::KIND, &mcts_cem::KIND];
+pub static BUILT_IN: [&'static dyn Kind<Planners>; 6] = [&random::KIND, &cem_planner::KIND, &mcts_random::KIND, &mcts_cem::KIND, &icem::KIND, &mppi::KIND];
 
 static EXTRA: RwLock<Vec<&'static dyn Kind<Planners>>> = RwLock::new(Vec::new());
 
