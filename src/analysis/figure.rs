@@ -159,6 +159,29 @@ pub fn legend_entry<DB: DrawingBackend>(
     Ok(after + sizes.line() / 2 + 8)
 }
 
+/// Where values beyond a figure's range are written at its edge: one label per edge within
+/// `spacing` episodes, so the labels of neighbouring episodes and planners never pile up.
+pub struct EdgeLabels {
+    taken: Vec<(bool, f64)>,
+    spacing: f64,
+}
+
+impl EdgeLabels {
+    /// Labels about 60 px wide on a plot `plot_px` wide showing `episodes` episodes.
+    pub fn new(episodes: f64, plot_px: f64) -> Self {
+        EdgeLabels { taken: Vec::new(), spacing: (episodes * 60.0 / plot_px).max(1.0) }
+    }
+
+    /// Whether a label at episode `x` on the top (`true`) or bottom edge is free; claims it if so.
+    pub fn claim(&mut self, top: bool, x: f64) -> bool {
+        let free = self.taken.iter().all(|&(t, at)| t != top || (at - x).abs() >= self.spacing);
+        if free {
+            self.taken.push((top, x));
+        }
+        free
+    }
+}
+
 /// A legend's line sample from x = `from` to `to` at height `y`, in `style`'s dash.
 pub fn legend_sample(style: &Style, (from, to): (i32, i32), y: i32) -> Vec<Vec<(i32, i32)>> {
     match dash_pattern(style.dash) {
@@ -428,6 +451,7 @@ impl Figure<'_> {
             }
         }
         let n = curves.len() as f64;
+        let mut edge_labels = EdgeLabels::new((x_hi - x_lo + 1) as f64, (WIDTH - LEGEND - 4 * sizes.body - 32) as f64);
         for (k, (c, style)) in curves.iter().zip(&styles).enumerate() {
             let planned: Vec<usize> = (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && finite(c.mean[i])).collect();
             let col = style.colour;
@@ -435,7 +459,10 @@ impl Figure<'_> {
             chart.draw_series(std::iter::once(Polygon::new(planned_band, col.mix(0.10).filled()))).map_err(|e| plot_err(&e))?;
             let points: Vec<(f64, f64)> = planned.iter().map(|&i| (c.episodes[i] as f64, clamp(c.mean[i]))).collect();
             for &i in planned.iter().filter(|&&i| clamp(c.mean[i]) != c.mean[i]) {
-                let y = if c.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 0.2 };
+                if !edge_labels.claim(c.mean[i] > hi, c.episodes[i] as f64) {
+                    continue;
+                }
+                let y = if c.mean[i] > hi { hi - pad * 0.8 } else { lo + pad * 1.4 };
                 let label = Text::new(format!("{:.0}", c.mean[i]), (c.episodes[i] as f64 + 0.15, y), ("sans-serif", sizes.body).into_font().color(&col));
                 chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
             }

@@ -13,7 +13,7 @@ use polars::prelude::*;
 use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
-use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, Style};
+use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, EdgeLabels, Style};
 use super::metrics::PAIRS;
 use super::stats::{t_interval, Interval};
 use super::text::{draw_notes, draw_wrapped, notes_height, Sizes};
@@ -117,6 +117,7 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
         .map_err(|e| plot_err(&e))?;
     // The baseline's colour and marker, as in the return figure.
     let styles: Vec<Style> = label_styles(&curves.iter().map(|c| c.b.as_str()).collect::<Vec<_>>());
+    let mut edge_labels = EdgeLabels::new((x_hi - x_lo + 1) as f64, (WIDTH - LEGEND - 4 * sizes.body - 32) as f64);
     for (c, style) in curves.iter().zip(&styles) {
         let at = |k: usize| c.episodes[k] as f64;
         let with_ci: Vec<usize> = (0..c.episodes.len()).filter(|&k| c.intervals[k].low.is_finite()).collect();
@@ -133,8 +134,11 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
             draw_marker(chart.plotting_area(), style.marker, p, style.colour).map_err(|e| plot_err(&e))?;
         }
         for k in (0..c.episodes.len()).filter(|&k| clamp(c.intervals[k].mean) != c.intervals[k].mean) {
+            if !edge_labels.claim(c.intervals[k].mean > hi, at(k)) {
+                continue;
+            }
             let label = format!("{:.0}", c.intervals[k].mean);
-            let y = if c.intervals[k].mean > hi { hi - pad * 0.9 } else { lo + pad * 0.3 };
+            let y = if c.intervals[k].mean > hi { hi - pad * 0.9 } else { lo + pad * 0.9 };
             chart
                 .draw_series(std::iter::once(Text::new(label, (at(k) + 0.1, y), ("sans-serif", sizes.body).into_font().color(&style.colour))))
                 .map_err(|e| plot_err(&e))?;

@@ -245,10 +245,14 @@ impl Summary<'_> {
         // Monospace glyphs are 0.6 of the font's px size; the size follows the width it needs.
         const GAP: usize = 2;
         let chars = blocks.iter().map(|b| b.iter().map(|&c| widths[c] + GAP).sum::<usize>()).max().unwrap_or(40);
+        // The width the table needs at a size, and the size that width needs, until both hold.
         let (mut width, mut size) = (1000u32, min_size(1000));
-        for _ in 0..3 {
-            let char_w = 0.6 * size as f64 / 1.24;
-            width = width.max((chars as f64 * char_w).ceil() as u32 + 48);
+        for _ in 0..20 {
+            let need = (chars as f64 * 0.6 * size as f64 / 1.24).ceil() as u32 + 48;
+            if need <= width {
+                break;
+            }
+            width = need;
             size = min_size(width);
         }
         let char_w = 0.6 * size as f64 / 1.24;

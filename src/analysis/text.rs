@@ -50,17 +50,45 @@ pub fn wrap(text: &str, width: u32, size: u32) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     let mut line = String::new();
     for word in text.split(' ') {
-        let candidate = if line.is_empty() { word.to_string() } else { format!("{line} {word}") };
-        if !line.is_empty() && text_width(&candidate, size) > width {
-            lines.push(std::mem::replace(&mut line, word.to_string()));
-        } else {
-            line = candidate;
+        // A long word's pieces follow each other without a space.
+        for (p, piece) in split_long(word, width, size).into_iter().enumerate() {
+            let sep = if line.is_empty() || p > 0 { "" } else { " " };
+            let candidate = format!("{line}{sep}{piece}");
+            if !line.is_empty() && text_width(&candidate, size) > width {
+                lines.push(std::mem::replace(&mut line, piece));
+            } else {
+                line = candidate;
+            }
         }
     }
     if !line.is_empty() || lines.is_empty() {
         lines.push(line);
     }
     lines
+}
+
+/// A word wider than `width` broken after its `_` and `-` (a sweep's label, a path), so that
+/// it wraps too; a word that fits, whole.
+fn split_long(word: &str, width: u32, size: u32) -> Vec<String> {
+    if text_width(word, size) <= width {
+        return vec![word.to_string()];
+    }
+    let mut pieces = vec![String::new()];
+    for ch in word.chars() {
+        pieces.last_mut().expect("one piece at least").push(ch);
+        if ch == '_' || ch == '-' {
+            pieces.push(String::new());
+        }
+    }
+    // Join the pieces back while they fit.
+    let mut out: Vec<String> = Vec::new();
+    for piece in pieces.into_iter().filter(|p| !p.is_empty()) {
+        match out.last_mut() {
+            Some(last) if text_width(&format!("{last}{piece}"), size) <= width => last.push_str(&piece),
+            _ => out.push(piece),
+        }
+    }
+    out
 }
 
 /// Height in px that `notes` take under a figure `width` px wide, each wrapped.
@@ -123,8 +151,13 @@ mod tests {
         let text = "budget: reduced — experiments/paper-2core/halfcheetah_flip.toml, 35 episodes of 1000 steps, 43 simulations";
         let lines = wrap(text, 400, 22);
         assert!(lines.len() > 1);
-        assert_eq!(lines.join(" "), text);
-        assert!(lines.iter().all(|l| text_width(l, 22) <= 400 || !l.contains(' ')));
+        // Every character in order (a word too wide for a line, the path here, broken inside).
+        assert_eq!(lines.concat().replace(' ', ""), text.replace(' ', ""));
+        assert!(lines.iter().all(|l| text_width(l, 22) <= 400), "{lines:?}");
         assert_eq!(wrap("short", 400, 22), vec!["short".to_string()]);
+        // A label with no spaces wider than the width breaks after its underscores and hyphens.
+        let label = "mcts-random__action_repeat-1";
+        let lines = wrap(label, 180, 22);
+        assert!(lines.len() > 1 && lines.concat() == label, "{lines:?}");
     }
 }

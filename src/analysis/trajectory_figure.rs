@@ -150,7 +150,7 @@ fn draw(path: &Path, title: &str, drawn: &Drawn, episodes: &[Episode], budget: &
     let bounds: Vec<f64> = drawn.action_bound.map_or(Vec::new(), |b| if one_dimensional { vec![-b, b] } else { vec![b] });
     let (a_lo, a_hi) = range(&|s| s.2, bounds.iter().copied().reduce(f64::max));
     let (a_lo, a_hi) = (bounds.iter().copied().fold(a_lo, f64::min), a_hi);
-    let action_axis = if one_dimensional { "action (the planner's, unclipped; bounds dashed)" } else { "max |action_i| (unclipped; bound dashed)" };
+    let action_axis = if one_dimensional { "action, unclipped (bounds dashed)" } else { "max |action_i| (bound dashed)" };
 
     const WIDTH: u32 = 1000;
     const LEGEND: u32 = 290;
