@@ -107,10 +107,14 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
     let caption = format!("{env}: MCTS-CEM minus each baseline, paired per seed{title_note}");
     let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("planned episode", "return difference (mean, 95% t interval)"), sizes)
         .map_err(|e| plot_err(&e))?;
-    let shade = RGBColor(240, 228, 66).mix(0.25);
+    // Light enough that the bands inside stay readable; its edges dashed.
+    let shade = RGBColor(240, 228, 66).mix(0.12);
     let window = window(env, &episodes);
     if let Some((from, to, _)) = window {
         chart.draw_series(std::iter::once(Rectangle::new([(from as f64 - 0.5, lo), (to as f64 + 0.5, hi)], shade.filled()))).map_err(|e| plot_err(&e))?;
+        for x in [from as f64 - 0.5, to as f64 + 0.5] {
+            chart.draw_series(DashedLineSeries::new(vec![(x, lo), (x, hi)], 6, 4, RGBColor(150, 140, 30).stroke_width(1))).map_err(|e| plot_err(&e))?;
+        }
     }
     chart
         .draw_series(std::iter::once(PathElement::new(vec![(x_lo as f64 - 0.5, 0.0), (x_hi as f64 + 0.5, 0.0)], BLACK.stroke_width(1))))
@@ -133,6 +137,19 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
         for &p in &points {
             draw_marker(chart.plotting_area(), style.marker, p, style.colour).map_err(|e| plot_err(&e))?;
         }
+        // Over the claim's window, the mean of the paired means (what the verdict's difference
+        // averages, where every seed has every episode): a thick segment with its value.
+        if let Some((from, to, _)) = window {
+            let inside: Vec<f64> = (0..c.episodes.len()).filter(|&k| (from..=to).contains(&c.episodes[k])).map(|k| c.intervals[k].mean).collect();
+            if !inside.is_empty() {
+                let m = inside.iter().sum::<f64>() / inside.len() as f64;
+                let segment = vec![(from as f64 - 0.4, clamp(m)), (to as f64 + 0.4, clamp(m))];
+                chart.draw_series(std::iter::once(PathElement::new(segment, style.colour.stroke_width(5)))).map_err(|e| plot_err(&e))?;
+                let label =
+                    Text::new(format!("{m:.1}"), (from as f64 - 0.4, clamp(m) + pad * 0.9), ("sans-serif", sizes.body).into_font().color(&style.colour));
+                chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
+            }
+        }
         for k in (0..c.episodes.len()).filter(|&k| clamp(c.intervals[k].mean) != c.intervals[k].mean) {
             if !edge_labels.claim(c.intervals[k].mean > hi, at(k)) {
                 continue;
@@ -151,7 +168,7 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
     }
     if let Some((_, _, what)) = window {
         legend.draw(&Rectangle::new([(10, y - 8), (40, y + 8)], shade.filled())).map_err(|e| plot_err(&e))?;
-        draw_wrapped(&legend, &format!("shaded: {what}"), (52, y - sizes.line() / 2), LEGEND - 58, sizes.body, ("sans-serif", sizes.body))
+        draw_wrapped(&legend, &format!("shaded: {what}; thick: its mean"), (52, y - sizes.line() / 2), LEGEND - 58, sizes.body, ("sans-serif", sizes.body))
             .map_err(|e| plot_err(&e))?;
     }
     draw_notes(&below, notes, WIDTH, sizes).map_err(|e| plot_err(&e))?;
