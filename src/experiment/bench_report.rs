@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use super::estimate::{human, project, trial_seconds, wall_seconds};
 use super::{Manifest, Rates, TrialPaths};
 
-fn read(path: &Path) -> Option<Value> {
+/// A JSON file of `results/bench/`, if it is there and parses.
+pub(super) fn read(path: &Path) -> Option<Value> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
@@ -19,7 +20,8 @@ fn num(row: &Value, key: &str) -> Option<f64> {
     row.get(key).and_then(Value::as_f64)
 }
 
-fn text<'a>(row: &'a Value, key: &str) -> &'a str {
+/// A row's string field, empty when absent.
+pub(super) fn text<'a>(row: &'a Value, key: &str) -> &'a str {
     row.get(key).and_then(Value::as_str).unwrap_or("")
 }
 

@@ -7,19 +7,13 @@ use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::bench_report::{read, text};
+
 /// The speed-up the comparison is held to: this build ≥ 1.5× faster than the peer.
 const TARGET_SPEEDUP: f64 = 1.5;
 
-fn read(path: &Path) -> Option<Value> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
-
 fn rows(value: &Option<Value>) -> &[Value] {
     value.as_ref().and_then(Value::as_array).map_or(&[], Vec::as_slice)
-}
-
-fn field<'a>(row: &'a Value, key: &str) -> &'a str {
-    row.get(key).and_then(Value::as_str).unwrap_or("")
 }
 
 /// One leg pair: this build's plan and model rows and the peer's rows.
@@ -37,26 +31,26 @@ impl Pair {
 
     /// Seconds of this build's CEM decision at `config`.
     fn our_decision(&self, config: &str) -> Option<f64> {
-        let row = rows(&self.plan).iter().find(|r| field(r, "config") == config && field(r, "planner") == "cem")?;
+        let row = rows(&self.plan).iter().find(|r| text(r, "config") == config && text(r, "planner") == "cem")?;
         row.get("seconds_per_decision")?.as_f64()
     }
 
     /// Seconds of this build's training epoch at `config`'s sizes.
     fn our_epoch(&self, config: &str) -> Option<f64> {
-        let row = rows(&self.model).iter().find(|r| field(r, "config") == config && field(r, "kernel") == "training epoch")?;
+        let row = rows(&self.model).iter().find(|r| text(r, "config") == config && text(r, "kernel") == "training epoch")?;
         row.get("seconds")?.as_f64()
     }
 
     /// GFLOP/s of the model bench's row `kernel` (the FMA loop, the best matmul): the machine's
     /// speed during the leg.
     fn control(&self, kernel: &str) -> Option<f64> {
-        rows(&self.model).iter().find(|r| field(r, "kernel") == kernel)?.get("gflops_sustained")?.as_f64()
+        rows(&self.model).iter().find(|r| text(r, "kernel") == kernel)?.get("gflops_sustained")?.as_f64()
     }
 
     /// The peer's median seconds `key` (`median_s`: a planning call; `train_epoch_s_median`: an
     /// epoch) at its configuration `config`.
     fn peer(&self, config: &str, key: &str) -> Option<f64> {
-        rows(&self.peer).iter().find(|r| field(r, "config") == config)?.get(key)?.as_f64()
+        rows(&self.peer).iter().find(|r| text(r, "config") == config)?.get(key)?.as_f64()
     }
 }
 
