@@ -13,8 +13,10 @@ use rayon::prelude::*;
 use super::dense::{Activation, Architecture, Workspace};
 use super::elementwise::{exp, sigmoid, swish_grad};
 use super::matmul::{matmul, Operand};
+use super::widest::{widest, widest_fn};
 
 /// d activation / dz at z (σ(z)(1 + z(1 − σ(z))) for swish).
+#[inline(always)]
 fn derivative(activation: Activation, z: f32) -> f32 {
     match activation {
         Activation::Silu => swish_grad(z),
@@ -26,6 +28,22 @@ fn derivative(activation: Activation, z: f32) -> f32 {
             }
         }
         Activation::Identity => 1.0,
+    }
+}
+
+widest_fn! {
+    /// ∂/∂z = ∂/∂a · a'(z), element by element, in place.
+    pub(super) fn times_derivative(grad: &mut [f32], pre: &[f32], activation: Activation) {
+        grad.iter_mut().zip(pre).for_each(|(g, &z)| *g *= derivative(activation, z));
+    }
+}
+
+widest_fn! {
+    /// `sum` += every row of `rows` [R, sum.len()], rows in order (∂b = Σ_rows ∂z).
+    pub(super) fn add_rows(sum: &mut [f32], rows: &[f32]) {
+        for row in rows.chunks_exact(sum.len()) {
+            sum.iter_mut().zip(row).for_each(|(d, &g)| *d += g);
+        }
     }
 }
 
@@ -42,16 +60,13 @@ fn backward(arch: &Architecture, params: &[f32], x: &[f32], rows: usize, d_out: 
         let activation = arch.activation(l);
         // ∂/∂z = ∂/∂a · a'(z)
         if activation != Activation::Identity {
-            grad.iter_mut().zip(&pre[l]).for_each(|(g, &z)| *g *= derivative(activation, z));
+            times_derivative(widest(), grad, &pre[l], activation);
         }
         let (w, b) = arch.offsets(l);
         let input: &[f32] = if l == 0 { x } else { &post[l - 1] };
         // ∂W = inputᵀ · ∂z, ∂b = Σ_rows ∂z.
         matmul(&mut grads[w..b], fan_in, fan_out, rows, Operand::transposed(input), Operand::plain(grad), true, threads);
-        let db = &mut grads[b..b + fan_out];
-        for row in grad.chunks_exact(fan_out) {
-            db.iter_mut().zip(row).for_each(|(d, &g)| *d += g);
-        }
+        add_rows(widest(), &mut grads[b..b + fan_out], grad);
         if l > 0 {
             // ∂input = ∂z · Wᵀ
             below.resize(rows * fan_in, 0.0);

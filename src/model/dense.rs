@@ -1,7 +1,7 @@
 //! The fused CPU executor's network: an [`Architecture`] and its flat parameter buffer, evaluated
 //! on plain row-major f32 buffers, per layer one product (`model::matmul`: gemm, the same bits on
-//! every CPU), then one fused pass adding the bias and applying the activation in place. No
-//! tensors, no temporaries. The one forward pass of planning and of training (which keeps the
+//! every CPU), then one fused pass adding the bias and applying the activation in place, at the
+//! CPU's vector width (`model::widest`: the same bits at any width). No tensors, no temporaries. The one forward pass of planning and of training (which keeps the
 //! pre-activations for `model::backprop`).
 //!
 //! The product is candle's `x.matmul(w)?` bit for bit on an x86-v3 CPU (the same gemm call); the
@@ -10,6 +10,7 @@
 
 use super::elementwise::swish;
 use super::matmul::{matmul, Operand};
+use super::widest::{widest, widest_fn};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Activation {
@@ -87,11 +88,38 @@ pub struct Workspace {
 }
 
 /// The activation applied to layer `l`'s pre-activation `z`.
+#[inline(always)]
 fn activate(activation: Activation, z: f32) -> f32 {
     match activation {
         Activation::Silu => swish(z),
         Activation::Relu => z.max(0.0),
         Activation::Identity => z,
+    }
+}
+
+widest_fn! {
+    /// A layer's product `out` [rows, out] → its activation, in place: the bias added and the
+    /// activation applied in one pass.
+    pub(super) fn bias_activation(out: &mut [f32], bias: &[f32], activation: Activation) {
+        for row in out.chunks_exact_mut(bias.len()) {
+            match activation {
+                Activation::Silu => row.iter_mut().zip(bias).for_each(|(v, &c)| *v = swish(*v + c)),
+                Activation::Relu => row.iter_mut().zip(bias).for_each(|(v, &c)| *v = (*v + c).max(0.0)),
+                Activation::Identity => row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c),
+            }
+        }
+    }
+}
+
+widest_fn! {
+    /// [`bias_activation`] that keeps the pre-activations (bias added) in `z` for the backward pass.
+    pub(super) fn bias_keep_activation(out: &mut [f32], bias: &[f32], activation: Activation, z: &mut Vec<f32>) {
+        z.clear();
+        for row in out.chunks_exact_mut(bias.len()) {
+            row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c);
+            z.extend_from_slice(row);
+            row.iter_mut().for_each(|v| *v = activate(activation, *v));
+        }
     }
 }
 
@@ -137,23 +165,9 @@ impl Architecture {
             let out = &mut rest[0];
             out.resize(rows * fan_out, 0.0);
             matmul(out, rows, fan_out, fan_in, Operand::plain(input), Operand::plain(&params[w..b]), false, threads);
-            if let Some(pre) = pre.as_deref_mut() {
-                let z = &mut pre[l];
-                z.clear();
-                for row in out.chunks_exact_mut(fan_out) {
-                    row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c);
-                    z.extend_from_slice(row);
-                    row.iter_mut().for_each(|v| *v = activate(activation, *v));
-                }
-            } else {
-                // One pass: bias and activation, vectorised (the e^x is plain arithmetic).
-                for row in out.chunks_exact_mut(fan_out) {
-                    match activation {
-                        Activation::Silu => row.iter_mut().zip(bias).for_each(|(v, &c)| *v = swish(*v + c)),
-                        Activation::Relu => row.iter_mut().zip(bias).for_each(|(v, &c)| *v = (*v + c).max(0.0)),
-                        Activation::Identity => row.iter_mut().zip(bias).for_each(|(v, &c)| *v += c),
-                    }
-                }
+            match pre.as_deref_mut() {
+                Some(pre) => bias_keep_activation(widest(), out, bias, activation, &mut pre[l]),
+                None => bias_activation(widest(), out, bias, activation),
             }
         }
         &post[n - 1]

@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use super::dense::Workspace;
 use super::elementwise::{exp, sigmoid};
+use super::widest::{widest, widest_fn};
 use super::{EnsembleShape, Normalization, Parameters};
 
 /// f64 normaliser statistics as the candle path uses them: f32.
@@ -51,6 +52,25 @@ pub struct Inference {
     logvar_span: f32,
 }
 
+widest_fn! {
+    /// The network's output rows [N, 2S] (normalised delta means, raw log-variances) → the delta
+    /// means and variances [N, S] in raw units: the log-variance squashed into its bounds,
+    /// min + span·σ(raw), both un-normalised by the delta statistics.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn delta_and_variance(out: &[f32], delta_mean: &[f32], delta_std: &[f32], min_logvar: f32, span: f32, delta: &mut [f32], var: &mut [f32]) {
+        let s = delta_mean.len();
+        for ((row, delta), var) in out.chunks_exact(2 * s).zip(delta.chunks_exact_mut(s)).zip(var.chunks_exact_mut(s)) {
+            let (mean, raw) = row.split_at(s);
+            for k in 0..s {
+                let logvar = sigmoid(raw[k]) * span + min_logvar;
+                let d = delta_std[k];
+                delta[k] = mean[k] * d + delta_mean[k];
+                var[k] = exp(logvar) * (d * d);
+            }
+        }
+    }
+}
+
 impl Inference {
     pub fn new(norm: &Normalization, shape: &EnsembleShape) -> Self {
         let (lo, hi) = (shape.min_logvar, shape.max_logvar);
@@ -86,14 +106,7 @@ impl Inference {
                     scratch.input.extend(u);
                 }
                 let out = params.member.forward_input(params.member_values(m), n, scratch, 1);
-                for (c, row) in out.chunks_exact(2 * s).enumerate() {
-                    for k in 0..s {
-                        let logvar = sigmoid(row[s + k]) * self.logvar_span + self.min_logvar;
-                        let d = self.delta_std[k];
-                        delta[c * s + k] = row[k] * d + self.delta_mean[k];
-                        var[c * s + k] = exp(logvar) * (d * d);
-                    }
-                }
+                delta_and_variance(widest(), out, &self.delta_mean, &self.delta_std, self.min_logvar, self.logvar_span, delta, var);
             })
         };
         // Members in parallel, even for a tree's single state: each member's weights stay in

@@ -23,6 +23,7 @@ mod normalizer;
 mod parameters;
 mod reward;
 mod train;
+mod widest;
 
 pub use adam::Adam;
 pub use backprop::{reward_loss_and_grad, EnsembleLoss};
