@@ -113,6 +113,8 @@ fixtures: $(VENV)/.installed
 	$(VENV)/bin/python tests/fixtures/half_cheetah/make_fixture.py tests/fixtures/half_cheetah
 	$(VENV)/bin/python tests/fixtures/info_gain/make_fixture.py tests/fixtures/info_gain/ev.json
 	$(VENV)/bin/python tests/fixtures/colored_noise/make_fixture.py tests/fixtures/colored_noise/noise.json
+	$(VENV)/bin/python tests/fixtures/icem/make_fixture.py tests/fixtures/icem/decisions.json
+	$(VENV)/bin/python tests/fixtures/mppi/make_fixture.py tests/fixtures/mppi/decisions.json
 
 ## mujoco: the MuJoCo 3.17.0 library, headers and half_cheetah.xml under .cache/mujoco
 mujoco: $(MUJOCO)/.installed

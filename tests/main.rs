@@ -14,12 +14,14 @@ mod explain;
 mod faults;
 #[cfg(feature = "mujoco")]
 mod half_cheetah_oracle;
+mod icem_oracle;
 mod info_gain_oracle;
 mod manifest_validation;
 mod matmul;
 mod memory;
 mod model;
 mod mountain_car_oracle;
+mod mppi_oracle;
 mod pendulum_oracle;
 mod planners;
 mod readings;

@@ -13,6 +13,7 @@ use super::cem::{rollout, CemConfig, CemFit, CemIteration, Scores, SequenceGauss
 use super::colored_noise::ColoredNoise;
 use super::dynamics::Dynamics;
 use super::error::PlanError;
+use super::normals::{CandidateStream, Normals};
 use super::registry::{PlannerSettings, Planners};
 use super::streams::DecisionStreams;
 use super::warm_start::{WarmStartFit, WarmStarted};
@@ -20,7 +21,6 @@ use super::Planner;
 use crate::env::{clip, ActionBounds};
 use crate::model::ModelConfig;
 use crate::registry::{Settings, Typed};
-use crate::rng::fill_standard_normals;
 use crate::settings::SettingError;
 
 /// The `icem` kind in the planner registry.
@@ -189,11 +189,18 @@ pub struct IcemFit {
 }
 
 /// `count` action sequences [count × H × A] around `mean` ± `std`, coloured noise along the
-/// horizon (one series per action dimension, drawn from `streams.candidates`), clipped to the bounds.
-fn draw(noise: &ColoredNoise, count: usize, (mean, std): (&[f64], &[f64]), bounds: &ActionBounds, streams: &mut DecisionStreams) -> Vec<f64> {
+/// horizon (one series per action dimension, from `normals`), clipped to the bounds.
+fn draw(
+    noise: &ColoredNoise,
+    count: usize,
+    (mean, std): (&[f64], &[f64]),
+    bounds: &ActionBounds,
+    streams: &mut DecisionStreams,
+    normals: &mut dyn Normals,
+) -> Vec<f64> {
     let (h, a) = (noise.len(), bounds.dim());
     let mut z = vec![0.0; count * a * noise.normals_per_series()];
-    fill_standard_normals(&mut streams.candidates, &mut z);
+    normals.fill(streams, &mut z);
     // The reference draws coloured series of shape [count, A, H] and transposes them to
     // [count, H, A]; white noise it draws as [count, H, A] directly.
     let series = noise.series(count * a, &z);
@@ -221,6 +228,19 @@ pub fn fit(
     streams: &mut DecisionStreams,
     memory: Option<&IcemMemory>,
 ) -> Result<IcemFit, PlanError> {
+    fit_with_normals(config, model, obs, bounds, streams, memory, &mut CandidateStream)
+}
+
+/// [`fit`] with its standard normals from `normals` (tests/icem_oracle.rs injects the reference's).
+pub fn fit_with_normals(
+    config: &IcemConfig,
+    model: &dyn Dynamics,
+    obs: &[f64],
+    bounds: &ActionBounds,
+    streams: &mut DecisionStreams,
+    memory: Option<&IcemMemory>,
+    normals: &mut dyn Normals,
+) -> Result<IcemFit, PlanError> {
     let (cem, settings) = (&config.cem, &config.icem);
     let (h, a) = (cem.horizon, bounds.dim());
     let ha = h * a;
@@ -237,7 +257,7 @@ pub fn fit(
     let mut best: Option<Scored> = None;
     let mut iterations = Vec::with_capacity(cem.iterations);
     for (i, n) in config.populations().into_iter().enumerate() {
-        let mut sequences = draw(&noise, n, (&mean, &std), bounds, streams);
+        let mut sequences = draw(&noise, n, (&mean, &std), bounds, streams, normals);
         if settings.use_mean_actions && i + 1 == cem.iterations {
             sequences[..ha].copy_from_slice(&mean);
         }
@@ -245,7 +265,7 @@ pub fn fit(
             // The previous decision's best elites, shifted one step, each with a fresh last action.
             let reused = &previous.elites[..config.kept(previous.elites.len())];
             if !reused.is_empty() {
-                let last = draw(&noise, reused.len(), (&mean, &std), bounds, streams);
+                let last = draw(&noise, reused.len(), (&mean, &std), bounds, streams, normals);
                 for (e, elite) in reused.iter().enumerate() {
                     sequences.extend_from_slice(&elite[a..]);
                     sequences.extend_from_slice(&last[e * ha + (h - 1) * a..(e + 1) * ha]);

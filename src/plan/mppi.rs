@@ -11,6 +11,7 @@ use super::cem::{rollout, CemConfig, CemFit, CemIteration, Scores, SequenceGauss
 use super::dynamics::Dynamics;
 use super::error::PlanError;
 use super::info_gain::Estimator;
+use super::normals::{CandidateStream, Normals};
 use super::registry::{PlannerSettings, Planners};
 use super::streams::DecisionStreams;
 use super::warm_start::{WarmStartFit, WarmStarted};
@@ -18,7 +19,6 @@ use super::Planner;
 use crate::env::{clip, ActionBounds};
 use crate::model::ModelConfig;
 use crate::registry::{Settings, Typed};
-use crate::rng::standard_normal;
 use crate::settings::{at_least, SettingError};
 
 /// The `mppi` kind in the planner registry.
@@ -147,15 +147,15 @@ pub struct MppiMemory {
 
 /// Standard normals truncated to [−2, 2] as mbrl-lib's `truncated_normal_` draws them: all at
 /// once, then every value outside drawn again, in index order, until none is.
-fn truncated_normals(streams: &mut DecisionStreams, n: usize) -> Vec<f64> {
-    let mut z: Vec<f64> = (0..n).map(|_| standard_normal(&mut streams.candidates)).collect();
+fn truncated_normals(streams: &mut DecisionStreams, normals: &mut dyn Normals, n: usize) -> Vec<f64> {
+    let mut z: Vec<f64> = (0..n).map(|_| normals.one(streams)).collect();
     loop {
         let outside: Vec<usize> = (0..n).filter(|&i| z[i].abs() > 2.0).collect();
         if outside.is_empty() {
             return z;
         }
         for i in outside {
-            z[i] = standard_normal(&mut streams.candidates);
+            z[i] = normals.one(streams);
         }
     }
 }
@@ -171,6 +171,19 @@ pub fn fit(
     bounds: &ActionBounds,
     streams: &mut DecisionStreams,
     memory: Option<&MppiMemory>,
+) -> Result<(CemFit, Vec<f64>, MppiMemory), PlanError> {
+    fit_with_normals(config, model, obs, bounds, streams, memory, &mut CandidateStream)
+}
+
+/// [`fit`] with its standard normals from `normals` (tests/mppi_oracle.rs injects the reference's).
+pub fn fit_with_normals(
+    config: &MppiConfig,
+    model: &dyn Dynamics,
+    obs: &[f64],
+    bounds: &ActionBounds,
+    streams: &mut DecisionStreams,
+    memory: Option<&MppiMemory>,
+    normals: &mut dyn Normals,
 ) -> Result<(CemFit, Vec<f64>, MppiMemory), PlanError> {
     let (h, a, p) = (config.horizon, bounds.dim(), config.population);
     let ha = h * a;
@@ -189,7 +202,7 @@ pub fn fit(
     let mut spread = vec![0.0; ha];
     let (mut predicted_return, mut predicted_reward, mut predicted_gain) = (0.0, 0.0, 0.0);
     for _ in 0..config.iterations {
-        let noise = truncated_normals(streams, p * ha);
+        let noise = truncated_normals(streams, normals, p * ha);
         let mut population = vec![0.0; p * ha];
         for c in 0..p {
             for j in 0..ha {
@@ -299,7 +312,7 @@ mod tests {
 
     #[test]
     fn truncated_normals_stay_within_two_and_are_drawn_again_where_outside() {
-        let z = truncated_normals(&mut DecisionStreams::new(&["mppi-truncated"]), 20_000);
+        let z = truncated_normals(&mut DecisionStreams::new(&["mppi-truncated"]), &mut CandidateStream, 20_000);
         assert!(z.iter().all(|x| x.abs() <= 2.0));
         let mean = z.iter().sum::<f64>() / z.len() as f64;
         let var = z.iter().map(|x| x * x).sum::<f64>() / z.len() as f64;

@@ -1,5 +1,7 @@
 //! Helpers shared by the integration tests: run the real binary, snapshot result trees.
 
+pub mod clock;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
