@@ -1,0 +1,85 @@
+"""The numbers experiments/explanations.md quotes for a reading, re-derived from the committed
+CSVs (results/<manifest>/<env>/<planner>/seed-<k>.csv): per planner and seed, the last-20% mean
+return over the planned episodes and the means over planned episodes of the diagnostics columns
+(experiments/README.md lists them); then, per planner the reading and its base both ran, the
+paired differences reading − base per seed, their mean and 95% t interval.
+
+    python3 contrib/readings/reading_numbers.py results/halfcheetah_run-2core-sims100 results/halfcheetah_run-2core
+
+Only the standard library: no environment to install.
+"""
+import csv
+import math
+import os
+import statistics
+import sys
+
+DIAGNOSTICS = ["sigma0", "mu0_distance", "off_mean_fraction", "child_action_std", "child_q_std", "tree_nodes", "tree_depth",
+               "model_evals", "model_error"]
+# Student's t, 97.5% quantile, by degrees of freedom (n − 1).
+T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+
+
+def trials(root):
+    """{(env, planner): {seed: planned rows}} of every finished trial (a .ckpt beside it: unfinished)."""
+    out = {}
+    for env in sorted(os.listdir(root)):
+        env_dir = os.path.join(root, env)
+        if not os.path.isdir(env_dir):
+            continue
+        for planner in sorted(os.listdir(env_dir)):
+            d = os.path.join(env_dir, planner)
+            for name in sorted(os.listdir(d)):
+                if name.startswith("seed-") and name.endswith(".csv"):
+                    seed = int(name[5:-4])
+                    if os.path.exists(os.path.join(d, f"seed-{seed}.ckpt")):
+                        continue
+                    with open(os.path.join(d, name)) as f:
+                        rows = [r for r in csv.DictReader(f) if r["phase"] == "plan"]
+                    out.setdefault((env, planner), {})[seed] = rows
+    return out
+
+
+def last20(rows):
+    k = max(1, math.ceil(0.2 * len(rows)))
+    return statistics.fmean(float(r["return"]) for r in rows[-k:])
+
+
+def mean_of(rows, column):
+    values = [float(r[column]) for r in rows if r.get(column, "") != ""]
+    return statistics.fmean(values) if values else None
+
+
+def interval(diffs):
+    m = statistics.fmean(diffs)
+    if len(diffs) < 2:
+        return m, None, None
+    half = T975[len(diffs) - 1] * statistics.stdev(diffs) / math.sqrt(len(diffs))
+    return m, m - half, m + half
+
+
+def show(root):
+    print(f"## {root}")
+    for (env, planner), seeds in trials(root).items():
+        print(f"{env} / {planner} (seeds {sorted(seeds)}): last-20% return " + ", ".join(f"{last20(seeds[s]):.1f}" for s in sorted(seeds)))
+        for column in DIAGNOSTICS:
+            values = [mean_of(seeds[s], column) for s in sorted(seeds)]
+            if any(v is not None for v in values):
+                print(f"    {column}: " + ", ".join("-" if v is None else f"{v:.3f}" for v in values))
+
+
+def main(reading, base):
+    show(reading)
+    show(base)
+    ours, theirs = trials(reading), trials(base)
+    print(f"## {reading} − {base}, paired by seed")
+    for key in sorted(set(ours) & set(theirs)):
+        seeds = sorted(set(ours[key]) & set(theirs[key]))
+        diffs = [last20(ours[key][s]) - last20(theirs[key][s]) for s in seeds]
+        m, lo, hi = interval(diffs)
+        ci = "" if lo is None else f" [{lo:.1f}, {hi:.1f}]"
+        print(f"{key[0]} / {key[1]}: last-20% return, reading − base per seed " + ", ".join(f"{d:.1f}" for d in diffs) + f"; mean {m:.1f}{ci} (n = {len(seeds)})")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
