@@ -1,7 +1,7 @@
 //! Our `icem` against martius-lab/iCEM's `MpcICem` transcribed in numpy
 //! (`tests/fixtures/icem/make_fixture.py`): two decisions of one episode on a hand-made model, the
 //! reference's standard normals injected in the order it drew them (coloured noise β = 3 and 0.25,
-//! white noise β = 0). Every iteration's population, elites (the kept ones from the iteration
+//! white noise β = 0; a fourth case whose population reaches its floor of 2 · elites). Every iteration's population, elites (the kept ones from the iteration
 //! before among them), refit mean and std, the executed action, and what the next decision starts
 //! from (the shifted mean, the elites) agree within 1e-9; the second decision starts from our own
 //! first decision's memory, so the warm start and the shifted elites are checked too.
@@ -10,7 +10,8 @@ use mcts_cem::env::ActionBounds;
 use mcts_cem::plan::{icem_fit_with_normals, CemConfig, DecisionStreams, IcemConfig, IcemSettings, Recorded};
 use serde::Deserialize;
 
-use crate::common::clock::{close, fixture_cases, Clock};
+use crate::common::clock::Clock;
+use crate::common::{close, fixture_cases};
 
 #[derive(Deserialize)]
 struct Iteration {
@@ -55,7 +56,7 @@ struct Case {
 #[test]
 fn two_icem_decisions_match_the_reference_controller_on_its_own_draws() {
     let cases: Vec<Case> = fixture_cases("tests/fixtures/icem/decisions.json");
-    assert_eq!(cases.len(), 3);
+    assert_eq!(cases.len(), 4);
     let model = Clock { members: 2 };
     for case in &cases {
         let p = &case.settings;

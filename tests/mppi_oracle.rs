@@ -10,7 +10,8 @@ use mcts_cem::env::ActionBounds;
 use mcts_cem::plan::{mppi_fit_with_normals, DecisionStreams, MppiConfig, Recorded};
 use serde::Deserialize;
 
-use crate::common::clock::{close, fixture_cases, Clock};
+use crate::common::clock::Clock;
+use crate::common::{close, fixture_cases};
 
 #[derive(Deserialize)]
 struct Iteration {

@@ -61,6 +61,8 @@ fn block_squares(grads: &[f32]) -> Vec<f64> {
         if g.len() < LANES * BLOCK {
             return g.chunks(BLOCK).map(|b| b.iter().map(|&x| x as f64 * x as f64).sum()).collect();
         }
+        // From +0.0 where `sum` starts from −0.0: the same sums, every term being a square
+        // (+0 or more, or NaN) and no block empty.
         let mut sums = [0f64; LANES];
         for i in 0..BLOCK {
             for (j, sum) in sums.iter_mut().enumerate() {
@@ -107,7 +109,8 @@ mod tests {
         // 8 full blocks, then 3 and a short one: both of `block_squares`'s loops.
         let n = (LANES + 3) * BLOCK + 1234;
         let grads: Vec<f32> = (0..n).map(|i| ((i as f32 * 0.618_034) % 1.0 - 0.5) * (1.0 + (i % 97) as f32)).collect();
-        let want: Vec<u64> = grads.chunks(BLOCK).map(|b| b.iter().fold(0f64, |s, &x| s + x as f64 * x as f64).to_bits()).collect();
+        // The expression `block_squares` replaced.
+        let want: Vec<u64> = grads.chunks(BLOCK).map(|g| g.iter().map(|&x| x as f64 * x as f64).sum::<f64>().to_bits()).collect();
         let got: Vec<u64> = block_squares(&grads).iter().map(|s| s.to_bits()).collect();
         assert_eq!(got, want);
     }

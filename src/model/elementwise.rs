@@ -1,7 +1,8 @@
 //! The element-wise kernels of every path — the planners' forward pass, training's forward and
 //! backward — in plain f32 arithmetic: e^x by range reduction and a polynomial (Cephes' `expf`)
 //! instead of a libm call, so that loops over them vectorise, and so that every CPU, vector
-//! width and lane computes the same bits (no FMA contraction, no table, no CPU dispatch).
+//! width and lane computes the same bits (no FMA contraction, no table), which lets
+//! `model::widest` run the loops calling them at the CPU's widest vectors.
 //! Within 2 ulp of libm's `expf` (tested).
 
 /// ln 2 split for Cody–Waite reduction: C1 + C2 = ln 2, C1 exact in few bits.

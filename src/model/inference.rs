@@ -59,6 +59,7 @@ widest_fn! {
     #[allow(clippy::too_many_arguments)]
     pub(super) fn delta_and_variance(out: &[f32], delta_mean: &[f32], delta_std: &[f32], min_logvar: f32, span: f32, delta: &mut [f32], var: &mut [f32]) {
         let s = delta_mean.len();
+        debug_assert!(delta.len() == out.len() / 2 && var.len() == delta.len(), "output pass shapes");
         for ((row, delta), var) in out.chunks_exact(2 * s).zip(delta.chunks_exact_mut(s)).zip(var.chunks_exact_mut(s)) {
             let (mean, raw) = row.split_at(s);
             for k in 0..s {

@@ -8,8 +8,11 @@
 //! FMA, the e^x of `model::elementwise` is plain arithmetic, and division and `sqrt` are
 //! correctly rounded in every instruction set — so only how many elements run at once changes.
 //! A loop that reduces (sums across elements) keeps its order too: Rust never reassociates float
-//! arithmetic, so the compiler cannot vectorise across the reduction. The unit tests below run
-//! each kernel's widest copy against its baseline copy, bit for bit, special values included.
+//! arithmetic, so the compiler cannot vectorise across the reduction. One exception, by Rust's
+//! rules: the sign and payload of a NaN *result* are unspecified, so a NaN may come out with
+//! another sign at another width (NaN stays NaN; a NaN in a model means it has diverged, which
+//! fails the trial). The unit tests below run each kernel's wide copies against its baseline
+//! copy, bit for bit for every non-NaN result, special values included.
 
 /// A vector width [`widest_fn!`] compiles for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,15 +23,18 @@ pub enum Width {
     Baseline,
 }
 
-/// The widest [`Width`] this CPU has (`is_x86_feature_detected!` caches its answer).
+/// The widest [`Width`] this CPU has (`is_x86_feature_detected!` caches its answer). rustc's
+/// `avx512f` target feature also enables AVX2, FMA and F16C, which CPUID reports apart (a virtual
+/// machine may hide one): the AVX-512 copy runs only where all four are there.
 #[inline]
 pub fn widest() -> Width {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        use std::arch::is_x86_feature_detected as has;
+        if has!("avx512f") && has!("avx2") && has!("fma") && has!("f16c") {
             return Width::Avx512;
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if has!("avx2") {
             return Width::Avx2;
         }
     }
@@ -55,15 +61,19 @@ macro_rules! widest_fn {
             unsafe fn avx2($($arg: $ty),*) {
                 body($($arg),*)
             }
-            use $crate::model::widest::{widest, Width};
             #[cfg(target_arch = "x86_64")]
-            match (width, widest()) {
-                // SAFETY: the CPU has AVX-512F (`widest` checked).
-                (Width::Avx512, Width::Avx512) => return unsafe { avx512($($arg),*) },
-                // SAFETY: the CPU has AVX2, implied by AVX-512F (`widest` checked).
-                (Width::Avx2, Width::Avx512 | Width::Avx2) => return unsafe { avx2($($arg),*) },
-                _ => {}
+            {
+                use $crate::model::widest::{widest, Width};
+                match (width, widest()) {
+                    // SAFETY: the CPU has AVX-512F, AVX2, FMA and F16C (`widest` checked).
+                    (Width::Avx512, Width::Avx512) => return unsafe { avx512($($arg),*) },
+                    // SAFETY: the CPU has AVX2 (`widest` checked it for either answer).
+                    (Width::Avx2, Width::Avx512 | Width::Avx2) => return unsafe { avx2($($arg),*) },
+                    _ => {}
+                }
             }
+            #[cfg(not(target_arch = "x86_64"))]
+            let _ = width;
             body($($arg),*)
         }
     };
@@ -120,17 +130,21 @@ mod tests {
         v
     }
 
+    /// Bits, every NaN as one (its sign and payload are unspecified, see the module docs).
     fn bits(v: &[f32]) -> Vec<u32> {
-        v.iter().map(|x| x.to_bits()).collect()
+        v.iter().map(|x| if x.is_nan() { f32::NAN.to_bits() } else { x.to_bits() }).collect()
     }
 
     #[test]
     fn every_kernel_gives_the_baseline_bits_at_every_width_the_cpu_has() {
         let x = values();
-        eprintln!("widths checked against the baseline: {:?}", wide());
+        // The project needs AVX2 (README.md), so there is always a width to check.
+        assert!(!wide().is_empty(), "no AVX2 here: nothing to compare");
         for width in wide() {
-            // Layers: a bias of 29 columns (rows of any width's tail), every activation.
-            let bias: Vec<f32> = (0..29).map(|i| (i as f32 - 14.0) * 0.37).collect();
+            // Layers: a bias of 29 columns (rows of any width's tail), every activation; column 3
+            // is −0.0, so that −0.0 inputs reach ReLU's max as −0.0.
+            let mut bias: Vec<f32> = (0..29).map(|i| (i as f32 - 14.0) * 0.37).collect();
+            bias[3] = -0.0;
             let rows = x.len() / 29 * 29;
             for activation in [Activation::Silu, Activation::Relu, Activation::Identity] {
                 let (mut base, mut wide) = (x[..rows].to_vec(), x[..rows].to_vec());

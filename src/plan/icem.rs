@@ -163,8 +163,9 @@ impl PlannerSettings for IcemConfig {
     }
 }
 
-/// What iCEM carries to the episode's next decision: the mean, not yet shifted, and the last
-/// iteration's elites (best first), not yet shifted either (the shift happens on use).
+/// What iCEM carries to the episode's next decision: the mean, already shifted one step (its last
+/// entry repeated), and the last iteration's elites (best first), not yet shifted (their shift
+/// happens on use).
 #[derive(Debug, Clone, PartialEq)]
 pub struct IcemMemory {
     pub mean: Vec<f64>,

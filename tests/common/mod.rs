@@ -157,3 +157,21 @@ pub fn runnable(paths: Vec<PathBuf>, what: &str) -> Vec<PathBuf> {
     }
     kept
 }
+
+/// `ours` and `theirs` agree value by value within 1e-9 (relative above 1).
+pub fn close(ours: &[f64], theirs: &[f64], what: &str) {
+    assert_eq!(ours.len(), theirs.len(), "{what}: lengths");
+    for (i, (a, b)) in ours.iter().zip(theirs).enumerate() {
+        assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{what}[{i}]: ours {a}, the reference's {b}");
+    }
+}
+
+/// The `cases` of a fixture file `{"cases": [...]}`, `path` relative to the repository.
+pub fn fixture_cases<T: serde::de::DeserializeOwned>(path: &str) -> Vec<T> {
+    #[derive(serde::Deserialize)]
+    struct Fixture<T> {
+        cases: Vec<T>,
+    }
+    let text = std::fs::read_to_string(repo().join(path)).unwrap();
+    serde_json::from_str::<Fixture<T>>(&text).unwrap().cases
+}
