@@ -2,7 +2,8 @@
 //! trial's final-episode return, mean return over its last 20% of episodes and best return;
 //! per (env, planner) their mean with a 95% t interval over seeds; MCTS-CEM against CEM and
 //! against MCTS-Random as paired differences per seed (planners share initial states,
-//! docs/design.md §5), and pooled across environments by a stratified bootstrap.
+//! docs/design.md §5), and pooled across environments by a stratified bootstrap; and the
+//! baselines beyond the paper against one another where they ran (`BASELINE_PAIRS`).
 
 use polars::prelude::{DataFrame, PolarsResult, SortMultipleOptions};
 
@@ -23,6 +24,11 @@ pub const METRICS: [&str; 3] = ["final return", "last-20% mean return", "best re
 
 /// The pairs the paper compares: (MCTS-CEM, each baseline), by planner label.
 pub const PAIRS: [(&str, &str); 2] = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")];
+
+/// The pairs beyond the paper (docs/design.md §9; no claim of the paper is judged on them),
+/// compared wherever both planners ran: MCTS-CEM and MCTS-iCEM against iCEM, iCEM and MPPI
+/// against CEM.
+pub const BASELINE_PAIRS: [(&str, &str); 4] = [("mcts-cem", "icem"), ("mcts-icem", "icem"), ("icem", "cem"), ("mppi", "cem")];
 
 /// Every trial's metrics over its *planned* episodes (seed episodes count for none), sorted by
 /// env, planner, seed. The last 20% of a trial's planned episodes are its last
@@ -120,15 +126,16 @@ pub(super) fn paired_seeds(metrics: &[SeedMetrics], env: &str, a: &str, b: &str,
         .collect()
 }
 
-/// [`PAIRS`] as the trials label them: each pair itself, and in a manifest with sweeps each
-/// pair at every sweep value both planners ran (`mcts-cem__simulations-25` against
-/// `mcts-random__simulations-25`), so a swept manifest keeps its cross-planner comparison.
+/// [`PAIRS`] and [`BASELINE_PAIRS`] as the trials label them: each pair itself, and in a
+/// manifest with sweeps each pair at every sweep value both planners ran
+/// (`mcts-cem__simulations-25` against `mcts-random__simulations-25`), so a swept manifest keeps
+/// its cross-planner comparison.
 fn swept_pairs(metrics: &[SeedMetrics]) -> Vec<(String, String)> {
     let mut labels: Vec<&str> = metrics.iter().map(|m| m.planner.as_str()).collect();
     labels.sort();
     labels.dedup();
     let mut out = Vec::new();
-    for (a, b) in PAIRS {
+    for (a, b) in PAIRS.into_iter().chain(BASELINE_PAIRS) {
         out.push((a.to_string(), b.to_string()));
         let suffixes = labels.iter().filter_map(|l| l.strip_prefix(a)).filter(|s| s.starts_with("__"));
         out.extend(suffixes.filter(|s| labels.contains(&format!("{b}{s}").as_str())).map(|s| (format!("{a}{s}"), format!("{b}{s}"))));
@@ -239,6 +246,19 @@ mod tests {
         let c = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == METRICS[1]).unwrap();
         assert_eq!((c.interval.n, c.interval.mean), (2, 4.5));
         assert!(comparisons(&metrics).iter().all(|c| c.b != "mcts-random"), "no pair without MCTS-Random trials");
+    }
+
+    #[test]
+    fn the_baselines_beyond_the_paper_are_compared_where_both_planners_ran() {
+        let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v; 3] };
+        let metrics: Vec<SeedMetrics> = [("cem", 1.0), ("mcts-cem", 4.0), ("icem", 2.0), ("mppi", -1.0), ("mcts-icem", 7.0)]
+            .into_iter()
+            .flat_map(|(p, v)| [m(p, 0, v), m(p, 1, v + 1.0)])
+            .collect();
+        let found: Vec<(String, String, f64)> =
+            comparisons(&metrics).into_iter().filter(|c| c.metric == METRICS[1]).map(|c| (c.a, c.b, c.interval.mean)).collect();
+        let want = [("mcts-cem", "cem", 3.0), ("mcts-cem", "icem", 2.0), ("mcts-icem", "icem", 5.0), ("icem", "cem", 1.0), ("mppi", "cem", -2.0)];
+        assert_eq!(found, want.map(|(a, b, d)| (a.to_string(), b.to_string(), d)), "the paper's pair first, then the baselines'; none with MCTS-Random");
     }
 
     #[test]

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::ablation::{Group, VariantComparison};
 use super::claims::{claims_markdown, TestedClaim};
-use super::metrics::{Comparison, PlannerRow};
+use super::metrics::{Comparison, PlannerRow, BASELINE_PAIRS};
 use super::provenance::TrialRecord;
 use super::success::SuccessRow;
 use super::text::{draw_notes, draw_wrapped, min_size, notes_height, wrap, Sizes};
@@ -140,6 +140,14 @@ impl Summary<'_> {
                  fixed seed (as rliable).\n"
             )
             .unwrap();
+            if self.comparisons.iter().any(|c| BASELINE_PAIRS.contains(&(c.a.as_str(), c.b.as_str()))) {
+                writeln!(
+                    out,
+                    "Beyond the paper (docs/design.md §9; no claim of the paper is judged on them): MCTS-CEM and MCTS-iCEM \
+                     minus iCEM, iCEM and MPPI minus CEM, the same way, where both planners ran.\n"
+                )
+                .unwrap();
+            }
             writeln!(out, "| env | difference | metric | paired seeds | mean | 95% CI |").unwrap();
             writeln!(out, "|---|---|---|---:|---:|---:|").unwrap();
             for c in self.comparisons {
