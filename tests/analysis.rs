@@ -95,13 +95,15 @@ fn analyze_reads_planners_whose_columns_differ_in_type() {
 
 #[test]
 fn metrics_intervals_and_paired_differences_of_a_hand_made_results_set() {
-    use mcts_cem::analysis::{comparisons, planner_rows, seed_metrics};
+    use mcts_cem::analysis::{comparisons, planner_rows, seed_compute, seed_metrics, COMPUTE};
     use polars::prelude::*;
     // Two planners × three seeds × (one seed episode + five planned); a planned episode's
     // return = base(planner, seed) + its index among the planned, the seed episode's a lucky
     // 1000 that must count for nothing. cem: base 0, 10, 20; mcts-cem: base 1, 13, 20 → paired
     // differences 1, 3, 0 (every metric).
-    let (mut env, mut planner, mut seed, mut episode, mut phase, mut ret) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+    // Model evaluations per decision: 0 in seed episodes (which count for nothing), then cem's
+    // 157,500 and mcts-cem's 160,000 + its seed + 2 × its planned index.
+    let (mut env, mut planner, mut seed, mut episode, mut phase, mut ret, mut evals) = (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     for (p, bases) in [("cem", [0.0, 10.0, 20.0]), ("mcts-cem", [1.0, 13.0, 20.0])] {
         for (s, base) in bases.iter().enumerate() {
             for e in 0..6 {
@@ -111,16 +113,26 @@ fn metrics_intervals_and_paired_differences_of_a_hand_made_results_set() {
                 episode.push(e as f64);
                 phase.push(if e == 0 { "seed" } else { "plan" });
                 ret.push(if e == 0 { 1000.0 } else { base + (e - 1) as f64 });
+                evals.push(match (e, p) {
+                    (0, _) => 0.0,
+                    (_, "cem") => 157_500.0,
+                    _ => 160_000.0 + s as f64 + 2.0 * (e - 1) as f64,
+                });
             }
         }
     }
-    let frame = df!("env" => env, "planner" => planner, "seed" => seed, "episode" => episode, "phase" => phase, "return" => ret).unwrap();
+    let frame =
+        df!("env" => env, "planner" => planner, "seed" => seed, "episode" => episode, "phase" => phase, "return" => ret, "model_evals" => evals).unwrap();
     let metrics = seed_metrics(&frame).unwrap();
     assert_eq!(metrics.len(), 6);
     // Final = base + 4; last 20% of 5 planned episodes = the last one; best = base + 4, not the
     // seed episode's 1000.
     assert_eq!(metrics[1].values, [14.0, 14.0, 14.0]);
-    let rows = planner_rows(&metrics);
+    let rows = planner_rows(&metrics, &seed_compute(&frame).unwrap());
+    let compute = |p: &str| rows.iter().find(|r| r.planner == p && r.metric == COMPUTE).unwrap().interval;
+    assert_eq!((compute("cem").n, compute("cem").mean), (3, 157_500.0));
+    // mcts-cem's trials: 160,000 + seed + the mean of 0, 2, 4, 6, 8 = 160,004 + seed; mean over seeds 160,005.
+    assert_eq!(compute("mcts-cem").mean, 160_005.0);
     let cem_final = &rows.iter().find(|r| r.planner == "cem" && r.metric == "final return").unwrap().interval;
     // Mean 14, s = 10, t(0.975, 2) = 4.302653 → half-width 24.8414.
     assert!((cem_final.mean - 14.0).abs() < 1e-12 && (cem_final.std - 10.0).abs() < 1e-12);
@@ -260,4 +272,44 @@ fn analyze_of_a_tree_outside_results_without_report_is_refused_and_the_committed
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(elsewhere.join("pendulum/summary.md").is_file());
     assert!(tree(&repo().join("report")) == before, "report/ changed");
+}
+
+#[test]
+fn baselines_beyond_the_paper_are_compared_with_their_compute_beside_the_returns() {
+    let text = TINY_CEM.replace("name = \"tiny\"", "name = \"small\"")
+        + r#"
+[[planners]]
+kind = "icem"
+label = "icem"
+[planners.cem]
+horizon = 2
+iterations = 2
+candidates = 12
+top_k = 3
+
+[[planners]]
+kind = "mppi"
+label = "mppi"
+horizon = 2
+iterations = 2
+population = 10
+"#;
+    let (_dir, _results, report) = run_and_analyze(&text);
+    let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
+    for want in [
+        "| icem − cem |",
+        "| mppi − cem |",
+        "Beyond the paper (docs/design.md §9; no claim of the paper is judged on them)",
+        "| model evals per decision | 95% CI |",
+    ] {
+        assert!(summary.contains(want), "{want:?} missing from\n{summary}");
+    }
+    // The compute: CEM 2 iterations × 12 candidates × 2 steps × 4 members; MPPI 2 × 10 × 2 × 4; iCEM
+    // fewer than CEM (its population decays to max(2·3, ⌊12 / 1.25⌋) = 9 in iteration 2).
+    let row = |p: &str| summary.lines().find(|l| l.starts_with(&format!("| pendulum | {p} |"))).unwrap_or_else(|| panic!("no {p} row")).to_string();
+    assert!(row("cem").contains("| 192 ± 0 |"), "{}", row("cem"));
+    assert!(row("mppi").contains("| 160 ± 0 |"), "{}", row("mppi"));
+    assert!(row("icem").contains("| 168 ± 0 |"), "(12 + 9) × 2 × 4: {}", row("icem"));
+    let csv = std::fs::read_to_string(report.join("small/summary.csv")).unwrap();
+    assert!(csv.contains("planner,pendulum,icem,model evals per decision,2,168,"), "{csv}");
 }

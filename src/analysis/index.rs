@@ -571,6 +571,8 @@ fn figure_kind(file: &str) -> &'static str {
         "ablation"
     } else if stem.ends_with("-paired") {
         "paired"
+    } else if stem.ends_with("-compute") {
+        "compute"
     } else if stem.ends_with("-success") {
         "success"
     } else if stem.ends_with("-running-max") {
@@ -592,8 +594,9 @@ fn figure_rank(file: &str) -> usize {
         "success" => 1,
         "running-max" => 2,
         "trajectory" => 3,
-        "column" => 4,
-        _ => 5,
+        "compute" => 4,
+        "column" => 5,
+        _ => 6,
     }
 }
 
@@ -605,6 +608,7 @@ fn caption(file: &str) -> String {
         "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),
         "running-max" => "The best return so far, planned episodes only, mean ± std across seeds.".into(),
         "trajectory" => "One seed's last planned episode step by step: the task's state quantity and the action.".into(),
+        "compute" => "Quality against cost: each planner's last-20% mean return against its model evaluations per decision (log scale), every seed a dot, the mean with its 95% intervals.".into(),
         "ablation" => "Each variant minus the reference in last-20% mean return, paired per seed (the dots), with its 95% interval: the findings of the ablation lines above.".into(),
         _ => format!("The per-episode column of `{}`, mean ± std across seeds.", file.trim_end_matches(".svg")),
     }

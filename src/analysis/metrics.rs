@@ -53,12 +53,31 @@ pub fn window_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
     })
 }
 
+/// The compute beside the returns, a planner row of its own: member-forward model evaluations
+/// per decision (`model_evals`), each trial's mean over its planned episodes.
+pub const COMPUTE: &str = "model evals per decision";
+
+/// Every trial's mean `model_evals` over its planned episodes (in `values[0]`), sorted as
+/// [`seed_metrics`]; none where the results have no such column.
+pub fn seed_compute(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
+    if results.column("model_evals").is_err() {
+        return Ok(Vec::new());
+    }
+    per_trial_of(results, "model_evals", |r| [r.iter().sum::<f64>() / r.len() as f64, f64::NAN, f64::NAN])
+}
+
 /// `figures` of each trial's planned returns in episode order, sorted by env, planner, seed.
 fn per_trial(results: &DataFrame, figures: impl Fn(&[f64]) -> [f64; 3]) -> PolarsResult<Vec<SeedMetrics>> {
+    per_trial_of(results, "return", figures)
+}
+
+/// `figures` of each trial's planned values of `column` in episode order, sorted by env,
+/// planner, seed.
+fn per_trial_of(results: &DataFrame, column: &str, figures: impl Fn(&[f64]) -> [f64; 3]) -> PolarsResult<Vec<SeedMetrics>> {
     let by = ["env", "planner", "seed", "episode"].map(String::from).to_vec();
     let sorted = planned_only(results)?.sort(by, SortMultipleOptions::default())?;
     let (envs, planners) = (strings(&sorted, "env")?, strings(&sorted, "planner")?);
-    let (seeds, returns) = (ints(&sorted, "seed")?, floats(&sorted, "return")?);
+    let (seeds, returns) = (ints(&sorted, "seed")?, floats(&sorted, column)?);
     let mut out = Vec::new();
     let mut start = 0;
     while start < envs.len() {
@@ -80,14 +99,19 @@ pub struct PlannerRow {
     pub interval: Interval,
 }
 
-pub fn planner_rows(metrics: &[SeedMetrics]) -> Vec<PlannerRow> {
+/// Per (env, planner): a row per figure of merit (final, last-20% mean and best return), then
+/// (where `compute` has trials, [`seed_compute`]'s) one of [`COMPUTE`].
+pub fn planner_rows(metrics: &[SeedMetrics], compute: &[SeedMetrics]) -> Vec<PlannerRow> {
     let mut keys: Vec<(&str, &str)> = metrics.iter().map(|m| (m.env.as_str(), m.planner.as_str())).collect();
     keys.dedup();
     let mut rows = Vec::new();
     for (env, planner) in keys {
+        let of = |set: &[SeedMetrics], k: usize| -> Vec<f64> { set.iter().filter(|m| m.env == env && m.planner == planner).map(|m| m.values[k]).collect() };
         for (k, metric) in METRICS.iter().enumerate() {
-            let values: Vec<f64> = metrics.iter().filter(|m| m.env == env && m.planner == planner).map(|m| m.values[k]).collect();
-            rows.push(PlannerRow { env: env.into(), planner: planner.into(), metric, interval: t_interval(&values) });
+            rows.push(PlannerRow { env: env.into(), planner: planner.into(), metric, interval: t_interval(&of(metrics, k)) });
+        }
+        if !compute.is_empty() {
+            rows.push(PlannerRow { env: env.into(), planner: planner.into(), metric: COMPUTE, interval: t_interval(&of(compute, 0)) });
         }
     }
     rows

@@ -5,6 +5,7 @@ mod ablation;
 mod ablations_figure;
 mod claims;
 mod claims_figure;
+mod compute_figure;
 mod cross_task;
 mod curves;
 mod explain_figure;
@@ -25,7 +26,7 @@ mod trajectory_figure;
 pub use curves::{episode_curves, Curve};
 pub use explain_figure::write_explain_figures;
 pub use load::{load_results, Results};
-pub use metrics::{comparisons, planner_rows, seed_metrics, Comparison, PlannerRow, SeedMetrics};
+pub use metrics::{comparisons, planner_rows, seed_compute, seed_metrics, Comparison, PlannerRow, SeedMetrics, COMPUTE};
 
 use anyhow::Context;
 use std::path::{Path, PathBuf};
@@ -76,7 +77,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     // The running max counts planned episodes only (seed episodes have none).
     let best_so_far = episode_curves(&curves::planned_only(&results.frame)?, "running_max")?;
     let metrics = seed_metrics(&results.frame)?;
-    let (rows, mut comparisons) = (planner_rows(&metrics), comparisons(&metrics));
+    let compute = metrics::seed_compute(&results.frame)?;
+    let (rows, mut comparisons) = (planner_rows(&metrics, &compute), comparisons(&metrics));
     let seed_success = success::seed_success(&results.frame)?;
     comparisons.extend(metrics::success_comparisons(&seed_success));
     let success = success::success_rows(&results.frame)?;
@@ -130,6 +132,13 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         if !env_paired.is_empty() {
             let path = out.join(format!("{env}-paired.svg"));
             paired_figure::write_paired_figure(&path, env, &env_paired, reduced, &[summary::budget_line(&results.provenance)])?;
+            written.push(path);
+        }
+        // Return against compute, where two planners or more have both.
+        let points = compute_figure::compute_points(&metrics, &compute, env);
+        if points.len() >= 2 {
+            let path = out.join(format!("{env}-compute.svg"));
+            compute_figure::write_compute_figure(&path, env, &points, reduced, &[summary::budget_line(&results.provenance)])?;
             written.push(path);
         }
         let mut planners: Vec<(String, PathBuf, Vec<u64>)> = Vec::new();

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::ablation::{Group, VariantComparison};
 use super::claims::{claims_markdown, TestedClaim};
-use super::metrics::{Comparison, PlannerRow, BASELINE_PAIRS};
+use super::metrics::{Comparison, PlannerRow, BASELINE_PAIRS, COMPUTE};
 use super::provenance::TrialRecord;
 use super::success::SuccessRow;
 use super::text::{draw_notes, draw_wrapped, min_size, notes_height, wrap, Sizes};
@@ -26,18 +26,24 @@ fn distinct(values: impl Iterator<Item = String>) -> String {
 }
 
 fn ci(low: f64, high: f64) -> String {
+    ci_to(low, high, 2)
+}
+
+/// [`ci`] with `d` decimals.
+fn ci_to(low: f64, high: f64, d: usize) -> String {
     if low.is_nan() {
         "–".into()
     } else {
-        format!("[{low:.2}, {high:.2}]")
+        format!("[{low:.d$}, {high:.d$}]")
     }
 }
 
-fn pm(mean: f64, std: f64) -> String {
+/// `mean ± std` with `d` decimals (the mean alone where there is no std).
+fn pm(mean: f64, std: f64, d: usize) -> String {
     if std.is_nan() {
-        format!("{mean:.2}")
+        format!("{mean:.d$}")
     } else {
-        format!("{mean:.2} ± {std:.2}")
+        format!("{mean:.d$} ± {std:.d$}")
     }
 }
 
@@ -70,12 +76,8 @@ pub fn budget_line(provenance: &[TrialRecord]) -> String {
 /// The main table: one row per (env, planner), each metric as mean ± std and its interval.
 fn main_table(rows: &[PlannerRow]) -> (Vec<String>, Vec<Vec<String>>) {
     let mut header = vec!["env".to_string(), "planner".into(), "seeds".into()];
-    let metrics: Vec<&str> = {
-        let mut m: Vec<&str> = rows.iter().map(|r| r.metric).collect();
-        m.dedup();
-        m.truncate(super::metrics::METRICS.len());
-        m
-    };
+    // The metrics of one (env, planner), in order: every planner has the same.
+    let metrics: Vec<&str> = rows.iter().take_while(|r| rows.first().is_some_and(|f| (&f.env, &f.planner) == (&r.env, &r.planner))).map(|r| r.metric).collect();
     for m in &metrics {
         header.push((*m).to_string());
         header.push("95% CI".into());
@@ -84,8 +86,10 @@ fn main_table(rows: &[PlannerRow]) -> (Vec<String>, Vec<Vec<String>>) {
     for chunk in rows.chunks(metrics.len().max(1)) {
         let mut line = vec![chunk[0].env.clone(), chunk[0].planner.clone(), chunk[0].interval.n.to_string()];
         for r in chunk {
-            line.push(pm(r.interval.mean, r.interval.std));
-            line.push(ci(r.interval.low, r.interval.high));
+            // Returns to two decimals; model evaluations are counts, whole numbers.
+            let d = if r.metric == COMPUTE { 0 } else { 2 };
+            line.push(pm(r.interval.mean, r.interval.std, d));
+            line.push(ci_to(r.interval.low, r.interval.high, d));
         }
         table.push(line);
     }
@@ -124,8 +128,10 @@ impl Summary<'_> {
             out,
             "Per trial, over its *planned* episodes only (seed episodes act at random and count for no planner): the \
              *final* episode's return, the mean return over its *last 20%* of planned episodes, and its *best* planned \
-             episode's return. Per planner: the mean over seeds ± the sample standard deviation (ddof = 1), and the 95% \
-             confidence interval of the mean (Student's t, n − 1 degrees of freedom; with 5 seeds it is wide, and honest).\n"
+             episode's return; beside them the compute, the *model evaluations per decision* (member-forward \
+             evaluations, `model_evals`, each trial's mean over its planned episodes). Per planner: the mean over seeds ± \
+             the sample standard deviation (ddof = 1), and the 95% confidence interval of the mean (Student's t, n − 1 \
+             degrees of freedom; with 5 seeds it is wide, and honest).\n"
         )
         .unwrap();
         let (header, table) = main_table(self.rows);
