@@ -17,7 +17,7 @@ THREADS ?= 2
 PAPER_ORDER := pendulum sparse_mountain_car halfcheetah_run halfcheetah_flip
 paper = $(wildcard $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml)) $(filter-out $(foreach m,$(PAPER_ORDER),$(1)/$(m).toml),$(sort $(wildcard $(1)/*.toml)))
 
-.PHONY: build install smoke test bench replicate replicate-2core readings run-manifests report verify check-figures check-slurm fixtures mujoco
+.PHONY: build install smoke test bench replicate replicate-2core readings baselines run-manifests report verify check-figures check-slurm fixtures mujoco
 
 ## build: install MuJoCo if needed, then the release binary target/release/mcts-cem
 ## (it runs with no extra environment variables)
@@ -64,6 +64,11 @@ READINGS_ORDER := halfcheetah_run-2core-sims100 halfcheetah_flip-2core-sims100 s
 readings: build
 	@$(MAKE) --no-print-directory run-manifests MANIFESTS="$(wildcard $(foreach m,$(READINGS_ORDER),experiments/readings/$(m).toml)) \
 	  $(filter-out $(foreach m,$(READINGS_ORDER),experiments/readings/$(m).toml),$(sort $(wildcard experiments/readings/*.toml)))"
+
+## baselines: the manifests of experiments/baselines/ (resumes, like replicate), cheapest first: planners
+## beyond the paper (iCEM, MPPI, MCTS-iCEM) beside its own; no claim of the paper is judged on them
+baselines: build
+	@$(MAKE) --no-print-directory run-manifests MANIFESTS="$(call paper,experiments/baselines)"
 
 run-manifests:
 	@set -e; [ -n "$(MANIFESTS)" ] || { echo "no manifests to run" >&2; exit 2; }; \

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use super::ablation::VariantComparison;
 use super::claims::{difference_words, tested_claims, window_words, TestedClaim, CLAIMS};
-use super::metrics::{SeedMetrics, METRICS};
+use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
 
 /// The file beside each analysed directory's `summary.md` that the front page is built from.
@@ -36,6 +36,9 @@ pub enum ManifestKind {
     /// `experiments/readings/`: the claims tested again under one of the paper's open readings
     /// (or the reduced budget's choices), paired with the base's trials; shown beside the base.
     Reading,
+    /// `experiments/baselines/`: planners beyond the paper beside its own, paired per seed; no
+    /// claim of the paper is judged on them.
+    Baseline,
     Other,
 }
 
@@ -47,12 +50,18 @@ impl ManifestKind {
             Some("paper-2core") => ManifestKind::Reduced,
             Some("ablations") => ManifestKind::Ablation,
             Some("readings") => ManifestKind::Reading,
+            Some("baselines") => ManifestKind::Baseline,
             _ => ManifestKind::Other,
         }
     }
 
     pub fn tests_claims(self) -> bool {
         matches!(self, ManifestKind::Paper | ManifestKind::Reduced | ManifestKind::Reading)
+    }
+
+    /// A manifest of this kind may name a `base` whose committed trials it is analysed with.
+    pub fn pairs_with_base(self) -> bool {
+        matches!(self, ManifestKind::Reading | ManifestKind::Baseline)
     }
 }
 
@@ -449,6 +458,61 @@ fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)], figure: boo
     }
 }
 
+/// The order of the front page's directory sections; from `Other` on, harness checks.
+const KIND_ORDER: [ManifestKind; 6] =
+    [ManifestKind::Paper, ManifestKind::Reduced, ManifestKind::Reading, ManifestKind::Ablation, ManifestKind::Baseline, ManifestKind::Other];
+
+/// One line per baselines directory: each pair of `BASELINE_PAIRS` whose planners both ran
+/// (its own trials or its base's), paired per seed, and its compute figure. Not a claim test.
+fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Path) {
+    let baselines: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Baseline).collect();
+    out.push_str("\n## Baselines beyond the paper\n\n");
+    if baselines.is_empty() {
+        out.push_str("None analysed yet (the manifests of `experiments/baselines/`).\n");
+        return;
+    }
+    out.push_str(
+        "Planners the paper does not run (iCEM, MPPI, and MCTS-CEM with iCEM as its root fit; `experiments/baselines/`) on \
+         the same learned ensemble, objective and random streams, paired per seed: the last-20% mean return of A − B, mean \
+         [95% CI]. These are additions beyond the paper: no claim of the paper is judged on them. Each directory's \
+         `<env>-compute.svg` sets the return beside the model evaluations per decision.\n\n",
+    );
+    for (name, v) in baselines {
+        let findings = baseline_findings(v);
+        let words: Vec<String> = findings.iter().map(Finding::words).collect();
+        let said = if words.is_empty() { "no paired trials yet".to_string() } else { words.join("; ") };
+        let mut envs: Vec<&str> = v.seeds.iter().map(|s| s.env.as_str()).collect();
+        envs.sort();
+        envs.dedup();
+        let figures: Vec<String> =
+            envs.iter().map(|env| format!("{name}/{env}-compute.svg")).filter(|f| report.join(f).is_file()).map(|f| format!("[compute]({f})")).collect();
+        let links = std::iter::once(format!("[{}]({})", v.manifest_file, Path::new("..").join(&v.manifest_file).display()))
+            .chain(std::iter::once(format!("[summary]({name}/summary.md)")))
+            .chain(figures)
+            .collect::<Vec<_>>()
+            .join(", ");
+        writeln!(out, "- **{name}** ({links}): {said}.").unwrap();
+    }
+}
+
+/// A baselines directory's pairs of [`BASELINE_PAIRS`], per environment, over the seeds both
+/// planners completed.
+fn baseline_findings(v: &Verdicts) -> Vec<Finding> {
+    let mut envs: Vec<&str> = v.seeds.iter().map(|s| s.env.as_str()).collect();
+    envs.dedup();
+    let mut out = Vec::new();
+    for env in envs {
+        for (a, b) in BASELINE_PAIRS {
+            let of = |planner: &str, seed: i64| v.seeds.iter().find(|s| s.env == env && s.planner == planner && s.seed == seed).map(|s| s.last_20);
+            let d: Vec<f64> = v.seeds.iter().filter(|s| s.env == env && s.planner == a).filter_map(|s| Some(s.last_20 - of(b, s.seed)?)).collect();
+            if !d.is_empty() {
+                out.push(Finding::new(env, format!("{a} − {b}"), d));
+            }
+        }
+    }
+    out
+}
+
 /// Every ablation directory with its findings: each variant against its reference, or for an
 /// ablation without sweeps (the compute-matched CEM) against the paper manifest's MCTS-CEM.
 pub fn ablation_findings(analysed: &[(String, Verdicts)]) -> Vec<(&str, &Verdicts, Vec<Finding>)> {
@@ -514,6 +578,7 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
     readings_tables(&mut out, analysed);
     super::cross_task::section(&mut out, analysed);
     ablation_lines(&mut out, analysed, report.join(ABLATIONS_FIGURE).is_file());
+    baseline_lines(&mut out, analysed, report);
     let explanations = report.parent().unwrap_or(Path::new("")).join("experiments").join("explanations.md");
     if let Ok(text) = std::fs::read_to_string(&explanations) {
         writeln!(out, "\n## Explanations\n\n*Written by hand in [`experiments/explanations.md`](../experiments/explanations.md), included here as written.*\n")
@@ -527,15 +592,15 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
     // paper's order of environments.
     let verdicts_of = |d: &std::path::PathBuf| analysed.iter().find(|(n, _)| *n == d.file_name().unwrap_or_default().to_string_lossy()).map(|(_, v)| v);
     let order = |d: &std::path::PathBuf| {
-        let Some(v) = verdicts_of(d) else { return (5, CLAIMS.len()) };
-        let kind =
-            [ManifestKind::Paper, ManifestKind::Reduced, ManifestKind::Reading, ManifestKind::Ablation, ManifestKind::Other].iter().position(|k| *k == v.kind);
+        let Some(v) = verdicts_of(d) else { return (KIND_ORDER.len(), CLAIMS.len()) };
+        let kind = KIND_ORDER.iter().position(|k| *k == v.kind);
         let env = v.seeds.first().and_then(|s| CLAIMS.iter().position(|c| c.env == s.env)).unwrap_or(CLAIMS.len());
-        (kind.unwrap_or(5), env)
+        (kind.unwrap_or(KIND_ORDER.len()), env)
     };
     let mut dirs = dirs;
     dirs.sort_by_key(|d| order(d)); // stable: by name within a kind and environment
-    let (checks, runs): (Vec<std::path::PathBuf>, Vec<std::path::PathBuf>) = dirs.into_iter().partition(|d| order(d).0 >= 4);
+    let checks_from = KIND_ORDER.iter().position(|k| *k == ManifestKind::Other).expect("listed");
+    let (checks, runs): (Vec<std::path::PathBuf>, Vec<std::path::PathBuf>) = dirs.into_iter().partition(|d| order(d).0 >= checks_from);
     let first_check = runs.len();
     for (k, dir) in runs.into_iter().chain(checks).enumerate() {
         if k == first_check {
@@ -636,5 +701,32 @@ mod tests {
         assert!(f(&[-5.0, 6.0, 1.0]).ends_with("**no difference detected**"));
         assert!(f(&[2.0]).contains("one seed"));
         assert!(f(&[5.0, 6.0, 7.0]).starts_with("b − a: +6.0 [3.5, 8.5] (n = 3)"), "{}", f(&[5.0, 6.0, 7.0]));
+    }
+
+    #[test]
+    fn a_baselines_directory_pairs_each_baseline_pair_over_the_seeds_both_planners_completed() {
+        assert_eq!(ManifestKind::of("experiments/baselines/pendulum.toml"), ManifestKind::Baseline);
+        assert!(!ManifestKind::Baseline.tests_claims() && ManifestKind::Baseline.pairs_with_base());
+        let seed = |planner: &str, seed: i64, last_20: f64| SeedValue { env: "pendulum".into(), planner: planner.into(), seed, last_20 };
+        let seeds = vec![
+            seed("cem", 0, -150.0),
+            seed("cem", 1, -160.0),
+            seed("cem", 2, -170.0),
+            seed("icem", 0, -140.0),
+            seed("icem", 1, -155.0), // icem's seed 2 has not finished: two pairs with cem
+            seed("mcts-cem", 0, -141.0),
+            seed("mcts-cem", 1, -150.0),
+            seed("mcts-cem", 2, -171.0),
+            seed("mcts-random", 0, -900.0), // in no baseline pair
+        ];
+        let mut v = Verdicts::new("baselines_pendulum", "experiments/baselines/pendulum.toml", None, Some(3), Vec::new(), &[], &[], None);
+        v.seeds = seeds;
+        let found: Vec<(String, Vec<f64>)> = baseline_findings(&v).into_iter().map(|f| (f.label, f.per_seed)).collect();
+        // In BASELINE_PAIRS' order; mcts-icem and mppi did not run.
+        assert_eq!(found, vec![("mcts-cem − icem".to_string(), vec![-1.0, 5.0]), ("icem − cem".to_string(), vec![10.0, 5.0])]);
+        let mut out = String::new();
+        baseline_lines(&mut out, &[("baselines_pendulum".into(), v)], Path::new("/nonexistent"));
+        assert!(out.contains("no claim of the paper is judged on them"), "{out}");
+        assert!(out.contains("- **baselines_pendulum** ([experiments/baselines/pendulum.toml](../experiments/baselines/pendulum.toml), [summary](baselines_pendulum/summary.md)): mcts-cem − icem: +2.0"), "{out}");
     }
 }

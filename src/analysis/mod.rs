@@ -45,8 +45,9 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let manifest =
         results_dir.file_name().and_then(|n| n.to_str()).ok_or_else(|| InputError::new(format!("{}: cannot tell the manifest name", results_dir.display())))?;
     let own = load_results(results_dir)?;
-    // A reading is analysed with its base's trials of the planners it does not run.
-    let reading_file = own.provenance.first().map(|p| p.manifest_file.clone()).filter(|f| index::ManifestKind::of(f) == index::ManifestKind::Reading);
+    // A reading (or a baselines manifest with a base) is analysed with its base's trials of the
+    // planners it does not run.
+    let reading_file = own.provenance.first().map(|p| p.manifest_file.clone()).filter(|f| index::ManifestKind::of(f).pairs_with_base());
     let reading = match &reading_file {
         Some(file) => Some(crate::experiment::Manifest::load(Path::new(file)).map_err(|e| {
             InputError::new(format!("{}: a reading's analysis pairs it with its base, so its manifest must load: {}", results_dir.display(), e.message))
