@@ -99,8 +99,35 @@ fn committed_trials_that_run_the_same_thing_agree_byte_for_byte_whatever_their_m
     assert!(pairs >= at_least, "only {pairs} cross-trial pairs: did a configuration key drift?");
 }
 
-/// The cross-trial pairs the committed results held when this was last raised (2026-12-18).
-const PAIRS_AT_LEAST: usize = 200;
+#[test]
+fn the_pendulum_baselines_copies_of_cem_and_mcts_cem_are_the_paper_runs_trials_byte_for_byte() {
+    // experiments/baselines/pendulum.toml runs the paper manifest's CEM and MCTS-CEM again beside
+    // the new planners, under the same labels and configurations: every stream is keyed on the
+    // seed, the environment and the label, never the manifest, so each copy must be the
+    // committed paper trial, row for row (on another day, CPU and commit).
+    let repo = crate::common::repo();
+    let read =
+        |path: &Path| -> Provenance { serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap_or_else(|e| panic!("{}: {e}", path.display())) };
+    for planner in ["cem", "mcts-cem"] {
+        let copies = repo.join("results/baselines_pendulum/pendulum").join(planner);
+        let paper = repo.join("results/pendulum/pendulum").join(planner);
+        for seed in 0..5 {
+            let copy = read(&copies.join(format!("seed-{seed}.json")));
+            let original = read(&paper.join(format!("seed-{seed}.json")));
+            assert_eq!(copy.status, TrialStatusTag::Complete, "{planner} seed {seed}: the copy is unfinished");
+            assert!(what_it_runs(&copy) == what_it_runs(&original), "{planner} seed {seed}: the copy runs another configuration");
+            assert_ne!(copy.manifest_file, original.manifest_file, "{planner} seed {seed}: not a copy from another manifest");
+            for file in ["seed", "trajectory"] {
+                let bytes = |dir: &Path| std::fs::read(dir.join(format!("{file}-{seed}.csv"))).unwrap();
+                assert!(bytes(&copies) == bytes(&paper), "{planner}: {file}-{seed}.csv differs from results/pendulum's");
+            }
+        }
+    }
+}
+
+/// The cross-trial pairs the committed results held when this was last raised (2026-12-22: 260
+/// with the Pendulum baselines' copies of CEM and MCTS-CEM).
+const PAIRS_AT_LEAST: usize = 250;
 const PAIRS_AT_LEAST_WITHOUT_MUJOCO: usize = 190;
 
 /// Every tree, HalfCheetah's included (a reading's analysis loads its manifest): MuJoCo builds only.

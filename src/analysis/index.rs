@@ -622,7 +622,8 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
         }
         writeln!(out, "Tables: [summary.md]({name}/summary.md), [summary.csv]({name}/summary.csv), [summary.svg]({name}/summary.svg).\n").unwrap();
         for f in figures {
-            writeln!(out, "![{name}: {f}]({name}/{f})\n\n*{}*\n", caption(&f)).unwrap();
+            let kind = verdicts_of(&dir).map_or(ManifestKind::Other, |v| v.kind);
+            writeln!(out, "![{name}: {f}]({name}/{f})\n\n*{}*\n", caption(&f, kind)).unwrap();
         }
     }
     Ok(out)
@@ -666,8 +667,9 @@ fn figure_rank(file: &str) -> usize {
 }
 
 /// One sentence under each figure: what to look at.
-fn caption(file: &str) -> String {
+fn caption(file: &str, kind: ManifestKind) -> String {
     match figure_kind(file) {
+        "paired" if kind == ManifestKind::Baseline => "The baselines beyond the paper against one another per planned episode (A − B), paired per seed, mean and 95% interval; the last 20% shaded, where the pairs above are measured (no claim of the paper is judged on them).".into(),
         "return" => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey; the inset zooms on the claims' window (the last 20% of the planned episodes, Sparse Mountain Car's late half).".into(),
         "paired" => "What the verdicts rest on: MCTS-CEM minus each baseline per planned episode, paired per seed, mean and 95% interval; look at the shaded window, where the claims are judged.".into(),
         "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),

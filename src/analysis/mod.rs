@@ -95,7 +95,9 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let manifest_file = results.provenance.first().map_or("", |p| p.manifest_file.as_str());
     // Reduced budgets say so in every figure's title, not only in its notes.
     let reduced = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Reduced { " (reduced budget)" } else { "" };
-    let paired = paired_figure::paired_curves(&results.frame)?;
+    let pairs =
+        if index::ManifestKind::of(manifest_file) == index::ManifestKind::Baseline { paired_figure::Pairs::Baselines } else { paired_figure::Pairs::Claims };
+    let paired = paired_figure::paired_curves(&results.frame, pairs)?;
     // An ablation without sweeps (the compute-matched CEM) is read against the paper run's
     // MCTS-CEM on the same environment: its return figure draws that run's curve beside it.
     let comparators = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Ablation && groups.is_empty() {
@@ -132,7 +134,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         let env_paired: Vec<&paired_figure::PairedCurve> = paired.iter().filter(|c| c.env == env).collect();
         if !env_paired.is_empty() {
             let path = out.join(format!("{env}-paired.svg"));
-            paired_figure::write_paired_figure(&path, env, &env_paired, reduced, &[summary::budget_line(&results.provenance)])?;
+            paired_figure::write_paired_figure(&path, env, &env_paired, pairs, reduced, &[summary::budget_line(&results.provenance)])?;
             written.push(path);
         }
         // Return against compute, where two planners or more have both.

@@ -5,7 +5,8 @@
 //! a difference of two returns can be (± the spread of the environment's returns: ±1 for Sparse
 //! Mountain Car's 0/+1). The y-range is set by the
 //! middle 90% of the interval ends, so one wild episode cannot flatten the rest; what lies
-//! beyond it is drawn at the edge, its value printed.
+//! beyond it is drawn at the edge, its value printed. A baselines directory's figure draws the
+//! baselines' pairs instead (`BASELINE_PAIRS`, A − B each), its window unjudged.
 
 use anyhow::anyhow;
 use plotters::prelude::*;
@@ -14,7 +15,7 @@ use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
 use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, EdgeLabels, Style};
-use super::metrics::PAIRS;
+use super::metrics::{BASELINE_PAIRS, PAIRS};
 use super::stats::{t_interval, Interval};
 use super::text::{draw_notes, draw_wrapped, notes_height, Sizes};
 
@@ -30,8 +31,25 @@ pub struct PairedCurve {
     pub bound: f64,
 }
 
-/// Every pair of [`PAIRS`] both of whose planners have planned episodes in an environment.
-pub fn paired_curves(results: &DataFrame) -> PolarsResult<Vec<PairedCurve>> {
+/// What a paired figure draws: MCTS-CEM minus each of the paper's baselines (the claims'
+/// pairs), or the baselines beyond the paper against one another (no claim judged).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pairs {
+    Claims,
+    Baselines,
+}
+
+impl Pairs {
+    fn list(self) -> &'static [(&'static str, &'static str)] {
+        match self {
+            Pairs::Claims => &PAIRS,
+            Pairs::Baselines => &BASELINE_PAIRS,
+        }
+    }
+}
+
+/// Every pair of `pairs` both of whose planners have planned episodes in an environment.
+pub fn paired_curves(results: &DataFrame, pairs: Pairs) -> PolarsResult<Vec<PairedCurve>> {
     let planned = planned_only(results)?;
     let (envs, planners) = (strings(&planned, "env")?, strings(&planned, "planner")?);
     let (seeds, episodes, returns) = (ints(&planned, "seed")?, ints(&planned, "episode")?, floats(&planned, "return")?);
@@ -40,7 +58,7 @@ pub fn paired_curves(results: &DataFrame) -> PolarsResult<Vec<PairedCurve>> {
     distinct.dedup();
     let mut out = Vec::new();
     for env in distinct {
-        for (a, b) in PAIRS {
+        for &(a, b) in pairs.list() {
             let rows = |p: &str| -> Vec<usize> { (0..envs.len()).filter(|&i| envs[i] == env && planners[i] == p).collect() };
             let (rows_a, rows_b) = (rows(a), rows(b));
             if rows_a.is_empty() || rows_b.is_empty() {
@@ -86,7 +104,7 @@ fn quantile(values: &mut [f64], q: f64) -> f64 {
 }
 
 /// Draw one environment's paired curves. `title_note` ends the title ("reduced budget: …").
-pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], title_note: &str, notes: &[String]) -> anyhow::Result<()> {
+pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pairs: Pairs, title_note: &str, notes: &[String]) -> anyhow::Result<()> {
     let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
     let mut ends: Vec<f64> = curves.iter().flat_map(|c| c.intervals.iter().flat_map(|i| [i.low, i.high, i.mean])).filter(|v| v.is_finite()).collect();
     let (mut lo, mut hi) = if ends.is_empty() { (-1.0, 1.0) } else { (quantile(&mut ends, 0.05), quantile(&mut ends, 0.95)) };
@@ -104,12 +122,19 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let (body, below) = root.split_vertically(560);
     let (plot, legend) = body.split_horizontally(WIDTH - LEGEND);
-    let caption = format!("{env}: MCTS-CEM minus each baseline, paired per seed{title_note}");
+    let caption = match pairs {
+        Pairs::Claims => format!("{env}: MCTS-CEM minus each baseline, paired per seed{title_note}"),
+        Pairs::Baselines => format!("{env}: the baselines beyond the paper, A minus B, paired per seed{title_note}"),
+    };
     let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("planned episode", "return difference (mean, 95% t interval)"), sizes)
         .map_err(|e| plot_err(&e))?;
     // Light enough that the bands inside stay readable; its edges dashed.
     let shade = RGBColor(240, 228, 66).mix(0.12);
-    let window = window(env, &episodes);
+    // Beyond the paper the window is the same span, but no claim is judged on it.
+    let window = window(env, &episodes).map(|(from, to, what)| match pairs {
+        Pairs::Claims => (from, to, what.to_string()),
+        Pairs::Baselines => (from, to, format!("{} (no claim judged)", what.trim_start_matches("claims' window: "))),
+    });
     if let Some((from, to, _)) = window {
         chart.draw_series(std::iter::once(Rectangle::new([(from as f64 - 0.5, lo), (to as f64 + 0.5, hi)], shade.filled()))).map_err(|e| plot_err(&e))?;
         for x in [from as f64 - 0.5, to as f64 + 0.5] {
@@ -119,8 +144,13 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
     chart
         .draw_series(std::iter::once(PathElement::new(vec![(x_lo as f64 - 0.5, 0.0), (x_hi as f64 + 0.5, 0.0)], BLACK.stroke_width(1))))
         .map_err(|e| plot_err(&e))?;
-    // The baseline's colour and marker, as in the return figure.
-    let styles: Vec<Style> = label_styles(&curves.iter().map(|c| c.b.as_str()).collect::<Vec<_>>());
+    // The baseline's colour and marker, as in the return figure; the baselines' pairs share
+    // planners, so each pair gets its own.
+    let labels: Vec<String> = match pairs {
+        Pairs::Claims => curves.iter().map(|c| c.b.clone()).collect(),
+        Pairs::Baselines => curves.iter().map(|c| format!("{} − {}", c.a, c.b)).collect(),
+    };
+    let styles: Vec<Style> = label_styles(&labels.iter().map(String::as_str).collect::<Vec<_>>());
     let mut edge_labels = EdgeLabels::new((x_hi - x_lo + 1) as f64, (WIDTH - LEGEND - 4 * sizes.body - 32) as f64);
     for (c, style) in curves.iter().zip(&styles) {
         let at = |k: usize| c.episodes[k] as f64;
@@ -139,7 +169,7 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
         }
         // Over the claim's window, the mean of the paired means (what the verdict's difference
         // averages, where every seed has every episode): a thick segment with its value.
-        if let Some((from, to, _)) = window {
+        if let Some((from, to, _)) = window.as_ref().map(|(f, t, w)| (*f, *t, w)) {
             let inside: Vec<f64> = (0..c.episodes.len()).filter(|&k| (from..=to).contains(&c.episodes[k])).map(|k| c.intervals[k].mean).collect();
             if !inside.is_empty() {
                 let m = inside.iter().sum::<f64>() / inside.len() as f64;
@@ -166,7 +196,7 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], titl
         let n = c.intervals.iter().map(|i| i.n).max().unwrap_or(0);
         y = legend_entry(&legend, style, y, (&format!("{} − {}", c.a, c.b), Some(&format!("(n = {n})"))), LEGEND, sizes).map_err(|e| plot_err(&e))?;
     }
-    if let Some((_, _, what)) = window {
+    if let Some((_, _, what)) = &window {
         legend.draw(&Rectangle::new([(10, y - 8), (40, y + 8)], shade.filled())).map_err(|e| plot_err(&e))?;
         draw_wrapped(&legend, &format!("shaded: {what}; thick: its mean"), (52, y - sizes.line() / 2), LEGEND - 58, sizes.body, ("sans-serif", sizes.body))
             .map_err(|e| plot_err(&e))?;
@@ -203,7 +233,7 @@ mod tests {
             ("cem", 1, 1, "plan", -22.0),
             ("mcts-cem", 2, 1, "plan", -5.0), // no cem seed 2: not paired
         ]);
-        let curves = paired_curves(&f).unwrap();
+        let curves = paired_curves(&f, Pairs::Claims).unwrap();
         assert_eq!(curves.len(), 1, "mcts-cem − cem only (no mcts-random)");
         let c = &curves[0];
         assert_eq!((c.a.as_str(), c.b.as_str(), c.episodes.clone()), ("mcts-cem", "cem", vec![1]));
@@ -211,5 +241,14 @@ mod tests {
         assert_eq!(c.bound, 17.0, "the planned returns' spread, −5 − (−22)");
         assert_eq!(window("pendulum", &[5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), Some((13, 14, "claims' window: last 20%")));
         assert_eq!(window(crate::analysis::success::ENV, &[1, 2, 3, 4, 5]).map(|w| (w.0, w.1)), Some((4, 5)));
+    }
+
+    #[test]
+    fn a_baselines_figure_draws_the_baselines_pairs_and_not_the_claims() {
+        let f = frame(&[("mcts-cem", 0, 1, "plan", -10.0), ("cem", 0, 1, "plan", -14.0), ("icem", 0, 1, "plan", -11.0), ("mppi", 0, 1, "plan", -20.0)]);
+        let pairs = |p: Pairs| paired_curves(&f, p).unwrap().into_iter().map(|c| (c.a, c.b, c.intervals[0].mean)).collect::<Vec<_>>();
+        let own = |a: &str, b: &str, d: f64| (a.to_string(), b.to_string(), d);
+        assert_eq!(pairs(Pairs::Claims), vec![own("mcts-cem", "cem", 4.0)]);
+        assert_eq!(pairs(Pairs::Baselines), vec![own("mcts-cem", "icem", 1.0), own("icem", "cem", 3.0), own("mppi", "cem", -6.0)]);
     }
 }
