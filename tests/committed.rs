@@ -104,7 +104,7 @@ fn the_pendulum_baselines_copies_of_cem_and_mcts_cem_are_the_paper_runs_trials_b
     // experiments/baselines/pendulum.toml runs the paper manifest's CEM and MCTS-CEM again beside
     // the new planners, under the same labels and configurations: every stream is keyed on the
     // seed, the environment and the label, never the manifest, so each copy must be the
-    // committed paper trial, row for row (on another day, CPU and commit).
+    // committed paper trial, row for row, whatever the day, CPU or commit that ran it.
     let repo = crate::common::repo();
     let read =
         |path: &Path| -> Provenance { serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap_or_else(|e| panic!("{}: {e}", path.display())) };

@@ -16,8 +16,9 @@ import sys
 
 DIAGNOSTICS = ["sigma0", "mu0_distance", "off_mean_fraction", "child_action_std", "child_q_std", "tree_nodes", "tree_depth",
                "model_evals", "model_error"]
-# Student's t, 97.5% quantile, by degrees of freedom (n − 1).
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+# Student's t, 97.5% quantile, by degrees of freedom (n − 1), to six significant digits (the
+# report's intervals use the exact quantile: fewer digits move an end by 0.1 now and then).
+T975 = {1: 12.7062, 2: 4.30265, 3: 3.18245, 4: 2.77645, 5: 2.57058, 6: 2.44691, 7: 2.36462, 8: 2.30600, 9: 2.26216}
 
 
 def trials(root):

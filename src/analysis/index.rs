@@ -1,7 +1,8 @@
 //! `report/README.md`, the report's front page, regenerated on every analysis from what each
 //! analysed directory left in its `verdicts.json`: first the paper's claims, one row per test,
-//! for all four environments (those with no complete trials say so); then one line per ablation with its
-//! finding; then the hand-written explanations, included from `experiments/explanations.md` (a
+//! for all four environments (those with no complete trials say so); then the readings tables;
+//! then one line per ablation with its finding, and one per baselines directory with its pairs
+//! (no claim judged); then the hand-written explanations, included from `experiments/explanations.md` (a
 //! committed source file, never edited into the output); then each directory's figures.
 
 use anyhow::Context;
@@ -145,7 +146,12 @@ impl ReadingOf {
     pub fn new(manifest: &crate::experiment::Manifest, reading_text: &str) -> ReadingOf {
         let bases: Vec<String> = manifest.bases().map(|b| b.name.clone()).collect();
         let root = manifest.bases().last().expect("a reading has a base");
-        let changed = marked_values(reading_text, "THE READING");
+        // What this manifest and every reading between it and the root changed (a reading of a
+        // reading, or a baselines manifest based on one, keeps none of the root's values they set).
+        let mut changed = marked_values(reading_text, "THE READING");
+        for base in manifest.bases().take(manifest.bases().count().saturating_sub(1)) {
+            changed.extend(marked_values(&std::fs::read_to_string(&base.path).unwrap_or_default(), "THE READING"));
+        }
         let budget = match ManifestKind::of(&root.path.to_string_lossy()) {
             ManifestKind::Reduced => {
                 let text = std::fs::read_to_string(&root.path).unwrap_or_default();
@@ -499,6 +505,7 @@ fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Pa
 /// planners completed.
 fn baseline_findings(v: &Verdicts) -> Vec<Finding> {
     let mut envs: Vec<&str> = v.seeds.iter().map(|s| s.env.as_str()).collect();
+    envs.sort();
     envs.dedup();
     let mut out = Vec::new();
     for env in envs {
@@ -588,8 +595,8 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
     }
     // The runs that test or ablate the paper first; harness checks (the smoke run) after them,
     // under their own heading, so a tiny run never sits among the replication's figures.
-    // Before them: the paper's budget, the reduced ones, the readings, the ablations, each in the
-    // paper's order of environments.
+    // Before them: the paper's budget, the reduced ones, the readings, the ablations, the
+    // baselines, each in the paper's order of environments (`KIND_ORDER`).
     let verdicts_of = |d: &std::path::PathBuf| analysed.iter().find(|(n, _)| *n == d.file_name().unwrap_or_default().to_string_lossy()).map(|(_, v)| v);
     let order = |d: &std::path::PathBuf| {
         let Some(v) = verdicts_of(d) else { return (KIND_ORDER.len(), CLAIMS.len()) };
@@ -669,7 +676,8 @@ fn figure_rank(file: &str) -> usize {
 /// One sentence under each figure: what to look at.
 fn caption(file: &str, kind: ManifestKind) -> String {
     match figure_kind(file) {
-        "paired" if kind == ManifestKind::Baseline => "The baselines beyond the paper against one another per planned episode (A − B), paired per seed, mean and 95% interval; the last 20% shaded, where the pairs above are measured (no claim of the paper is judged on them).".into(),
+        "paired" if kind == ManifestKind::Baseline => "The baselines beyond the paper against one another per planned episode (A − B), paired per seed, mean and 95% interval; shaded, the window the pairs above are measured on (the last 20% of the planned episodes; no claim of the paper is judged on them).".into(),
+        "return" if kind == ManifestKind::Baseline => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey; the inset zooms on the last 20% of the planned episodes, where the baselines' pairs are measured.".into(),
         "return" => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey; the inset zooms on the claims' window (the last 20% of the planned episodes, Sparse Mountain Car's late half).".into(),
         "paired" => "What the verdicts rest on: MCTS-CEM minus each baseline per planned episode, paired per seed, mean and 95% interval; look at the shaded window, where the claims are judged.".into(),
         "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),
@@ -703,6 +711,18 @@ mod tests {
         assert!(f(&[-5.0, 6.0, 1.0]).ends_with("**no difference detected**"));
         assert!(f(&[2.0]).contains("one seed"));
         assert!(f(&[5.0, 6.0, 7.0]).starts_with("b − a: +6.0 [3.5, 8.5] (n = 3)"), "{}", f(&[5.0, 6.0, 7.0]));
+    }
+
+    #[cfg(feature = "mujoco")]
+    #[test]
+    fn a_manifest_based_on_a_reading_keeps_none_of_the_root_budget_values_that_reading_changed() {
+        // The HalfCheetah-Run baselines sit on the 100-simulation reading of paper-2core: the
+        // budget words are the root's reduced values less the reading's `simulations 100`.
+        let file = "experiments/baselines/halfcheetah_run-2core.toml";
+        let manifest = crate::experiment::Manifest::load(Path::new(file)).unwrap();
+        let budget = ReadingOf::new(&manifest, &std::fs::read_to_string(file).unwrap()).budget;
+        assert!(budget.starts_with("reduced, its base's: planned_episodes 30"), "{budget}");
+        assert!(!budget.contains("simulations"), "{budget}");
     }
 
     #[test]

@@ -50,7 +50,11 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let reading_file = own.provenance.first().map(|p| p.manifest_file.clone()).filter(|f| index::ManifestKind::of(f).pairs_with_base());
     let reading = match &reading_file {
         Some(file) => Some(crate::experiment::Manifest::load(Path::new(file)).map_err(|e| {
-            InputError::new(format!("{}: a reading's analysis pairs it with its base, so its manifest must load: {}", results_dir.display(), e.message))
+            InputError::new(format!(
+                "{}: a reading's or a baselines manifest's analysis pairs it with the base it names, so its manifest must load: {}",
+                results_dir.display(),
+                e.message
+            ))
         })?),
         None => None,
     };
