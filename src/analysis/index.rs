@@ -487,11 +487,12 @@ fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Pa
         let findings = baseline_findings(v);
         let words: Vec<String> = findings.iter().map(Finding::words).collect();
         let said = if words.is_empty() { "no paired trials yet".to_string() } else { words.join("; ") };
-        let mut envs: Vec<&str> = v.seeds.iter().map(|s| s.env.as_str()).collect();
-        envs.sort();
-        envs.dedup();
-        let figures: Vec<String> =
-            envs.iter().map(|env| format!("{name}/{env}-compute.svg")).filter(|f| report.join(f).is_file()).map(|f| format!("[compute]({f})")).collect();
+        let figures: Vec<String> = environments(v)
+            .iter()
+            .map(|env| format!("{name}/{env}-compute.svg"))
+            .filter(|f| report.join(f).is_file())
+            .map(|f| format!("[compute]({f})"))
+            .collect();
         let links = std::iter::once(format!("[{}]({})", v.manifest_file, Path::new("..").join(&v.manifest_file).display()))
             .chain(std::iter::once(format!("[summary]({name}/summary.md)")))
             .chain(figures)
@@ -504,11 +505,8 @@ fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Pa
 /// A baselines directory's pairs of [`BASELINE_PAIRS`], per environment, over the seeds both
 /// planners completed.
 fn baseline_findings(v: &Verdicts) -> Vec<Finding> {
-    let mut envs: Vec<&str> = v.seeds.iter().map(|s| s.env.as_str()).collect();
-    envs.sort();
-    envs.dedup();
     let mut out = Vec::new();
-    for env in envs {
+    for env in environments(v) {
         for (a, b) in BASELINE_PAIRS {
             let of = |planner: &str, seed: i64| v.seeds.iter().find(|s| s.env == env && s.planner == planner && s.seed == seed).map(|s| s.last_20);
             let d: Vec<f64> = v.seeds.iter().filter(|s| s.env == env && s.planner == a).filter_map(|s| Some(s.last_20 - of(b, s.seed)?)).collect();
@@ -518,6 +516,14 @@ fn baseline_findings(v: &Verdicts) -> Vec<Finding> {
         }
     }
     out
+}
+
+/// The environments a directory's seeds ran on, sorted, each once.
+fn environments(v: &Verdicts) -> Vec<&str> {
+    let mut envs: Vec<&str> = v.seeds.iter().map(|s| s.env.as_str()).collect();
+    envs.sort();
+    envs.dedup();
+    envs
 }
 
 /// Every ablation directory with its findings: each variant against its reference, or for an
@@ -628,8 +634,8 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
             writeln!(out, "{reduced}{line}\n").unwrap();
         }
         writeln!(out, "Tables: [summary.md]({name}/summary.md), [summary.csv]({name}/summary.csv), [summary.svg]({name}/summary.svg).\n").unwrap();
+        let kind = verdicts_of(&dir).map_or(ManifestKind::Other, |v| v.kind);
         for f in figures {
-            let kind = verdicts_of(&dir).map_or(ManifestKind::Other, |v| v.kind);
             writeln!(out, "![{name}: {f}]({name}/{f})\n\n*{}*\n", caption(&f, kind)).unwrap();
         }
     }

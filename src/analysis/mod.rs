@@ -98,17 +98,13 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let mut written = Vec::new();
     let manifest_file = results.provenance.first().map_or("", |p| p.manifest_file.as_str());
     // Reduced budgets say so in every figure's title, not only in its notes.
-    let reduced = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Reduced { " (reduced budget)" } else { "" };
-    let pairs =
-        if index::ManifestKind::of(manifest_file) == index::ManifestKind::Baseline { paired_figure::Pairs::Baselines } else { paired_figure::Pairs::Claims };
+    let kind = index::ManifestKind::of(manifest_file);
+    let reduced = if kind == index::ManifestKind::Reduced { " (reduced budget)" } else { "" };
+    let pairs = if kind == index::ManifestKind::Baseline { paired_figure::Pairs::Baselines } else { paired_figure::Pairs::Claims };
     let paired = paired_figure::paired_curves(&results.frame, pairs)?;
     // An ablation without sweeps (the compute-matched CEM) is read against the paper run's
     // MCTS-CEM on the same environment: its return figure draws that run's curve beside it.
-    let comparators = if index::ManifestKind::of(manifest_file) == index::ManifestKind::Ablation && groups.is_empty() {
-        paper_mcts_cem_curves(results_dir)?
-    } else {
-        Vec::new()
-    };
+    let comparators = if kind == index::ManifestKind::Ablation && groups.is_empty() { paper_mcts_cem_curves(results_dir)? } else { Vec::new() };
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
     // Per environment the paper's figure (return per episode) and the running-max view
