@@ -17,7 +17,7 @@ use super::curves::{floats, ints, planned_only, strings};
 use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, EdgeLabels, Style};
 use super::metrics::{BASELINE_PAIRS, PAIRS};
 use super::stats::{t_interval, Interval};
-use super::text::{draw_notes, draw_wrapped, notes_height, Sizes};
+use super::text::{draw_notes, draw_wrapped, notes_height, text_width, Sizes};
 
 /// A − B per planned episode in one environment.
 pub struct PairedCurve {
@@ -103,6 +103,21 @@ fn quantile(values: &mut [f64], q: f64) -> f64 {
     values[((values.len() - 1) as f64 * q).round() as usize]
 }
 
+/// Where labels go along x, each at its own height `ys[i]`, `widths[i]` wide, starting at `x0`:
+/// a label that would overlap one placed before it (less than `height` apart in y and
+/// overlapping in x) moves right, past it, until it overlaps none; in `ys`' order.
+fn side_by_side(ys: &[f64], widths: &[f64], x0: f64, height: f64) -> Vec<f64> {
+    let mut xs: Vec<f64> = Vec::with_capacity(ys.len());
+    for (k, (&y, &w)) in ys.iter().zip(widths).enumerate() {
+        let mut x = x0;
+        while let Some(j) = (0..k).find(|&j| (ys[j] - y).abs() < height && xs[j] < x + w && x < xs[j] + widths[j]) {
+            x = xs[j] + widths[j];
+        }
+        xs.push(x);
+    }
+    xs
+}
+
 /// Draw one environment's paired curves. `title_note` ends the title ("reduced budget: …").
 pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pairs: Pairs, title_note: &str, notes: &[String]) -> anyhow::Result<()> {
     let plot_err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
@@ -152,6 +167,8 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
     };
     let styles: Vec<Style> = label_styles(&labels.iter().map(String::as_str).collect::<Vec<_>>());
     let mut edge_labels = EdgeLabels::new((x_hi - x_lo + 1) as f64, (WIDTH - LEGEND - 4 * sizes.body - 32) as f64);
+    // The window means' values: (mean, where its label goes, colour), drawn once all are known.
+    let mut window_labels: Vec<(f64, f64, RGBColor)> = Vec::new();
     for (c, style) in curves.iter().zip(&styles) {
         let at = |k: usize| c.episodes[k] as f64;
         let with_ci: Vec<usize> = (0..c.episodes.len()).filter(|&k| c.intervals[k].low.is_finite()).collect();
@@ -175,9 +192,7 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
                 let m = inside.iter().sum::<f64>() / inside.len() as f64;
                 let segment = vec![(from as f64 - 0.4, clamp(m)), (to as f64 + 0.4, clamp(m))];
                 chart.draw_series(std::iter::once(PathElement::new(segment, style.colour.stroke_width(5)))).map_err(|e| plot_err(&e))?;
-                let label =
-                    Text::new(format!("{m:.1}"), (from as f64 - 0.4, clamp(m) + pad * 0.9), ("sans-serif", sizes.body).into_font().color(&style.colour));
-                chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
+                window_labels.push((m, clamp(m) + pad * 0.9, style.colour));
             }
         }
         for k in (0..c.episodes.len()).filter(|&k| clamp(c.intervals[k].mean) != c.intervals[k].mean) {
@@ -189,6 +204,20 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
             chart
                 .draw_series(std::iter::once(Text::new(label, (at(k) + 0.1, y), ("sans-serif", sizes.body).into_font().color(&style.colour))))
                 .map_err(|e| plot_err(&e))?;
+        }
+    }
+    // Near-equal means would print their values over one another: such labels go side by side.
+    if let Some((from, _, _)) = window {
+        let (px_w, px_h) = chart.plotting_area().dim_in_pixel();
+        let texts: Vec<String> = window_labels.iter().map(|l| format!("{:.1}", l.0)).collect();
+        let ys: Vec<f64> = window_labels.iter().map(|l| l.1.min(hi)).collect();
+        // A space's worth beyond the text, in episodes.
+        let widths: Vec<f64> =
+            texts.iter().map(|t| (text_width(t, sizes.body) + sizes.body / 2) as f64 * (x_hi - x_lo + 1) as f64 / px_w.max(1) as f64).collect();
+        let xs = side_by_side(&ys, &widths, from as f64 - 0.4, sizes.line() as f64 * (hi - lo) / px_h.max(1) as f64);
+        for (((text, &(_, _, colour)), x), y) in texts.into_iter().zip(&window_labels).zip(xs).zip(ys) {
+            let label = Text::new(text, (x, y), ("sans-serif", sizes.body).into_font().color(&colour));
+            chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
         }
     }
     let mut y = 70;
@@ -241,6 +270,14 @@ mod tests {
         assert_eq!(c.bound, 17.0, "the planned returns' spread, −5 − (−22)");
         assert_eq!(window("pendulum", &[5, 6, 7, 8, 9, 10, 11, 12, 13, 14]), Some((13, 14, "claims' window: last 20%")));
         assert_eq!(window(crate::analysis::success::ENV, &[1, 2, 3, 4, 5]).map(|w| (w.0, w.1)), Some((4, 5)));
+    }
+
+    #[test]
+    fn labels_of_near_equal_means_go_side_by_side_and_distant_ones_stay_at_the_start() {
+        // Heights 0, 0.5 (overlapping the first), 5 (free), 0.2 (overlapping both near it).
+        let xs = side_by_side(&[0.0, 0.5, 5.0, 0.2], &[2.0, 3.0, 2.0, 1.0], 10.0, 1.0);
+        assert_eq!(xs, vec![10.0, 12.0, 10.0, 15.0]);
+        assert_eq!(side_by_side(&[-30.0, -29.6], &[1.0, 1.0], 0.0, 0.0), vec![0.0, 0.0], "no height: no overlap");
     }
 
     #[test]
