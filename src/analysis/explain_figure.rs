@@ -1,6 +1,6 @@
 //! The figures of one explained decision, drawn from the JSON `mcts-cem explain` writes:
 //! `…-cem.svg`, the CEM iterations (per iteration the mean ± std of action dimension 0 along the
-//! horizon, and the elite's returns split into reward and λ·EV), and for the tree planners
+//! horizon, the executed action marked, and the elite's returns split into reward and λ·EV), and for the tree planners
 //! `…-tree.svg`, the search tree (nodes by depth, size by visits, colour by Q — with a colour bar
 //! and a size key — the chosen path marked) beside the root children's actions, zoomed to where
 //! they lie, over the density of N(μ₀, σ₀) they were drawn from, with the action bounds. Every
@@ -131,6 +131,12 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
             hi = hi.max(m + s);
         }
     }
+    // What the planner executed (action 0): μ₀'s first entry for CEM, the best sequence's first
+    // action for iCEM, the tree's choice for MCTS — so it is drawn, not assumed.
+    let executed = numbers(&json["action"]).first().copied();
+    if let Some(x) = executed {
+        (lo, hi) = (lo.min(x), hi.max(x));
+    }
     if !lo.is_finite() || !hi.is_finite() {
         (lo, hi) = (-1.0, 1.0);
     }
@@ -171,6 +177,10 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.12).filled()))).map_err(|e| err(&e))?;
         chart.draw_series(LineSeries::new(mean.iter().enumerate().map(|(k, &m)| (k as f64, m)), col.stroke_width(2))).map_err(|e| err(&e))?;
     }
+    let red = RGBColor(213, 94, 0);
+    if let Some(x) = executed {
+        chart.draw_series(std::iter::once(Cross::new((0.0, x), 7, red.stroke_width(3)))).map_err(|e| err(&e))?;
+    }
     let line = |col: RGBColor, width: u32| {
         move |area: &DrawingArea<_, _>, x: i32, y: i32| area.draw(&PathElement::new(vec![(x, y), (x + 26, y)], col.stroke_width(width)))
     };
@@ -183,6 +193,10 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     };
     entry(&left_key, 2, "action bounds", dashed).map_err(|e| err(&e))?;
     entry(&left_key, 3, "bands: ± an iteration's std", |_: &DrawingArea<SVGBackend, _>, _, _| Ok(())).map_err(|e| err(&e))?;
+    if executed.is_some() {
+        let cross = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| area.draw(&Cross::new((x + 13, y), 7, red.stroke_width(3)));
+        entry(&left_key, 4, "the executed action", cross).map_err(|e| err(&e))?;
+    }
     // Right: the elite's returns per iteration, as reward and λ·EV (the elite's means).
     let means: Vec<(f64, f64)> = iterations
         .iter()
