@@ -112,8 +112,46 @@ fn root_gaussian(json: &Value) -> Option<(f64, f64)> {
     Some((numbers(&last["mean"]).first().copied()?, numbers(&last["std"]).first().copied()?))
 }
 
+/// The words of a fit figure, which differ by what the planner's population is: CEM's and iCEM's
+/// elites (iCEM's include the elites kept from the iteration before), or MPPI's every sample,
+/// whose mean and spread are weighted by return.
+struct FitWords {
+    distribution: &'static str,
+    returns: &'static str,
+    iteration: &'static str,
+    member: &'static str,
+    reward_mean: &'static str,
+    ev_mean: &'static str,
+}
+
+impl FitWords {
+    fn of(planner: &str) -> Self {
+        let elites = |distribution, returns, iteration| FitWords {
+            distribution,
+            returns,
+            iteration,
+            member: "an elite's return",
+            reward_mean: "elite mean Σ reward",
+            ev_mean: "elite mean λ·Σ EV",
+        };
+        match planner {
+            "mppi" => FitWords {
+                distribution: "MPPI: the return-weighted mean ± spread after each iteration (action 0)",
+                returns: "every sample's predicted return",
+                iteration: "MPPI iteration",
+                member: "a sample's return",
+                reward_mean: "mean Σ reward (unweighted)",
+                ev_mean: "mean λ·Σ EV (unweighted)",
+            },
+            "icem" => elites("iCEM: the Gaussian after each iteration (action 0)", "the elite's predicted returns (kept elites included)", "iCEM iteration"),
+            _ => elites("CEM: the Gaussian after each iteration (action 0); the last is μ₀", "the elite's predicted returns", "CEM iteration"),
+        }
+    }
+}
+
 fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
+    let words = FitWords::of(json["planner"].as_str().unwrap_or("cem"));
     let cem = &json["cem"];
     let (h, a) = (cem["horizon"].as_u64().unwrap_or(1) as usize, cem["action_dim"].as_u64().unwrap_or(1) as usize);
     let iterations = cem["iterations"].as_array().cloned().unwrap_or_default();
@@ -143,7 +181,7 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let pad = 0.04 * (hi - lo).max(1e-9);
     let digits = decimals((hi - lo) / 6.0);
     let mut chart = ChartBuilder::on(&left)
-        .caption("CEM: the Gaussian after each iteration (action 0); the last is μ₀", panel_title())
+        .caption(words.distribution, panel_title())
         .margin(14)
         .x_label_area_size(2 * sizes().body + 6)
         .y_label_area_size(4 * sizes().body)
@@ -197,7 +235,7 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         let cross = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| area.draw(&Cross::new((x + 13, y), 7, red.stroke_width(3)));
         entry(&left_key, 4, "the executed action", cross).map_err(|e| err(&e))?;
     }
-    // Right: the elite's returns per iteration, as reward and λ·EV (the elite's means).
+    // Right: the elite's (MPPI: every sample's) returns per iteration, as reward and λ·EV (their means).
     let means: Vec<(f64, f64)> = iterations
         .iter()
         .map(|it| {
@@ -210,7 +248,7 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let (rlo, rhi) = if rlo.is_finite() { (rlo - 0.05 * (rhi - rlo + 1e-9), rhi + 0.05 * (rhi - rlo + 1e-9)) } else { (0.0, 1.0) };
     let digits = decimals((rhi - rlo) / 6.0);
     let mut chart = ChartBuilder::on(&right)
-        .caption("the elite's predicted returns", panel_title())
+        .caption(words.returns, panel_title())
         .margin(14)
         .x_label_area_size(2 * sizes().body + 6)
         .y_label_area_size(4 * sizes().body)
@@ -221,8 +259,8 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         .light_line_style(TRANSPARENT)
         .label_style(font())
         .axis_desc_style(font())
-        .x_desc("CEM iteration")
-        .y_desc("predicted return of the elite")
+        .x_desc(words.iteration)
+        .y_desc("predicted return")
         .x_labels(n)
         .x_label_formatter(&|x| format!("{x:.0}"))
         .y_label_formatter(&|y| format!("{y:.digits$}"))
@@ -237,9 +275,9 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     chart.draw_series(LineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.0)), blue.stroke_width(2))).map_err(|e| err(&e))?;
     chart.draw_series(DashedLineSeries::new(means.iter().enumerate().map(|(i, m)| ((i + 1) as f64, m.1)), 8, 5, green.stroke_width(2))).map_err(|e| err(&e))?;
     let dot = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>, x: i32, y: i32| area.draw(&Circle::new((x + 13, y), 3, dots.filled()));
-    entry(&right_key, 0, "an elite's return", dot).map_err(|e| err(&e))?;
-    entry(&right_key, 2, "elite mean Σ reward", line(blue, 2)).map_err(|e| err(&e))?;
-    entry(&right_key, 3, "elite mean λ·Σ EV", dashed_in(green)).map_err(|e| err(&e))?;
+    entry(&right_key, 0, words.member, dot).map_err(|e| err(&e))?;
+    entry(&right_key, 2, words.reward_mean, line(blue, 2)).map_err(|e| err(&e))?;
+    entry(&right_key, 3, words.ev_mean, dashed_in(green)).map_err(|e| err(&e))?;
     right.present().map_err(|e| err(&e))?;
     Ok(())
 }
@@ -411,4 +449,36 @@ fn tree_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     entry(&right_key, 2, &bounds_words, dotted).map_err(|e| err(&e))?;
     right.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-step, two-iteration fit of `planner`, its executed action 0.5.
+    fn fit(planner: &str) -> Value {
+        let iteration =
+            serde_json::json!({"mean": [0.2], "std": [0.5], "elite_returns": [1.0, 0.5], "elite_rewards": [0.8, 0.4], "elite_lambda_ev": [0.2, 0.1]});
+        serde_json::json!({
+            "trial": format!("pendulum/{planner}/seed-0"), "planner": planner, "episode": 1, "step": 0, "observation": [0.0],
+            "action": [0.5], "action_bounds": {"low": [-2.0], "high": [2.0]},
+            "cem": {"horizon": 1, "action_dim": 1, "iterations": [iteration.clone(), iteration]}
+        })
+    }
+
+    #[test]
+    fn a_fit_figure_names_what_its_planner_fits_and_marks_the_executed_action() {
+        let dir = std::env::temp_dir().join(format!("explain-figure-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let svg = |planner: &str| {
+            let written = write_explain_figures(&fit(planner), &dir, planner).unwrap();
+            std::fs::read_to_string(&written[0]).unwrap()
+        };
+        let (cem, icem, mppi) = (svg("cem"), svg("icem"), svg("mppi"));
+        assert!(cem.contains("the last is μ₀") && cem.contains("an elite&apos;s return"), "CEM: elites, μ₀");
+        assert!(icem.contains("kept elites included") && !icem.contains("μ₀"), "iCEM executes its best sample, not μ₀");
+        assert!(mppi.contains("every sample") && mppi.contains("return-weighted") && !mppi.contains("elite"), "MPPI has no elites");
+        assert!([cem, icem, mppi].iter().all(|s| s.contains("the executed action")));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
