@@ -46,7 +46,8 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
         };
         for t in &v.claims {
             let env = CLAIMS.iter().position(|c| c.env == t.env).unwrap_or(CLAIMS.len());
-            rows.push((env, rank, Row { test: t, budget: budget.clone() }));
+            let budget = v.so_far(t).map_or(budget.clone(), |so_far| format!("{budget} · {so_far}"));
+            rows.push((env, rank, Row { test: t, budget }));
         }
     }
     // Stable: within an environment and rank, the directories' order and each one's tests' order.

@@ -14,6 +14,7 @@ use super::ablation::VariantComparison;
 use super::claims::{difference_words, tested_claims, window_words, TestedClaim, CLAIMS};
 use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
+use super::summary::LEFT_OUT;
 
 /// The file beside each analysed directory's `summary.md` that the front page is built from.
 pub const VERDICTS: &str = "verdicts.json";
@@ -215,6 +216,14 @@ impl Verdicts {
     }
 }
 
+impl Verdicts {
+    /// "k of n seeds so far" where a test of this directory pairs fewer seeds than its manifest
+    /// asks for (a run still under way).
+    pub fn so_far(&self, test: &TestedClaim) -> Option<String> {
+        self.expected_seeds.zip(test.difference).filter(|(n, d)| d.n < *n).map(|(n, d)| format!("{} of {n} seeds so far", d.n))
+    }
+}
+
 /// The values a reduced-budget manifest's text marks `# REDUCED` ("planned_episodes 30, epochs
 /// 25"), each once, in the file's order.
 fn reduced_values(text: &str) -> String {
@@ -326,15 +335,16 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool)
         writeln!(
             out,
             "![Every claim test: the paired difference per seed, its mean and 95% interval, 0 and ±M]({CLAIMS_FIGURE})\n\n\
-             *Each row one test (the readings' after their run's), on its own axis: the dots are the seeds' paired differences, \
+             *Each row one test (a reading's rows after its base run's), on its own axis: the dots are the seeds' paired differences, \
              the bar their 95% interval; a verdict is read from where the bar lies against 0 (or ±M, dashed).*\n"
         )
         .unwrap();
     }
     out.push_str(
         "One row per test of a claim (`analysis/claims.rs` says how each relation is judged). \
-         The difference is A − B of the figure named, over paired seeds (planners meet the same initial states), with \
-         its 95% t interval. *Other windows* shows the same paired difference over other spans of the planned \
+         The difference is A − B in the named metric, A the planner on the claim's left (so the `cem > mcts-cem` row \
+         is CEM − MCTS-CEM, and a positive difference in `mcts-cem < cem`'s steps means MCTS-CEM is slower), over \
+         paired seeds (planners meet the same initial states), with its 95% t interval. *Other windows* shows the same paired difference over other spans of the planned \
          episodes (the last half and all of them; for Sparse Mountain Car's success and steps all of them): shown for \
          how much the verdict leans on its window, never used for it (the rule stays as pre-stated). Readings of \
          the paper's open choices are in the next section; this table is the runs' own.\n\n",
@@ -355,8 +365,8 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool)
         for (name, v, t) in rows {
             let margin = t.margin.map_or(String::new(), |m| format!(" (M = {m:.2})"));
             let mut budget = format!("{} ([{}]({}))", v.budget, v.manifest_file, Path::new("..").join(&v.manifest_file).display());
-            if let Some((n, d)) = v.expected_seeds.zip(t.difference).filter(|(n, d)| d.n < *n) {
-                budget.push_str(&format!("; **{} of {n} seeds so far**", d.n));
+            if let Some(so_far) = v.so_far(t) {
+                budget.push_str(&format!("; **{so_far}**"));
             }
             writeln!(
                 out,
@@ -418,10 +428,7 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
                 .iter()
                 .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.claim == t.claim && c.metric == t.metric) {
                     Some(c) if c.difference.is_some() => {
-                        let so_far = match v.expected_seeds.zip(c.difference) {
-                            Some((n, d)) if d.n < n => format!("; **{} of {n} seeds so far**", d.n),
-                            _ => String::new(),
-                        };
+                        let so_far = v.so_far(c).map_or(String::new(), |s| format!("; **{s}**"));
                         format!("**{}**: {}{so_far}", c.verdict.words(), difference_words(c))
                     }
                     Some(c) => c.verdict.words().to_string(),
@@ -633,6 +640,14 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
             let reduced = if line.contains("paper-2core") { "**Reduced budget.** " } else { "" };
             writeln!(out, "{reduced}{line}\n").unwrap();
         }
+        if let Some(n) = summary.lines().find_map(|l| l.strip_prefix(LEFT_OUT)).and_then(|rest| rest.split(')').next()) {
+            writeln!(
+                out,
+                "**In progress:** {n} trial(s) not complete are left out of its figures and tables (listed in its summary.md), \
+                 so its planners may rest on different seeds; its tests are provisional (\"k of n seeds so far\") until its run is complete.\n"
+            )
+            .unwrap();
+        }
         writeln!(out, "Tables: [summary.md]({name}/summary.md), [summary.csv]({name}/summary.csv), [summary.svg]({name}/summary.svg).\n").unwrap();
         let kind = verdicts_of(&dir).map_or(ManifestKind::Other, |v| v.kind);
         for f in figures {
@@ -729,6 +744,26 @@ mod tests {
         let budget = ReadingOf::new(&manifest, &std::fs::read_to_string(file).unwrap()).budget;
         assert!(budget.starts_with("reduced, its base's: planned_episodes 30"), "{budget}");
         assert!(!budget.contains("simulations"), "{budget}");
+    }
+
+    #[test]
+    fn a_test_of_a_run_under_way_says_how_many_of_its_seeds_it_pairs_so_far() {
+        let v = Verdicts::new("r", "experiments/readings/r.toml", None, Some(5), Vec::new(), &[], &[], None);
+        let test = |n: usize| TestedClaim {
+            env: "pendulum".into(),
+            claim: "mcts-cem > cem".into(),
+            metric: "last-20% mean return".into(),
+            verdict: crate::analysis::claims::Verdict::NotResolved,
+            reason: String::new(),
+            difference: Some(Difference { n, mean: 1.0, ci_low: None, ci_high: None }),
+            margin: None,
+            windows: Vec::new(),
+            per_seed: Vec::new(),
+        };
+        assert_eq!(v.so_far(&test(2)).as_deref(), Some("2 of 5 seeds so far"));
+        assert_eq!(v.so_far(&test(5)), None, "complete: no marker");
+        let unknown = Verdicts { expected_seeds: None, ..v };
+        assert_eq!(unknown.so_far(&test(2)), None, "a manifest not readable here: nothing claimed");
     }
 
     #[test]
