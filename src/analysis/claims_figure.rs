@@ -37,10 +37,7 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
     for (name, v) in analysed.iter().filter(|(_, v)| v.kind.tests_claims()) {
         let (rank, budget) = match v.kind {
             // The reading's own part of its name ("sims100" of "halfcheetah_run-2core-sims100").
-            ManifestKind::Reading => {
-                let own = v.bases.last().and_then(|root| name.strip_prefix(&format!("{root}-"))).unwrap_or(name);
-                (1, format!("reading: {own}"))
-            }
+            ManifestKind::Reading => (1, format!("reading: {}", v.own_name(name))),
             ManifestKind::Reduced => (0, "reduced budget".to_string()),
             _ => (0, "paper's budget".to_string()),
         };

@@ -217,6 +217,12 @@ impl Verdicts {
 }
 
 impl Verdicts {
+    /// A reading's own part of its directory `name` ("sims100" of "halfcheetah_run-2core-sims100",
+    /// its root base being "halfcheetah_run-2core"); the whole name otherwise.
+    pub fn own_name<'a>(&self, name: &'a str) -> &'a str {
+        self.bases.last().and_then(|root| name.strip_prefix(&format!("{root}-"))).unwrap_or(name)
+    }
+
     /// "k of n seeds so far" where a test of this directory pairs fewer seeds than its manifest
     /// asks for (a run still under way).
     pub fn so_far(&self, test: &TestedClaim) -> Option<String> {
@@ -325,6 +331,46 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
         };
         writeln!(out, "- `{claim}`: {said}.").unwrap();
     }
+    readings_headline(out, analysed);
+}
+
+/// Under the readings of the paper's open choices, which verdicts change: every complete
+/// reading's tests against its run's, those that differ named, and the readings still under way
+/// counted (their tests are not read until they finish).
+fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
+    let readings: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Reading).collect();
+    if readings.is_empty() {
+        return;
+    }
+    let (complete, running): (Vec<_>, Vec<_>) =
+        readings.into_iter().partition(|(_, v)| !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none()));
+    let mut tests = 0;
+    let mut changed = Vec::new();
+    for (name, r) in &complete {
+        let Some((_, run)) = r.bases.last().and_then(|root| analysed.iter().find(|(n, _)| n == root)) else { continue };
+        for t in &r.claims {
+            let Some(base) = run.claims.iter().find(|b| (&b.env, &b.claim, &b.metric) == (&t.env, &t.claim, &t.metric)) else { continue };
+            tests += 1;
+            if base.verdict != t.verdict {
+                changed.push(format!("`{}` on {}, reading `{}`: {} → **{}**", t.claim, t.env, r.own_name(name), base.verdict.words(), t.verdict.words()));
+            }
+        }
+    }
+    let under_way = match running.len() {
+        0 => String::new(),
+        n => format!(" ({n} more under way, not read until complete)"),
+    };
+    let said = match changed.len() {
+        0 => "every verdict holds".to_string(),
+        1 => format!("one changes verdict: {}", changed[0]),
+        k => format!("{k} change verdict: {}", changed.join("; ")),
+    };
+    writeln!(
+        out,
+        "\nReadings of the paper's open choices (`report/README.md`, Readings): {} complete{under_way}; of their {tests} claim tests {said}.",
+        complete.len()
+    )
+    .unwrap();
 }
 
 /// The claims table: one row per test of each claim, per directory that tested it; every
@@ -744,6 +790,43 @@ mod tests {
         let budget = ReadingOf::new(&manifest, &std::fs::read_to_string(file).unwrap()).budget;
         assert!(budget.starts_with("reduced, its base's: planned_episodes 30"), "{budget}");
         assert!(!budget.contains("simulations"), "{budget}");
+    }
+
+    #[test]
+    fn the_headline_names_the_verdicts_a_complete_reading_changes_and_counts_the_readings_under_way() {
+        use crate::analysis::claims::Verdict;
+        let test = |claim: &str, verdict: Verdict, n: usize| TestedClaim {
+            env: "halfcheetah-flip".into(),
+            claim: claim.into(),
+            metric: "last-20% mean return".into(),
+            verdict,
+            reason: String::new(),
+            difference: Some(Difference { n, mean: 1.0, ci_low: Some(0.0), ci_high: Some(2.0) }),
+            margin: None,
+            windows: Vec::new(),
+            per_seed: Vec::new(),
+        };
+        let with = |name: &str, file: &str, claims: Vec<TestedClaim>| {
+            let mut v = Verdicts::new(name, file, None, Some(5), claims, &[], &[], None);
+            if v.kind == ManifestKind::Reading {
+                v.bases = vec!["flip-2core".into()];
+            }
+            (name.to_string(), v)
+        };
+        let analysed = vec![
+            with("flip-2core", "experiments/paper-2core/flip.toml", vec![test("a ≈ b", Verdict::Contradicted, 5), test("a > c", Verdict::Supported, 5)]),
+            with(
+                "flip-2core-sims100",
+                "experiments/readings/flip-2core-sims100.toml",
+                vec![test("a ≈ b", Verdict::NotResolved, 5), test("a > c", Verdict::Supported, 5)],
+            ),
+            with("flip-2core-clip", "experiments/readings/flip-2core-clip.toml", vec![test("a ≈ b", Verdict::Supported, 2)]),
+        ];
+        let mut out = String::new();
+        readings_headline(&mut out, &analysed);
+        assert!(out.contains("1 complete (1 more under way, not read until complete); of their 2 claim tests one changes verdict"), "{out}");
+        assert!(out.contains("`a ≈ b` on halfcheetah-flip, reading `sims100`: contradicted → **not resolved**"), "{out}");
+        assert!(!out.contains("clip"), "a reading under way is counted, never read: {out}");
     }
 
     #[test]
