@@ -56,12 +56,20 @@ impl From<Interval> for Difference {
     }
 }
 
+/// `v` with `decimals` places, or as many more (up to three) as it takes not to print a value
+/// that is not 0 as "0.0" or "-0.0" (an interval's end just below 0 must not read as 0).
+fn places(v: f64, decimals: usize) -> String {
+    let d = (decimals..=decimals + 3).find(|&d| v == 0.0 || v.abs() >= 0.5 * 10f64.powi(-(d as i32))).unwrap_or(decimals + 3);
+    format!("{v:.d$}")
+}
+
 impl Difference {
-    /// "mean [low, high] (n = …)" with `decimals` places (no interval: said so).
+    /// "mean [low, high] (n = …)" with `decimals` places (no interval: said so); an end that is
+    /// not 0 gets the places it needs not to print as 0.
     pub fn words(&self, decimals: usize, signed: bool) -> String {
         let mean = if signed { format!("{:+.*}", decimals, self.mean) } else { format!("{:.*}", decimals, self.mean) };
         match (self.ci_low, self.ci_high) {
-            (Some(l), Some(h)) => format!("{mean} [{l:.decimals$}, {h:.decimals$}] (n = {})", self.n),
+            (Some(l), Some(h)) => format!("{mean} [{}, {}] (n = {})", places(l, decimals), places(h, decimals), self.n),
             _ => format!("{mean} (n = {}, no interval)", self.n),
         }
     }
@@ -101,6 +109,15 @@ pub fn pooled_bootstrap(groups: &[Vec<f64>], key: &str) -> Interval {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_interval_end_just_below_zero_never_prints_as_zero() {
+        let d = |low: f64, high: f64| Difference { n: 5, mean: 3.7, ci_low: Some(low), ci_high: Some(high) }.words(1, true);
+        assert_eq!(d(-0.0123, 7.36), "+3.7 [-0.01, 7.4] (n = 5)");
+        assert_eq!(d(-0.2, 1.44), "+3.7 [-0.2, 1.4] (n = 5)", "ends that print as they are keep their places");
+        assert_eq!(d(0.0, 0.0), "+3.7 [0.0, 0.0] (n = 5)", "an exact 0 stays 0.0");
+        assert_eq!(d(1e-9, 1.0), "+3.7 [0.0000, 1.0] (n = 5)", "at most three more places");
+    }
 
     #[test]
     fn the_t_interval_matches_a_hand_computation() {
