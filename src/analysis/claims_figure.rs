@@ -27,7 +27,8 @@ fn colour(v: Verdict) -> RGBColor {
 /// One row of the figure: the test, and where it came from.
 struct Row<'a> {
     test: &'a TestedClaim,
-    /// "paper's budget", "reduced budget", "reading: halfcheetah_run-2core-sims100".
+    /// "paper's budget", "reduced budget", "reading: sims100" (the reading's own part of its
+    /// name), with "· k of n seeds so far" while its run is under way.
     budget: String,
 }
 

@@ -151,7 +151,8 @@ impl FitWords {
 
 fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
-    let words = FitWords::of(json["planner"].as_str().unwrap_or("cem"));
+    // What was fitted: the planner's own kind, or a tree's root fit where `explain` names one.
+    let words = FitWords::of(json["root_fit"].as_str().or(json["planner"].as_str()).unwrap_or("cem"));
     let cem = &json["cem"];
     let (h, a) = (cem["horizon"].as_u64().unwrap_or(1) as usize, cem["action_dim"].as_u64().unwrap_or(1) as usize);
     let iterations = cem["iterations"].as_array().cloned().unwrap_or_default();
@@ -170,7 +171,8 @@ fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
         }
     }
     // What the planner executed (action 0): μ₀'s first entry for CEM, the best sequence's first
-    // action for iCEM, the tree's choice for MCTS — so it is drawn, not assumed.
+    // action for iCEM, the return-weighted mean's for MPPI, the tree's choice for MCTS — so it is
+    // drawn, not assumed.
     let executed = numbers(&json["action"]).first().copied();
     if let Some(x) = executed {
         (lo, hi) = (lo.min(x), hi.max(x));
@@ -478,7 +480,18 @@ mod tests {
         assert!(cem.contains("the last is μ₀") && cem.contains("an elite&apos;s return"), "CEM: elites, μ₀");
         assert!(icem.contains("kept elites included") && !icem.contains("μ₀"), "iCEM executes its best sample, not μ₀");
         assert!(mppi.contains("every sample") && mppi.contains("return-weighted") && !mppi.contains("elite"), "MPPI has no elites");
-        assert!([cem, icem, mppi].iter().all(|s| s.contains("the executed action")));
+        assert!([&cem, &icem, &mppi].iter().all(|s| s.contains("the executed action")));
+        // The cross itself, in its colour: two strokes on the chart, two in the key.
+        let crosses = |svg: &str| svg.matches("stroke=\"#D55E00\"").count();
+        assert!(crosses(&cem) >= 4, "{}", crosses(&cem));
+        let mut unexecuted = fit("cem");
+        unexecuted["action"] = serde_json::json!([]);
+        let written = write_explain_figures(&unexecuted, &dir, "none").unwrap();
+        assert_eq!(crosses(&std::fs::read_to_string(&written[0]).unwrap()), 0, "no action recorded: no cross");
+        let mut mcts_icem = fit("mcts-cem");
+        mcts_icem["root_fit"] = "icem".into();
+        let written = write_explain_figures(&mcts_icem, &dir, "mcts-icem").unwrap();
+        assert!(std::fs::read_to_string(&written[0]).unwrap().contains("iCEM:"), "a tree names its root fit");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,9 +1,11 @@
 //! `report/README.md`, the report's front page, regenerated on every analysis from what each
-//! analysed directory left in its `verdicts.json`: first the paper's claims, one row per test,
+//! analysed directory left in its `verdicts.json`: first the headline (the verdicts per claim,
+//! and which of them the complete readings change), then the paper's claims, one row per test,
 //! for all four environments (those with no complete trials say so); then the readings tables;
 //! then one line per ablation with its finding, and one per baselines directory with its pairs
 //! (no claim judged); then the hand-written explanations, included from `experiments/explanations.md` (a
-//! committed source file, never edited into the output); then each directory's figures.
+//! committed source file, never edited into the output); then each directory's figures, a run
+//! not yet complete marked so.
 
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -11,7 +13,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use super::ablation::VariantComparison;
-use super::claims::{difference_words, tested_claims, window_words, TestedClaim, CLAIMS};
+use super::claims::{difference_words, tested_claims, window_words, TestedClaim, Verdict, CLAIMS};
 use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
 use super::summary::LEFT_OUT;
@@ -260,7 +262,6 @@ fn read_verdicts(dir: &Path) -> Option<Verdicts> {
 /// (`mcts-cem > cem`, …) what became of it on each environment that claims it, from the runs'
 /// own claim rows only (never the readings'), at the budgets that produced them.
 fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
-    use super::claims::Verdict;
     let mut rows: Vec<(&Verdicts, &TestedClaim)> =
         analysed.iter().filter(|(_, v)| v.kind != ManifestKind::Reading).flat_map(|(_, v)| v.claims.iter().map(move |t| (v, t))).collect();
     // In the paper's order of environments (a stable sort keeps each one's tests in order).
@@ -335,42 +336,64 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
 }
 
 /// Under the readings of the paper's open choices, which verdicts change: every complete
-/// reading's tests against its run's, those that differ named, and the readings still under way
-/// counted (their tests are not read until they finish).
+/// reading's tests against its nearest base's (a reading of a reading against that reading, so
+/// an effect is never counted twice), those that differ named, and the readings under way
+/// counted — their tests are not read until they finish.
 fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
+    let base_of = |r: &Verdicts| r.bases.first().and_then(|b| analysed.iter().find(|(n, _)| n == b));
     let readings: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Reading).collect();
     if readings.is_empty() {
         return;
     }
-    let (complete, running): (Vec<_>, Vec<_>) =
-        readings.into_iter().partition(|(_, v)| !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none()));
-    let mut tests = 0;
-    let mut changed = Vec::new();
-    for (name, r) in &complete {
-        let Some((_, run)) = r.bases.last().and_then(|root| analysed.iter().find(|(n, _)| n == root)) else { continue };
-        for t in &r.claims {
-            let Some(base) = run.claims.iter().find(|b| (&b.env, &b.claim, &b.metric) == (&t.env, &t.claim, &t.metric)) else { continue };
-            tests += 1;
-            if base.verdict != t.verdict {
-                changed.push(format!("`{}` on {}, reading `{}`: {} → **{}**", t.claim, t.env, r.own_name(name), base.verdict.words(), t.verdict.words()));
-            }
-        }
-    }
+    let finished =
+        |v: &Verdicts| v.expected_seeds.is_some() && !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none());
+    let (complete, running): (Vec<_>, Vec<_>) = readings.into_iter().partition(|(_, v)| finished(v) && base_of(v).is_some());
     let under_way = match running.len() {
         0 => String::new(),
         n => format!(" ({n} more under way, not read until complete)"),
     };
+    let head = "Readings of the paper's open choices (`report/README.md`, Readings):";
+    if complete.is_empty() {
+        writeln!(out, "\n{head} none complete yet{under_way}.").unwrap();
+        return;
+    }
+    let mut tests = 0;
+    let mut changed = Vec::new();
+    for (name, r) in &complete {
+        let Some((base_name, base)) = base_of(r) else { continue };
+        let on = if base.kind == ManifestKind::Reading { format!(" (on `{}`)", base.own_name(base_name)) } else { String::new() };
+        for t in &r.claims {
+            let same = |b: &&TestedClaim| (&b.env, &b.claim, &b.metric) == (&t.env, &t.claim, &t.metric) && b.verdict != Verdict::NotRun;
+            let Some(b) = base.claims.iter().find(same) else { continue };
+            tests += 1;
+            if b.verdict != t.verdict {
+                changed.push(format!("`{}` on {}, reading `{}`{on}: {} → **{}**", t.claim, t.env, r.own_name(name), b.verdict.words(), t.verdict.words()));
+            }
+        }
+    }
     let said = match changed.len() {
         0 => "every verdict holds".to_string(),
         1 => format!("one changes verdict: {}", changed[0]),
         k => format!("{k} change verdict: {}", changed.join("; ")),
     };
-    writeln!(
-        out,
-        "\nReadings of the paper's open choices (`report/README.md`, Readings): {} complete{under_way}; of their {tests} claim tests {said}.",
-        complete.len()
-    )
-    .unwrap();
+    writeln!(out, "\n{head} {} complete{under_way}; of their {tests} claim tests {said}.", complete.len()).unwrap();
+}
+
+/// The line that marks a directory's section when its run is not complete: trials its summary
+/// left out (unfinished or failed), or claim tests that pair fewer seeds than the manifest asks.
+fn incomplete_marker(summary: &str, v: Option<&Verdicts>) -> Option<String> {
+    let left_out = summary.lines().find_map(|l| l.strip_prefix(LEFT_OUT)).and_then(|rest| rest.split(')').next());
+    let provisional = v.is_some_and(|v| v.claims.iter().any(|t| v.so_far(t).is_some()));
+    let mut parts = Vec::new();
+    if let Some(n) = left_out {
+        parts.push(format!(
+            "{n} trial(s) not complete (unfinished or failed) are left out of its figures and tables (listed in its summary.md), so its planners may rest on different seeds"
+        ));
+    }
+    if provisional {
+        parts.push("its claim tests pair fewer seeds than its manifest asks for (\"k of n seeds so far\") until its run is complete".into());
+    }
+    (!parts.is_empty()).then(|| format!("**Incomplete:** {}.", parts.join("; ")))
 }
 
 /// The claims table: one row per test of each claim, per directory that tested it; every
@@ -686,13 +709,8 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
             let reduced = if line.contains("paper-2core") { "**Reduced budget.** " } else { "" };
             writeln!(out, "{reduced}{line}\n").unwrap();
         }
-        if let Some(n) = summary.lines().find_map(|l| l.strip_prefix(LEFT_OUT)).and_then(|rest| rest.split(')').next()) {
-            writeln!(
-                out,
-                "**In progress:** {n} trial(s) not complete are left out of its figures and tables (listed in its summary.md), \
-                 so its planners may rest on different seeds; its tests are provisional (\"k of n seeds so far\") until its run is complete.\n"
-            )
-            .unwrap();
+        if let Some(marker) = incomplete_marker(&summary, verdicts_of(&dir)) {
+            writeln!(out, "{marker}\n").unwrap();
         }
         writeln!(out, "Tables: [summary.md]({name}/summary.md), [summary.csv]({name}/summary.csv), [summary.svg]({name}/summary.svg).\n").unwrap();
         let kind = verdicts_of(&dir).map_or(ManifestKind::Other, |v| v.kind);
@@ -792,10 +810,9 @@ mod tests {
         assert!(!budget.contains("simulations"), "{budget}");
     }
 
-    #[test]
-    fn the_headline_names_the_verdicts_a_complete_reading_changes_and_counts_the_readings_under_way() {
-        use crate::analysis::claims::Verdict;
-        let test = |claim: &str, verdict: Verdict, n: usize| TestedClaim {
+    /// A test of `claim` on Flip with `n` paired seeds.
+    fn flip_test(claim: &str, verdict: Verdict, n: usize) -> TestedClaim {
+        TestedClaim {
             env: "halfcheetah-flip".into(),
             claim: claim.into(),
             metric: "last-20% mean return".into(),
@@ -805,48 +822,88 @@ mod tests {
             margin: None,
             windows: Vec::new(),
             per_seed: Vec::new(),
+        }
+    }
+
+    /// An analysed directory of 5 expected seeds; a reading's bases nearest first.
+    fn analysed_dir(name: &str, file: &str, bases: &[&str], claims: Vec<TestedClaim>) -> (String, Verdicts) {
+        let mut v = Verdicts::new(name, file, None, Some(5), claims, &[], &[], None);
+        v.bases = bases.iter().map(|b| b.to_string()).collect();
+        (name.to_string(), v)
+    }
+
+    #[test]
+    fn the_headline_names_the_verdicts_a_complete_reading_changes_against_its_nearest_base() {
+        let headline = |analysed: &[(String, Verdicts)]| {
+            let mut out = String::new();
+            readings_headline(&mut out, analysed);
+            out
         };
-        let with = |name: &str, file: &str, claims: Vec<TestedClaim>| {
-            let mut v = Verdicts::new(name, file, None, Some(5), claims, &[], &[], None);
-            if v.kind == ManifestKind::Reading {
-                v.bases = vec!["flip-2core".into()];
-            }
-            (name.to_string(), v)
+        let run = analysed_dir(
+            "flip-2core",
+            "experiments/paper-2core/flip.toml",
+            &[],
+            vec![flip_test("a ≈ b", Verdict::Contradicted, 5), flip_test("a > c", Verdict::Supported, 5)],
+        );
+        let sims = |n| {
+            let claims = vec![flip_test("a ≈ b", Verdict::NotResolved, n), flip_test("a > c", Verdict::Supported, n)];
+            analysed_dir("flip-2core-sims100", "experiments/readings/flip-2core-sims100.toml", &["flip-2core"], claims)
         };
-        let analysed = vec![
-            with("flip-2core", "experiments/paper-2core/flip.toml", vec![test("a ≈ b", Verdict::Contradicted, 5), test("a > c", Verdict::Supported, 5)]),
-            with(
-                "flip-2core-sims100",
-                "experiments/readings/flip-2core-sims100.toml",
-                vec![test("a ≈ b", Verdict::NotResolved, 5), test("a > c", Verdict::Supported, 5)],
-            ),
-            with("flip-2core-clip", "experiments/readings/flip-2core-clip.toml", vec![test("a ≈ b", Verdict::Supported, 2)]),
-        ];
-        let mut out = String::new();
-        readings_headline(&mut out, &analysed);
-        assert!(out.contains("1 complete (1 more under way, not read until complete); of their 2 claim tests one changes verdict"), "{out}");
+        // A reading of the reading: clipping keeps sims100's "not resolved", and is not credited
+        // with the change sims100 made.
+        let clip = |verdict| {
+            analysed_dir(
+                "flip-2core-clip",
+                "experiments/readings/flip-2core-clip.toml",
+                &["flip-2core-sims100", "flip-2core"],
+                vec![flip_test("a ≈ b", verdict, 5)],
+            )
+        };
+        let out = headline(&[run.clone(), sims(5), clip(Verdict::NotResolved)]);
+        assert!(out.contains("2 complete; of their 3 claim tests one changes verdict"), "{out}");
         assert!(out.contains("`a ≈ b` on halfcheetah-flip, reading `sims100`: contradicted → **not resolved**"), "{out}");
-        assert!(!out.contains("clip"), "a reading under way is counted, never read: {out}");
+        let out = headline(&[run.clone(), sims(5), clip(Verdict::Supported)]);
+        assert!(out.contains("reading `clip` (on `sims100`): not resolved → **supported**"), "{out}");
+        // Under way: counted, never read.
+        let out = headline(&[
+            run.clone(),
+            sims(5),
+            analysed_dir(
+                "flip-2core-clip",
+                "experiments/readings/flip-2core-clip.toml",
+                &["flip-2core-sims100", "flip-2core"],
+                vec![flip_test("a ≈ b", Verdict::Supported, 2)],
+            ),
+        ]);
+        assert!(
+            out.contains("1 complete (1 more under way, not read until complete); of their 2 claim tests one changes verdict") && !out.contains("clip"),
+            "{out}"
+        );
+        let out = headline(&[run, sims(3)]);
+        assert!(out.contains("none complete yet (1 more under way, not read until complete)."), "{out}");
+    }
+
+    #[test]
+    fn a_section_is_marked_incomplete_by_the_trials_its_summary_left_out_or_by_its_seeds_so_far() {
+        let done = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::NotResolved, 5)]);
+        let partial = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::NotResolved, 2)]);
+        let summary =
+            |left_out: usize| if left_out == 0 { "Produced by 5 trial(s)".to_string() } else { format!("Produced by 3\n\n{LEFT_OUT}{left_out}):\n\n- x") };
+        assert_eq!(incomplete_marker(&summary(0), Some(&done.1)), None);
+        let between_trials = incomplete_marker(&summary(0), Some(&partial.1)).unwrap();
+        assert!(between_trials.starts_with("**Incomplete:** its claim tests pair fewer seeds"), "{between_trials}");
+        let running = incomplete_marker(&summary(2), Some(&partial.1)).unwrap();
+        assert!(running.contains("2 trial(s) not complete (unfinished or failed)") && running.contains("seeds so far"), "{running}");
+        assert!(incomplete_marker(&summary(1), None).unwrap().contains("1 trial(s) not complete"));
     }
 
     #[test]
     fn a_test_of_a_run_under_way_says_how_many_of_its_seeds_it_pairs_so_far() {
-        let v = Verdicts::new("r", "experiments/readings/r.toml", None, Some(5), Vec::new(), &[], &[], None);
-        let test = |n: usize| TestedClaim {
-            env: "pendulum".into(),
-            claim: "mcts-cem > cem".into(),
-            metric: "last-20% mean return".into(),
-            verdict: crate::analysis::claims::Verdict::NotResolved,
-            reason: String::new(),
-            difference: Some(Difference { n, mean: 1.0, ci_low: None, ci_high: None }),
-            margin: None,
-            windows: Vec::new(),
-            per_seed: Vec::new(),
-        };
-        assert_eq!(v.so_far(&test(2)).as_deref(), Some("2 of 5 seeds so far"));
-        assert_eq!(v.so_far(&test(5)), None, "complete: no marker");
+        let (_, v) = analysed_dir("r", "experiments/readings/r.toml", &[], Vec::new());
+        assert_eq!(v.so_far(&flip_test("a", Verdict::NotResolved, 2)).as_deref(), Some("2 of 5 seeds so far"));
+        assert_eq!(v.so_far(&flip_test("a", Verdict::NotResolved, 5)), None, "complete: no marker");
         let unknown = Verdicts { expected_seeds: None, ..v };
-        assert_eq!(unknown.so_far(&test(2)), None, "a manifest not readable here: nothing claimed");
+        assert_eq!(unknown.so_far(&flip_test("a", Verdict::NotResolved, 2)), None, "a manifest not readable here: nothing claimed");
     }
 
     #[test]

@@ -103,19 +103,30 @@ fn quantile(values: &mut [f64], q: f64) -> f64 {
     values[((values.len() - 1) as f64 * q).round() as usize]
 }
 
-/// Where labels go along x, each at its own height `ys[i]`, `widths[i]` wide, starting at `x0`:
-/// a label that would overlap one placed before it (less than `height` apart in y and
-/// overlapping in x) moves right, past it, until it overlaps none; in `ys`' order.
-fn side_by_side(ys: &[f64], widths: &[f64], x0: f64, height: f64) -> Vec<f64> {
-    let mut xs: Vec<f64> = Vec::with_capacity(ys.len());
-    for (k, (&y, &w)) in ys.iter().zip(widths).enumerate() {
-        let mut x = x0;
-        while let Some(j) = (0..k).find(|&j| (ys[j] - y).abs() < height && xs[j] < x + w && x < xs[j] + widths[j]) {
-            x = xs[j] + widths[j];
+/// Where labels go: each `widths[i]` wide and `height` tall, wanted at its own height `ys[i]`
+/// from `x0` on. A label that would overlap one placed before it moves right past it; where that
+/// would take it beyond `right`, it tries again a line higher (up to four lines), so near-equal
+/// values sit side by side, then stacked, never on one another. In `ys`' order, (x, y) each.
+fn place_labels(ys: &[f64], widths: &[f64], x0: f64, right: f64, height: f64) -> Vec<(f64, f64)> {
+    let mut placed: Vec<(f64, f64, f64)> = Vec::with_capacity(ys.len());
+    for (&wanted, &w) in ys.iter().zip(widths) {
+        let overlapping =
+            |x: f64, y: f64, placed: &[(f64, f64, f64)]| placed.iter().copied().find(|&(px, py, pw)| (py - y).abs() < height && px < x + w && x < px + pw);
+        let mut spot = (x0, wanted);
+        for line in 0..5 {
+            let y = wanted + line as f64 * height;
+            let mut x = x0;
+            while let Some((px, _, pw)) = overlapping(x, y, &placed) {
+                x = px + pw;
+            }
+            spot = (x, y);
+            if x + w <= right || line == 4 {
+                break;
+            }
         }
-        xs.push(x);
+        placed.push((spot.0, spot.1, w));
     }
-    xs
+    placed.into_iter().map(|(x, y, _)| (x, y)).collect()
 }
 
 /// Draw one environment's paired curves. `title_note` ends the title ("reduced budget: …").
@@ -206,7 +217,8 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
                 .map_err(|e| plot_err(&e))?;
         }
     }
-    // Near-equal means would print their values over one another: such labels go side by side.
+    // Near-equal means would print their values over one another: such labels go side by side
+    // (stacked where the window is too narrow).
     if let Some((from, _, _)) = window {
         let (px_w, px_h) = chart.plotting_area().dim_in_pixel();
         let texts: Vec<String> = window_labels.iter().map(|l| format!("{:.1}", l.0)).collect();
@@ -214,9 +226,9 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
         // A space's worth beyond the text, in episodes.
         let widths: Vec<f64> =
             texts.iter().map(|t| (text_width(t, sizes.body) + sizes.body / 2) as f64 * (x_hi - x_lo + 1) as f64 / px_w.max(1) as f64).collect();
-        let xs = side_by_side(&ys, &widths, from as f64 - 0.4, sizes.line() as f64 * (hi - lo) / px_h.max(1) as f64);
-        for (((text, &(_, _, colour)), x), y) in texts.into_iter().zip(&window_labels).zip(xs).zip(ys) {
-            let label = Text::new(text, (x, y), ("sans-serif", sizes.body).into_font().color(&colour));
+        let spots = place_labels(&ys, &widths, from as f64 - 0.4, x_hi as f64 + 0.5, sizes.line() as f64 * (hi - lo) / px_h.max(1) as f64);
+        for ((text, &(_, _, colour)), (x, y)) in texts.into_iter().zip(&window_labels).zip(spots) {
+            let label = Text::new(text, (x, y.min(hi)), ("sans-serif", sizes.body).into_font().color(&colour));
             chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
         }
     }
@@ -273,11 +285,15 @@ mod tests {
     }
 
     #[test]
-    fn labels_of_near_equal_means_go_side_by_side_and_distant_ones_stay_at_the_start() {
+    fn labels_of_near_equal_means_go_side_by_side_then_stack_and_distant_ones_stay_at_the_start() {
         // Heights 0, 0.5 (overlapping the first), 5 (free), 0.2 (overlapping both near it).
-        let xs = side_by_side(&[0.0, 0.5, 5.0, 0.2], &[2.0, 3.0, 2.0, 1.0], 10.0, 1.0);
-        assert_eq!(xs, vec![10.0, 12.0, 10.0, 15.0]);
-        assert_eq!(side_by_side(&[-30.0, -29.6], &[1.0, 1.0], 0.0, 0.0), vec![0.0, 0.0], "no height: no overlap");
+        let spots = place_labels(&[0.0, 0.5, 5.0, 0.2], &[2.0, 3.0, 2.0, 1.0], 10.0, 100.0, 1.0);
+        assert_eq!(spots, vec![(10.0, 0.0), (12.0, 0.5), (10.0, 5.0), (15.0, 0.2)]);
+        assert_eq!(place_labels(&[-30.0, -29.6], &[1.0, 1.0], 0.0, 9.0, 0.0), vec![(0.0, -30.0), (0.0, -29.6)], "no height: no overlap");
+        // Room for two side by side: the third goes a line up, at the start.
+        let spots = place_labels(&[0.0, 0.0, 0.0], &[2.0, 2.0, 2.0], 0.0, 4.0, 1.0);
+        assert_eq!(spots, vec![(0.0, 0.0), (2.0, 0.0), (0.0, 1.0)]);
+        assert!(spots.iter().zip(&[2.0, 2.0, 2.0]).all(|(&(x, _), w)| x + w <= 4.0), "none beyond the right edge");
     }
 
     #[test]

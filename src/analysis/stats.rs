@@ -57,10 +57,16 @@ impl From<Interval> for Difference {
 }
 
 /// `v` with `decimals` places, or as many more (up to three) as it takes not to print a value
-/// that is not 0 as "0.0" or "-0.0" (an interval's end just below 0 must not read as 0).
+/// that is not 0 as "0.0" or "-0.0" (an interval's end just below 0 must not read as 0); smaller
+/// still, in scientific notation. An exact 0 (either sign) prints as 0.
 fn places(v: f64, decimals: usize) -> String {
-    let d = (decimals..=decimals + 3).find(|&d| v == 0.0 || v.abs() >= 0.5 * 10f64.powi(-(d as i32))).unwrap_or(decimals + 3);
-    format!("{v:.d$}")
+    if v == 0.0 {
+        return format!("{:.decimals$}", 0.0);
+    }
+    match (decimals..=decimals + 3).find(|&d| v.abs() >= 0.5 * 10f64.powi(-(d as i32))) {
+        Some(d) => format!("{v:.d$}"),
+        None => format!("{v:.1e}"),
+    }
 }
 
 impl Difference {
@@ -116,7 +122,8 @@ mod tests {
         assert_eq!(d(-0.0123, 7.36), "+3.7 [-0.01, 7.4] (n = 5)");
         assert_eq!(d(-0.2, 1.44), "+3.7 [-0.2, 1.4] (n = 5)", "ends that print as they are keep their places");
         assert_eq!(d(0.0, 0.0), "+3.7 [0.0, 0.0] (n = 5)", "an exact 0 stays 0.0");
-        assert_eq!(d(1e-9, 1.0), "+3.7 [0.0000, 1.0] (n = 5)", "at most three more places");
+        assert_eq!(d(-0.0, 1.0), "+3.7 [0.0, 1.0] (n = 5)", "−0 is 0");
+        assert_eq!(d(-2e-9, 1.0), "+3.7 [-2.0e-9, 1.0] (n = 5)", "beyond three more places, scientific");
     }
 
     #[test]

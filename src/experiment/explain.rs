@@ -88,7 +88,11 @@ pub fn explain(seed_json: &Path, episode: usize, step: usize) -> Result<Explaine
     .map_err(|e: String| bad(seed_json, format!("episode {episode}, decision {step}: {e}")))?;
     let recorded_action = row.action.clone().expect("filtered above");
     let matches = earlier_mismatch.is_none() && same(&decision.action, &recorded_action);
-    let json = describe(&decision, &trial.id(), trial.planner.kind(), episode, step, &row.obs, &recorded_action, matches, &bounds.low, &bounds.high);
+    let mut json = describe(&decision, &trial.id(), trial.planner.kind(), episode, step, &row.obs, &recorded_action, matches, &bounds.low, &bounds.high);
+    // A tree whose root is fitted by another planner (MCTS-iCEM) says which, for the figures.
+    if let Some(fit) = serde_json::to_value(&trial.planner).ok().and_then(|v| v.get("root_fit").cloned()) {
+        json["root_fit"] = fit;
+    }
     Ok(Explained { json, matches, recorded: recorded_action, action: decision.action, earlier_mismatch })
 }
 
