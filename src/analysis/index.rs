@@ -337,8 +337,9 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
 
 /// Under the readings of the paper's open choices, which verdicts change: every complete
 /// reading's tests against its nearest base's (a reading of a reading against that reading, so
-/// an effect is never counted twice), those that differ named, and the readings under way
-/// counted — their tests are not read until they finish.
+/// an effect is never counted twice), those that differ named. A reading is read only when its
+/// tests pair every seed and so do its base's where the base is itself a reading; the others are
+/// counted — not complete (running, stopped or failed), or complete with their base not.
 fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
     let base_of = |r: &Verdicts| r.bases.first().and_then(|b| analysed.iter().find(|(n, _)| n == b));
     let readings: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Reading).collect();
@@ -347,10 +348,19 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
     }
     let finished =
         |v: &Verdicts| v.expected_seeds.is_some() && !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none());
-    let (complete, running): (Vec<_>, Vec<_>) = readings.into_iter().partition(|(_, v)| finished(v) && base_of(v).is_some());
-    let under_way = match running.len() {
-        0 => String::new(),
-        n => format!(" ({n} more under way, not read until complete)"),
+    let base_ready = |v: &Verdicts| base_of(v).is_some_and(|(_, b)| b.kind != ManifestKind::Reading || finished(b));
+    let (done, not_complete): (Vec<_>, Vec<_>) = readings.into_iter().partition(|(_, v)| finished(v));
+    let (complete, waiting): (Vec<_>, Vec<_>) = done.into_iter().partition(|(_, v)| base_ready(v));
+    let mut unread = Vec::new();
+    if !not_complete.is_empty() {
+        unread.push(format!("{} more under way or stopped", not_complete.len()));
+    }
+    if !waiting.is_empty() {
+        unread.push(format!("{} complete whose base is not yet", waiting.len()));
+    }
+    let under_way = match unread.is_empty() {
+        true => String::new(),
+        false => format!(" ({}; not read until complete)", unread.join(", ")),
     };
     let head = "Readings of the paper's open choices (`report/README.md`, Readings):";
     if complete.is_empty() {
@@ -876,11 +886,22 @@ mod tests {
             ),
         ]);
         assert!(
-            out.contains("1 complete (1 more under way, not read until complete); of their 2 claim tests one changes verdict") && !out.contains("clip"),
+            out.contains("1 complete (1 more under way or stopped; not read until complete); of their 2 claim tests one changes verdict")
+                && !out.contains("clip"),
             "{out}"
         );
-        let out = headline(&[run, sims(3)]);
-        assert!(out.contains("none complete yet (1 more under way, not read until complete)."), "{out}");
+        let out = headline(&[run.clone(), sims(3)]);
+        assert!(out.contains("none complete yet (1 more under way or stopped; not read until complete)."), "{out}");
+        // A complete reading whose base reading is not: neither is read, both counted.
+        let out = headline(&[run.clone(), sims(3), clip(Verdict::Supported)]);
+        assert!(
+            out.contains("none complete yet (1 more under way or stopped, 1 complete whose base is not yet; not read until complete).")
+                && !out.contains("supported"),
+            "{out}"
+        );
+        // A complete reading whose base was not analysed here: not read either.
+        let out = headline(&[run, clip(Verdict::Supported)]);
+        assert!(out.contains("none complete yet (1 complete whose base is not yet; not read until complete)."), "{out}");
     }
 
     #[test]

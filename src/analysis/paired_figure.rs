@@ -104,27 +104,35 @@ fn quantile(values: &mut [f64], q: f64) -> f64 {
 }
 
 /// Where labels go: each `widths[i]` wide and `height` tall, wanted at its own height `ys[i]`
-/// from `x0` on. A label that would overlap one placed before it moves right past it; where that
-/// would take it beyond `right`, it tries again a line higher (up to four lines), so near-equal
-/// values sit side by side, then stacked, never on one another. In `ys`' order, (x, y) each.
-fn place_labels(ys: &[f64], widths: &[f64], x0: f64, right: f64, height: f64) -> Vec<(f64, f64)> {
+/// from `x0` on, none above `top`. A label that would overlap one placed before it moves right
+/// past it; where that would take it beyond `right`, it tries again a line higher (a line lower
+/// where higher would pass `top`; up to four lines), so near-equal values sit side by side, then
+/// stacked, never on one another. A label that overlaps nothing stays where it is wanted, even if
+/// it is wider than the room to `right`; where no line has room, it takes the line where it
+/// starts furthest left. In `ys`' order, (x, y) each.
+fn place_labels(ys: &[f64], widths: &[f64], x0: f64, right: f64, top: f64, height: f64) -> Vec<(f64, f64)> {
     let mut placed: Vec<(f64, f64, f64)> = Vec::with_capacity(ys.len());
     for (&wanted, &w) in ys.iter().zip(widths) {
         let overlapping =
             |x: f64, y: f64, placed: &[(f64, f64, f64)]| placed.iter().copied().find(|&(px, py, pw)| (py - y).abs() < height && px < x + w && x < px + pw);
-        let mut spot = (x0, wanted);
+        let mut best: Option<(f64, f64)> = None;
         for line in 0..5 {
-            let y = wanted + line as f64 * height;
+            let up = wanted + line as f64 * height;
+            let y = if up > top { wanted - line as f64 * height } else { up };
             let mut x = x0;
             while let Some((px, _, pw)) = overlapping(x, y, &placed) {
                 x = px + pw;
             }
-            spot = (x, y);
-            if x + w <= right || line == 4 {
+            if best.is_none_or(|(bx, _)| x < bx) {
+                best = Some((x, y));
+            }
+            if x + w <= right || x == x0 {
+                best = Some((x, y));
                 break;
             }
         }
-        placed.push((spot.0, spot.1, w));
+        let (x, y) = best.expect("five lines tried");
+        placed.push((x, y, w));
     }
     placed.into_iter().map(|(x, y, _)| (x, y)).collect()
 }
@@ -226,9 +234,9 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
         // A space's worth beyond the text, in episodes.
         let widths: Vec<f64> =
             texts.iter().map(|t| (text_width(t, sizes.body) + sizes.body / 2) as f64 * (x_hi - x_lo + 1) as f64 / px_w.max(1) as f64).collect();
-        let spots = place_labels(&ys, &widths, from as f64 - 0.4, x_hi as f64 + 0.5, sizes.line() as f64 * (hi - lo) / px_h.max(1) as f64);
+        let spots = place_labels(&ys, &widths, from as f64 - 0.4, x_hi as f64 + 0.5, hi, sizes.line() as f64 * (hi - lo) / px_h.max(1) as f64);
         for ((text, &(_, _, colour)), (x, y)) in texts.into_iter().zip(&window_labels).zip(spots) {
-            let label = Text::new(text, (x, y.min(hi)), ("sans-serif", sizes.body).into_font().color(&colour));
+            let label = Text::new(text, (x, y), ("sans-serif", sizes.body).into_font().color(&colour));
             chart.draw_series(std::iter::once(label)).map_err(|e| plot_err(&e))?;
         }
     }
@@ -287,13 +295,19 @@ mod tests {
     #[test]
     fn labels_of_near_equal_means_go_side_by_side_then_stack_and_distant_ones_stay_at_the_start() {
         // Heights 0, 0.5 (overlapping the first), 5 (free), 0.2 (overlapping both near it).
-        let spots = place_labels(&[0.0, 0.5, 5.0, 0.2], &[2.0, 3.0, 2.0, 1.0], 10.0, 100.0, 1.0);
+        let spots = place_labels(&[0.0, 0.5, 5.0, 0.2], &[2.0, 3.0, 2.0, 1.0], 10.0, 100.0, 50.0, 1.0);
         assert_eq!(spots, vec![(10.0, 0.0), (12.0, 0.5), (10.0, 5.0), (15.0, 0.2)]);
-        assert_eq!(place_labels(&[-30.0, -29.6], &[1.0, 1.0], 0.0, 9.0, 0.0), vec![(0.0, -30.0), (0.0, -29.6)], "no height: no overlap");
+        assert_eq!(place_labels(&[-30.0, -29.6], &[1.0, 1.0], 0.0, 9.0, 50.0, 0.0), vec![(0.0, -30.0), (0.0, -29.6)], "no height: no overlap");
         // Room for two side by side: the third goes a line up, at the start.
-        let spots = place_labels(&[0.0, 0.0, 0.0], &[2.0, 2.0, 2.0], 0.0, 4.0, 1.0);
+        let spots = place_labels(&[0.0, 0.0, 0.0], &[2.0, 2.0, 2.0], 0.0, 4.0, 50.0, 1.0);
         assert_eq!(spots, vec![(0.0, 0.0), (2.0, 0.0), (0.0, 1.0)]);
-        assert!(spots.iter().zip(&[2.0, 2.0, 2.0]).all(|(&(x, _), w)| x + w <= 4.0), "none beyond the right edge");
+        // At the top edge the stack goes down instead: no label above `top`, none on another.
+        assert_eq!(place_labels(&[1.0, 1.0, 1.0], &[2.0, 2.0, 2.0], 0.0, 4.0, 1.0, 1.0), vec![(0.0, 1.0), (2.0, 1.0), (0.0, 0.0)]);
+        // A label wider than the room overlaps nothing: it stays where it is wanted, not four lines up.
+        assert_eq!(place_labels(&[3.0], &[9.0], 0.0, 4.0, 50.0, 1.0), vec![(0.0, 3.0)]);
+        // No line has room (every line blocked by a wide label): the leftmost start wins, the first such line.
+        let walls = place_labels(&[0.0, 1.0, 2.0, 3.0, 4.0, 0.0], &[3.0, 3.0, 3.0, 3.0, 3.0, 2.0], 0.0, 4.0, 50.0, 1.0);
+        assert_eq!(walls[5], (3.0, 0.0));
     }
 
     #[test]
