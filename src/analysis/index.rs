@@ -127,6 +127,14 @@ pub struct Verdicts {
     /// planner): the zero of the cross-task summary's normalised scores.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub seed_episode_mean: Vec<EnvMean>,
+    /// Trials of its results (and, for a reading, of the base trials it pairs with) that are not
+    /// complete — unfinished or failed — and so left out of every figure and table.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub left_out: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// One environment's mean of a quantity.
@@ -214,6 +222,7 @@ impl Verdicts {
             expected_seeds,
             bases,
             seed_episode_mean: Vec::new(),
+            left_out: 0,
         }
     }
 }
@@ -223,6 +232,22 @@ impl Verdicts {
     /// its root base being "halfcheetah_run-2core"); the whole name otherwise.
     pub fn own_name<'a>(&self, name: &'a str) -> &'a str {
         self.bases.last().and_then(|root| name.strip_prefix(&format!("{root}-"))).unwrap_or(name)
+    }
+
+    /// Whether its run is complete: no trial left out, and on every environment each planner has
+    /// finished as many seeds as the manifest asks for (a manifest not readable here: unknown, so
+    /// not complete). The one notion the headline and the *Incomplete* marker share.
+    pub fn complete(&self) -> bool {
+        self.left_out == 0 && self.expected_seeds.is_some_and(|n| self.short_of(n).is_empty())
+    }
+
+    /// The (environment, planner) pairs with fewer than `n` finished seeds.
+    fn short_of(&self, n: usize) -> Vec<(&str, &str)> {
+        let mut groups: Vec<(&str, &str)> = self.seeds.iter().map(|s| (s.env.as_str(), s.planner.as_str())).collect();
+        groups.sort();
+        groups.dedup();
+        groups.retain(|&(env, planner)| self.seeds.iter().filter(|s| s.env == env && s.planner == planner).count() < n);
+        groups
     }
 
     /// "k of n seeds so far" where a test of this directory pairs fewer seeds than its manifest
@@ -346,8 +371,7 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
     if readings.is_empty() {
         return;
     }
-    let finished =
-        |v: &Verdicts| v.expected_seeds.is_some() && !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none());
+    let finished = |v: &Verdicts| v.complete() && !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none());
     let base_ready = |v: &Verdicts| base_of(v).is_some_and(|(_, b)| b.kind != ManifestKind::Reading || finished(b));
     let (done, not_complete): (Vec<_>, Vec<_>) = readings.into_iter().partition(|(_, v)| finished(v));
     let (complete, waiting): (Vec<_>, Vec<_>) = done.into_iter().partition(|(_, v)| base_ready(v));
@@ -390,9 +414,11 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
 }
 
 /// The line that marks a directory's section when its run is not complete: trials its summary
-/// left out (unfinished or failed), or claim tests that pair fewer seeds than the manifest asks.
+/// left out (unfinished or failed), or planners with fewer finished seeds than the manifest asks
+/// (between trials; its claim tests then pair fewer too).
 fn incomplete_marker(summary: &str, v: Option<&Verdicts>) -> Option<String> {
     let left_out = summary.lines().find_map(|l| l.strip_prefix(LEFT_OUT)).and_then(|rest| rest.split(')').next());
+    let short = v.and_then(|v| v.expected_seeds.map(|n| v.short_of(n))).unwrap_or_default();
     let provisional = v.is_some_and(|v| v.claims.iter().any(|t| v.so_far(t).is_some()));
     let mut parts = Vec::new();
     if let Some(n) = left_out {
@@ -400,7 +426,14 @@ fn incomplete_marker(summary: &str, v: Option<&Verdicts>) -> Option<String> {
             "{n} trial(s) not complete (unfinished or failed) are left out of its figures and tables (listed in its summary.md), so its planners may rest on different seeds"
         ));
     }
-    if provisional {
+    if !short.is_empty() {
+        let names: Vec<String> = short.iter().map(|(env, planner)| format!("{planner} on {env}")).collect();
+        parts.push(format!(
+            "{} {} fewer finished seeds than its manifest asks for, so its tests pair fewer (\"k of n seeds so far\") until its run is complete",
+            names.join(", "),
+            if short.len() == 1 { "has" } else { "have" }
+        ));
+    } else if provisional {
         parts.push("its claim tests pair fewer seeds than its manifest asks for (\"k of n seeds so far\") until its run is complete".into());
     }
     (!parts.is_empty()).then(|| format!("**Incomplete:** {}.", parts.join("; ")))
@@ -899,6 +932,11 @@ mod tests {
                 && !out.contains("supported"),
             "{out}"
         );
+        // Every test pairs all seeds, but a trial is left out (running, or failed): not read.
+        let (name, mut stopped) = clip(Verdict::Supported);
+        stopped.left_out = 1;
+        let out = headline(&[run.clone(), sims(5), (name, stopped)]);
+        assert!(out.contains("1 complete (1 more under way or stopped; not read until complete)"), "{out}");
         // A complete reading whose base was not analysed here: not read either.
         let out = headline(&[run, clip(Verdict::Supported)]);
         assert!(out.contains("none complete yet (1 complete whose base is not yet; not read until complete)."), "{out}");
@@ -916,6 +954,19 @@ mod tests {
         let running = incomplete_marker(&summary(2), Some(&partial.1)).unwrap();
         assert!(running.contains("2 trial(s) not complete (unfinished or failed)") && running.contains("seeds so far"), "{running}");
         assert!(incomplete_marker(&summary(1), None).unwrap().contains("1 trial(s) not complete"));
+        // Between trials of a directory with no claim tests (an ablation, a baselines run): the
+        // planners short of seeds are named.
+        let seed = |planner: &str, seed: i64| SeedValue { env: "pendulum".into(), planner: planner.into(), seed, last_20: 0.0 };
+        let (_, mut ablation) = analysed_dir("a", "experiments/ablations/a.toml", &[], Vec::new());
+        ablation.seeds = (0..5).map(|k| seed("cem", k)).chain((0..3).map(|k| seed("mcts-cem", k))).collect();
+        let marker = incomplete_marker(&summary(0), Some(&ablation)).unwrap();
+        assert!(marker.contains("mcts-cem on pendulum has fewer finished seeds") && !marker.contains("cem on pendulum, "), "{marker}");
+        assert!(!ablation.complete());
+        ablation.seeds.extend((3..5).map(|k| seed("mcts-cem", k)));
+        assert_eq!(incomplete_marker(&summary(0), Some(&ablation)), None);
+        assert!(ablation.complete());
+        assert!(!Verdicts { left_out: 1, ..ablation.clone() }.complete(), "a trial left out");
+        assert!(!Verdicts { expected_seeds: None, ..ablation }.complete(), "seeds unknown");
     }
 
     #[test]

@@ -197,6 +197,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let reading = reading.as_ref().filter(|m| m.base.is_some()).map(|m| index::ReadingOf::new(m, manifest_text.as_deref().unwrap_or("")));
     let mut verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
     verdicts.seed_episode_mean = curves::seed_episode_means(&curves);
+    verdicts.left_out = results.incomplete.len();
     let summary = summary::Summary {
         manifest,
         claims: &verdicts.claims,
