@@ -16,7 +16,6 @@ use super::ablation::VariantComparison;
 use super::claims::{difference_words, tested_claims, window_words, TestedClaim, Verdict, CLAIMS};
 use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
-use super::summary::LEFT_OUT;
 
 /// The file beside each analysed directory's `summary.md` that the front page is built from.
 pub const VERDICTS: &str = "verdicts.json";
@@ -382,10 +381,7 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
     if !waiting.is_empty() {
         unread.push(format!("{} complete whose base is not yet", waiting.len()));
     }
-    let under_way = match unread.is_empty() {
-        true => String::new(),
-        false => format!(" ({}; not read until complete)", unread.join(", ")),
-    };
+    let under_way = if unread.is_empty() { String::new() } else { format!(" ({}; not read until complete)", unread.join(", ")) };
     let head = "Readings of the paper's open choices (`report/README.md`, Readings):";
     if complete.is_empty() {
         writeln!(out, "\n{head} none complete yet{under_way}.").unwrap();
@@ -413,15 +409,15 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)]) {
     writeln!(out, "\n{head} {} complete{under_way}; of their {tests} claim tests {said}.", complete.len()).unwrap();
 }
 
-/// The line that marks a directory's section when its run is not complete: trials its summary
-/// left out (unfinished or failed), or planners with fewer finished seeds than the manifest asks
+/// The line that marks a directory's section when its run is not complete: trials it left out
+/// (unfinished or failed), or planners with fewer finished seeds than the manifest asks
 /// (between trials; its claim tests then pair fewer too).
-fn incomplete_marker(summary: &str, v: Option<&Verdicts>) -> Option<String> {
-    let left_out = summary.lines().find_map(|l| l.strip_prefix(LEFT_OUT)).and_then(|rest| rest.split(')').next());
-    let short = v.and_then(|v| v.expected_seeds.map(|n| v.short_of(n))).unwrap_or_default();
-    let provisional = v.is_some_and(|v| v.claims.iter().any(|t| v.so_far(t).is_some()));
+fn incomplete_marker(v: &Verdicts) -> Option<String> {
+    let short = v.expected_seeds.map(|n| v.short_of(n)).unwrap_or_default();
+    let provisional = v.claims.iter().any(|t| v.so_far(t).is_some());
     let mut parts = Vec::new();
-    if let Some(n) = left_out {
+    if v.left_out > 0 {
+        let n = v.left_out;
         parts.push(format!(
             "{n} trial(s) not complete (unfinished or failed) are left out of its figures and tables (listed in its summary.md), so its planners may rest on different seeds"
         ));
@@ -752,7 +748,7 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)]) -> anyhow::R
             let reduced = if line.contains("paper-2core") { "**Reduced budget.** " } else { "" };
             writeln!(out, "{reduced}{line}\n").unwrap();
         }
-        if let Some(marker) = incomplete_marker(&summary, verdicts_of(&dir)) {
+        if let Some(marker) = verdicts_of(&dir).and_then(incomplete_marker) {
             writeln!(out, "{marker}\n").unwrap();
         }
         writeln!(out, "Tables: [summary.md]({name}/summary.md), [summary.csv]({name}/summary.csv), [summary.svg]({name}/summary.svg).\n").unwrap();
@@ -946,24 +942,23 @@ mod tests {
     fn a_section_is_marked_incomplete_by_the_trials_its_summary_left_out_or_by_its_seeds_so_far() {
         let done = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::NotResolved, 5)]);
         let partial = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::NotResolved, 2)]);
-        let summary =
-            |left_out: usize| if left_out == 0 { "Produced by 5 trial(s)".to_string() } else { format!("Produced by 3\n\n{LEFT_OUT}{left_out}):\n\n- x") };
-        assert_eq!(incomplete_marker(&summary(0), Some(&done.1)), None);
-        let between_trials = incomplete_marker(&summary(0), Some(&partial.1)).unwrap();
+        let left_out = |v: &Verdicts, n: usize| Verdicts { left_out: n, ..v.clone() };
+        assert_eq!(incomplete_marker(&done.1), None);
+        let between_trials = incomplete_marker(&partial.1).unwrap();
         assert!(between_trials.starts_with("**Incomplete:** its claim tests pair fewer seeds"), "{between_trials}");
-        let running = incomplete_marker(&summary(2), Some(&partial.1)).unwrap();
+        let running = incomplete_marker(&left_out(&partial.1, 2)).unwrap();
         assert!(running.contains("2 trial(s) not complete (unfinished or failed)") && running.contains("seeds so far"), "{running}");
-        assert!(incomplete_marker(&summary(1), None).unwrap().contains("1 trial(s) not complete"));
+        assert!(incomplete_marker(&left_out(&done.1, 1)).unwrap().contains("1 trial(s) not complete"));
         // Between trials of a directory with no claim tests (an ablation, a baselines run): the
         // planners short of seeds are named.
         let seed = |planner: &str, seed: i64| SeedValue { env: "pendulum".into(), planner: planner.into(), seed, last_20: 0.0 };
         let (_, mut ablation) = analysed_dir("a", "experiments/ablations/a.toml", &[], Vec::new());
         ablation.seeds = (0..5).map(|k| seed("cem", k)).chain((0..3).map(|k| seed("mcts-cem", k))).collect();
-        let marker = incomplete_marker(&summary(0), Some(&ablation)).unwrap();
+        let marker = incomplete_marker(&ablation).unwrap();
         assert!(marker.contains("mcts-cem on pendulum has fewer finished seeds") && !marker.contains("cem on pendulum, "), "{marker}");
         assert!(!ablation.complete());
         ablation.seeds.extend((3..5).map(|k| seed("mcts-cem", k)));
-        assert_eq!(incomplete_marker(&summary(0), Some(&ablation)), None);
+        assert_eq!(incomplete_marker(&ablation), None);
         assert!(ablation.complete());
         assert!(!Verdicts { left_out: 1, ..ablation.clone() }.complete(), "a trial left out");
         assert!(!Verdicts { expected_seeds: None, ..ablation }.complete(), "seeds unknown");

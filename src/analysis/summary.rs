@@ -47,10 +47,6 @@ fn pm(mean: f64, std: f64, d: usize) -> String {
     }
 }
 
-/// How a summary's list of the trials it left out begins (the count and "):" follow); the report's
-/// index finds it there.
-pub const LEFT_OUT: &str = "Left out of every figure and table, not complete (";
-
 /// The "Produced by" line: manifest, budget, seeds and code of the trials.
 pub fn produced_by(provenance: &[TrialRecord]) -> String {
     // "1 seed episode", "5 seed episodes", "5, 10 planned episodes".
@@ -210,7 +206,7 @@ impl Summary<'_> {
             }
         }
         if !self.incomplete.is_empty() {
-            writeln!(out, "\n{LEFT_OUT}{}):\n", self.incomplete.len()).unwrap();
+            writeln!(out, "\nLeft out of every figure and table, not complete ({}):\n", self.incomplete.len()).unwrap();
             for (path, state) in self.incomplete {
                 writeln!(out, "- `{}`: {state}", path.display()).unwrap();
             }
