@@ -125,7 +125,9 @@ struct FitWords {
 }
 
 impl FitWords {
-    fn of(planner: &str) -> Self {
+    /// `planner` is the fitting planner's kind; `tree_root` says that the fit is a tree's root fit,
+    /// whose last Gaussian the tree draws its children and rollouts from.
+    fn of(planner: &str, tree_root: bool) -> Self {
         let elites = |distribution, returns, iteration| FitWords {
             distribution,
             returns,
@@ -143,6 +145,11 @@ impl FitWords {
                 reward_mean: "mean Σ reward (unweighted)",
                 ev_mean: "mean λ·Σ EV (unweighted)",
             },
+            "icem" if tree_root => elites(
+                "iCEM: the Gaussian after each iteration (action 0); the last is the tree's root",
+                "the elite's predicted returns (kept elites included)",
+                "iCEM iteration",
+            ),
             "icem" => elites("iCEM: the Gaussian after each iteration (action 0)", "the elite's predicted returns (kept elites included)", "iCEM iteration"),
             _ => elites("CEM: the Gaussian after each iteration (action 0); the last is μ₀", "the elite's predicted returns", "CEM iteration"),
         }
@@ -152,7 +159,8 @@ impl FitWords {
 fn cem_figure(json: &Value, path: &Path, title: &str) -> anyhow::Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing {}: {e}", path.display());
     // What was fitted: the planner's own kind, or a tree's root fit where `explain` names one.
-    let words = FitWords::of(json["root_fit"].as_str().or(json["planner"].as_str()).unwrap_or("cem"));
+    let root_fit = json["root_fit"].as_str();
+    let words = FitWords::of(root_fit.or(json["planner"].as_str()).unwrap_or("cem"), root_fit.is_some());
     let cem = &json["cem"];
     let (h, a) = (cem["horizon"].as_u64().unwrap_or(1) as usize, cem["action_dim"].as_u64().unwrap_or(1) as usize);
     let iterations = cem["iterations"].as_array().cloned().unwrap_or_default();
@@ -491,7 +499,10 @@ mod tests {
         let mut mcts_icem = fit("mcts-cem");
         mcts_icem["root_fit"] = "icem".into();
         let written = write_explain_figures(&mcts_icem, &dir, "mcts-icem").unwrap();
-        assert!(std::fs::read_to_string(&written[0]).unwrap().contains("iCEM:"), "a tree names its root fit");
+        let tree_root = std::fs::read_to_string(&written[0]).unwrap();
+        assert!(tree_root.contains("iCEM:"), "a tree names its root fit");
+        assert!(tree_root.contains("the last is the tree&apos;s root"), "and says its last Gaussian is the tree's root");
+        assert!(!icem.contains("tree"), "a plain iCEM fit has no tree");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

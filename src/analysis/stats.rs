@@ -70,10 +70,12 @@ fn places(v: f64, decimals: usize) -> String {
 }
 
 impl Difference {
-    /// "mean [low, high] (n = …)" with `decimals` places (no interval: said so); an end that is
-    /// not 0 gets the places it needs not to print as 0.
+    /// "mean [low, high] (n = …)" with `decimals` places (no interval: said so); the mean and an
+    /// end that are not 0 get the places they need not to print as 0, and `signed` puts a "+"
+    /// before a positive mean (an exact 0 has none).
     pub fn words(&self, decimals: usize, signed: bool) -> String {
-        let mean = if signed { format!("{:+.*}", decimals, self.mean) } else { format!("{:.*}", decimals, self.mean) };
+        let mean = places(self.mean, decimals);
+        let mean = if signed && self.mean > 0.0 { format!("+{mean}") } else { mean };
         match (self.ci_low, self.ci_high) {
             (Some(l), Some(h)) => format!("{mean} [{}, {}] (n = {})", places(l, decimals), places(h, decimals), self.n),
             _ => format!("{mean} (n = {}, no interval)", self.n),
@@ -124,6 +126,17 @@ mod tests {
         assert_eq!(d(0.0, 0.0), "+3.7 [0.0, 0.0] (n = 5)", "an exact 0 stays 0.0");
         assert_eq!(d(-0.0, 1.0), "+3.7 [0.0, 1.0] (n = 5)", "−0 is 0");
         assert_eq!(d(-2e-9, 1.0), "+3.7 [-2.0e-9, 1.0] (n = 5)", "beyond three more places, scientific");
+    }
+
+    #[test]
+    fn a_mean_that_is_not_zero_never_prints_as_zero_and_zero_has_no_sign() {
+        let d = |mean: f64, signed: bool| Difference { n: 5, mean, ci_low: Some(-1.0), ci_high: Some(1.0) }.words(1, signed);
+        assert_eq!(d(0.0, true), "0.0 [-1.0, 1.0] (n = 5)", "an exact 0 is neither + nor −");
+        assert_eq!(d(-0.0, true), "0.0 [-1.0, 1.0] (n = 5)");
+        assert_eq!(d(0.03, true), "+0.03 [-1.0, 1.0] (n = 5)");
+        assert_eq!(d(-0.03, false), "-0.03 [-1.0, 1.0] (n = 5)");
+        assert_eq!(d(3.7, false), "3.7 [-1.0, 1.0] (n = 5)");
+        assert_eq!(d(-3.7, true), "-3.7 [-1.0, 1.0] (n = 5)");
     }
 
     #[test]
