@@ -102,6 +102,23 @@ fn a_model_based_planner_without_a_model_or_seed_data_is_bad_input() {
 }
 
 #[test]
+fn the_trees_information_gain_needs_enough_samples_at_any_lambda() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    // 3 members × 1 sample: too few for the k-NN estimator, which the tree's settings call at λ = 0 too.
+    let few = mcts_manifest("mcts-cem").replace("lambda = 0.5\nsamples_per_member = 2", "lambda = 0.0\nsamples_per_member = 1");
+    for setting in ["tree_info_gain", "rollout_info_gain"] {
+        let text = few.replace("max_depth = 2\n", &format!("max_depth = 2\n{setting} = true\n"));
+        let out = run(&write_manifest(dir.path(), &format!("{setting}.toml"), &text), &results, &[], &[]);
+        assert_eq!(out.status.code(), Some(2), "{setting}: {}", stderr(&out));
+        assert!(stderr(&out).contains("samples_per_member") && stderr(&out).contains(setting), "{setting}: {}", stderr(&out));
+    }
+    assert!(!results.exists());
+    let off = run(&write_manifest(dir.path(), "off.toml", &few), &results, &[], &[]);
+    assert!(off.status.success(), "at λ = 0 without them nothing measures it: {}", stderr(&off));
+}
+
+#[test]
 fn with_the_true_reward_no_reward_model_is_trained_and_cem_plans_with_the_environments() {
     let dir = tempfile::tempdir().unwrap();
     let text = CEM.replace("batch_size = 10", "batch_size = 10\nreward = \"true\"").replace("action_repeat = 3", "action_repeat = 1");

@@ -2,13 +2,15 @@
 //! exactly enough to rebuild the replay buffer before any episode bit for bit and to re-run an
 //! episode through the environment (`mcts-cem replay --trajectory`).
 //!
-//! One row per agent step: `episode, phase, step`, the observation `obs_*`, the planner's
-//! **unclipped** action `action_*` (what the buffer stores; the environment clips), the reward
-//! summed over the action repeat, the raw steps it covered, and the environment's physical
-//! state `state_*` at that observation (`Env::state`: Pendulum θ, θ̇; Mountain Car x, v;
-//! HalfCheetah qpos then qvel, the pitch qpos[2] unwrapped). Each episode ends with a row of
-//! its final observation and state, its action, reward and raw steps empty. Floats print as the
-//! shortest decimal that reads back to the same f64.
+//! One row per agent step: `episode, phase, step`, the observation `obs_*`, the planner's action
+//! `action_*` as the planner returned it (what the buffer stores; the environment clips it, and out
+//! of bounds it is only where the planner does not clip, as Tschantz's CEM and MCTS-CEM at
+//! `action_clip = "none"`; HalfCheetah's control cost is charged on it as it is), the reward summed
+//! over the action repeat, the raw steps it covered, and the environment's physical state `state_*`
+//! at that observation (`Env::state`: Pendulum θ, θ̇; Mountain Car x, v; HalfCheetah qpos then
+//! qvel, the pitch qpos[2] unwrapped). Each episode ends with a row of its final observation and
+//! state, its action, reward and raw steps empty. Floats print as the shortest decimal that reads
+//! back to the same f64.
 
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
@@ -23,7 +25,8 @@ pub struct TrajectoryStep {
     pub obs: Vec<f64>,
     /// The environment's physical state at `obs`.
     pub state: Vec<f64>,
-    /// The planner's unclipped action; `None` on an episode's final row.
+    /// The planner's action as returned (not clipped by the environment); `None` on an
+    /// episode's final row.
     pub action: Option<Vec<f64>>,
     /// Reward summed over the action repeat.
     pub reward: Option<f64>,

@@ -1,7 +1,8 @@
 //! The CEM planner with Tschantz's rollout (seed paper §4.1.1, Eq. 3; docs/design.md §2).
 //!
 //! Each decision fits one diagonal Gaussian over H-step action sequences, from mean 0 and std 1:
-//! sample candidates (not clipped; the environment clips), roll each out through the ensemble
+//! sample candidates (not clipped, the environment clipping what is executed, unless
+//! `action_clip = "bounds"`), roll each out through the ensemble
 //! with per-member particles, score it by Σ_t [r_t + λ·EV_t], refit mean and (population) std
 //! to the top k (Eq. 3 with a diagonal covariance, as Tschantz), repeat; act with the final
 //! mean's first action.
@@ -53,7 +54,9 @@ pub struct CemConfig {
     /// `"none"` (Tschantz: candidates are not clipped, the environment clips) or `"bounds"`:
     /// every sampled action clipped to the environment's bounds before the model scores it, so
     /// the refit, the executed mean and (in MCTS-CEM) every tree action drawn from the root
-    /// Gaussian stay in bounds. Left out of the configuration hash at its default.
+    /// Gaussian stay in bounds. The refit is to the clipped elite (as iCEM's), so σ falls to 0 on
+    /// a dimension where every elite sits at one bound. Left out of the configuration hash at its
+    /// default.
     #[serde(default, skip_serializing_if = "ActionClip::is_none")]
     pub action_clip: ActionClip,
 }
@@ -124,9 +127,18 @@ impl CemConfig {
 
     /// With λ > 0 the information gain needs more samples than the k-NN estimator's k.
     pub fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
-        if self.lambda > 0.0 && model.ensemble_size * self.samples_per_member <= K {
+        if self.lambda > 0.0 {
+            self.validate_samples(model, "with lambda > 0")?;
+        }
+        Ok(())
+    }
+
+    /// Where the information gain is measured (`when` says why), the k-NN estimator needs more
+    /// than k samples of the aggregate: `ensemble_size × samples_per_member > k`.
+    pub fn validate_samples(&self, model: &ModelConfig, when: &str) -> Result<(), SettingError> {
+        if model.ensemble_size * self.samples_per_member <= K {
             let why = format!(
-                "with lambda > 0 the information gain needs more than {K} samples: ensemble_size ({}) × samples_per_member ({}) must exceed {K}",
+                "{when} the information gain needs more than {K} samples: ensemble_size ({}) × samples_per_member ({}) must exceed {K}",
                 model.ensemble_size, self.samples_per_member
             );
             return Err(SettingError::new("samples_per_member", why));

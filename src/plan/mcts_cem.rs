@@ -80,7 +80,12 @@ impl Settings for MctsCemConfig {
 
 impl PlannerSettings for MctsCemConfig {
     fn validate_with_model(&self, model: &ModelConfig) -> Result<(), SettingError> {
-        self.cem.validate_with_model(model)
+        self.cem.validate_with_model(model)?;
+        // The tree measures its information gain at any λ (at λ = 0 it adds exactly 0).
+        if self.tree.tree_info_gain || self.tree.rollout_info_gain {
+            self.cem.validate_samples(model, "with tree_info_gain or rollout_info_gain")?;
+        }
+        Ok(())
     }
     fn build(&self, bounds: &ActionBounds) -> Box<dyn Planner> {
         Box::new(MctsCemPlanner::new(self.clone(), bounds.clone()))

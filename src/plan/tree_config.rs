@@ -45,7 +45,10 @@ pub struct TreeConfig {
     /// Add γ^t·λ·EV_t to the rollout return G = Σ_t γ^t r_t (MCTS-CEM only; off by default; λ
     /// and the estimator the root fit's). With `tree_info_gain` every step of a simulation
     /// carries the epistemic value: the reading of the paper's prose (abstract, §4), where
-    /// Algorithm 1 backs up rewards only. Left out of the configuration hash when off.
+    /// Algorithm 1 backs up rewards only. The estimator and normaliser are CEM's, on other
+    /// inputs: every member steps from the node's ensemble-mean state and EV_t is discounted,
+    /// where CEM's members propagate their own particles and its Σ EV_t is not. Left out of the
+    /// configuration hash when off.
     #[serde(default, skip_serializing_if = "TreeConfig::is_off")]
     pub rollout_info_gain: bool,
     /// Simulations whose expansions and rollouts are evaluated together, in one model call per
