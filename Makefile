@@ -78,9 +78,10 @@ run-manifests:
 	  $(BIN) analyze results/$$(basename $$m .toml); \
 	done
 
-## report: analyze every results directory into report/
+## report: analyze every results directory into report/ (one whose first trial is still
+## running is skipped, and said)
 report: build
-	@set -e; for d in results/*/; do [ -d "$$d" ] && [ "$$d" != "results/bench/" ] && $(BIN) analyze $$d; done; true
+	$(BIN) analyze results
 
 ## verify: rerun the first episodes of committed trials and compare the bytes with results/
 ## (MANIFEST, EPISODES and ONLY to choose; by default one seed of each Pendulum planner,

@@ -69,6 +69,25 @@ fn analyze_leaves_out_unfinished_trials_and_says_so() {
 }
 
 #[test]
+fn analyzing_results_skips_a_manifest_with_no_finished_trial_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    assert!(run(&write_manifest(dir.path(), "small.toml", SMALL), &results, &[], &[]).status.success());
+    // Another manifest halted after its first episode: no trial of it is complete.
+    let first = write_manifest(dir.path(), "first.toml", &SMALL.replace("name = \"small\"", "name = \"first\""));
+    assert_eq!(run(&first, &results, &["--threads", "1"], &[("MCTS_CEM_HALT_AFTER", "1")]).status.code(), Some(99));
+    let report = dir.path().join("report");
+    let out = bin().arg("analyze").arg(&results).arg("--report").arg(&report).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("no trial finished yet") && stdout(&out).contains("first"), "{}", stdout(&out));
+    assert!(report.join("small/summary.md").exists() && !report.join("first").exists());
+    // Alone, the same directory is bad input.
+    let out = bin().arg("analyze").arg(results.join("first")).arg("--report").arg(&report).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no finished trials"), "{}", stderr(&out));
+}
+
+#[test]
 fn analyze_of_a_missing_directory_is_bad_input() {
     let out = bin().args(["analyze", "/nonexistent/results/x"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));

@@ -152,6 +152,13 @@ fn the_committed_report_is_what_analysing_the_committed_results_gives() {
         if !entry.path().is_dir() || name == "bench" {
             continue;
         }
+        // A tree whose first trial is still running is skipped (and said): no report of it.
+        if !scratch.join(&name).exists() {
+            let said = format!("skipped results/{name}: no trial finished yet");
+            assert!(crate::common::stdout(&out).contains(&said), "results/{name}: not analysed and not said");
+            assert!(!repo.join("report").join(&name).exists(), "report/{name}: a report of a tree with no finished trial");
+            continue;
+        }
         for file in ["verdicts.json", "summary.csv", "summary.md"] {
             let fresh = std::fs::read_to_string(scratch.join(&name).join(file)).unwrap_or_else(|e| panic!("{name}/{file}: not written: {e}"));
             let committed = std::fs::read_to_string(repo.join("report").join(&name).join(file)).unwrap_or_else(|e| panic!("report/{name}/{file}: {e}"));

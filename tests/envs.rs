@@ -11,7 +11,7 @@ fn every_environment_is_listed_and_passes_its_sanity_checks() {
     for name in EnvConfig::names() {
         assert!(listing.lines().any(|l| l.starts_with(&format!("{name} "))), "{name} in {listing}");
         let out = bin().args(["check-env", name, "--steps", "300"]).output().unwrap();
-        let text = String::from_utf8_lossy(&out.stdout);
+        let text = stdout(&out);
         assert!(out.status.success() && text.contains("5 passed, 0 failed"), "{name}: {text}");
     }
     assert!(listing.contains("sparse-mountain-car       2       1  [-1, 1]^1                        500       3"), "{listing}");

@@ -18,7 +18,7 @@ fn explain_reproduces_a_recorded_decision_and_draws_it_and_a_changed_record_is_c
     };
     let out = explain(&["--json", json.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("reproduced"), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(stdout(&out).contains("reproduced"), "{}", stdout(&out));
 
     let data: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(data["matches"], true);

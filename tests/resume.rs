@@ -183,7 +183,7 @@ fn editing_a_comment_invalidates_nothing() {
     let edited = write_manifest(dir.path(), "small.toml", &format!("# a new comment\n{SMALL}"));
     let out = run(&edited, &results, &[], &[]);
     assert!(out.status.success());
-    assert!(String::from_utf8_lossy(&out.stdout).contains("4 already done"));
+    assert!(stdout(&out).contains("4 already done"));
 }
 
 #[test]
@@ -453,7 +453,7 @@ fn a_checkpoint_written_by_the_previous_binary_resumes_under_this_one_to_the_sam
     assert_eq!(refused.status.code(), Some(2), "another commit's checkpoint needs --allow-code-change: {}", stderr(&refused));
     let out = run(&manifest, &results, &["--allow-code-change"], &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("(1 resumed)"), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(stdout(&out).contains("(1 resumed)"), "{}", stdout(&out));
     for file in ["seed-0.csv", "trajectory-0.csv"] {
         let expected = std::fs::read(fixture.join("expected").join(file)).unwrap();
         assert_eq!(std::fs::read(trial.join(file)).unwrap(), expected, "{file}: resumed under this binary vs the earlier binary's whole run");

@@ -2,7 +2,7 @@
 //! model retrained from that buffer giving the run's training figures, and `replay
 //! --trajectory` re-running an episode through the environment.
 
-use crate::common::{bin, run, stderr, write_manifest, TINY_CEM};
+use crate::common::{bin, run, stderr, stdout, write_manifest, TINY_CEM};
 use mcts_cem::experiment::{parse_trajectory, rebuild_buffer, EpisodeStreams, Manifest, TrialState};
 
 #[test]
@@ -46,7 +46,7 @@ fn replay_re_runs_a_recorded_episode_and_finds_a_changed_action() {
     let replay = |episode: &str| bin().args(["replay", "--trajectory", file.to_str().unwrap(), "--episode", episode]).output().unwrap();
     for episode in ["0", "2"] {
         let out = replay(episode);
-        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let text = stdout(&out);
         assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
         assert!(text.contains(&format!("episode {episode}: 10 agent steps")) && text.contains("bit for bit"), "{text}");
     }
@@ -57,7 +57,7 @@ fn replay_re_runs_a_recorded_episode_and_finds_a_changed_action() {
     lines[2] = cells.join(",");
     std::fs::write(&file, lines.join("\n") + "\n").unwrap();
     let out = replay("0");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let text = stdout(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("DIFFERENT") && text.contains("step 2: observation"), "{text}");
     assert_eq!(replay("7").status.code(), Some(2), "an episode the file does not have is bad input");

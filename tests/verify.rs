@@ -1,7 +1,7 @@
 //! `mcts-cem verify`: the first episodes of finished trials, rerun, match the results tree byte
 //! for byte; a tampered row is found and named.
 
-use crate::common::{bin, run, stderr, write_manifest, TINY_CEM as MANIFEST};
+use crate::common::{bin, run, stderr, stdout, write_manifest, TINY_CEM as MANIFEST};
 
 #[test]
 fn verify_reruns_the_first_episodes_and_finds_a_tampered_row() {
@@ -13,7 +13,7 @@ fn verify_reruns_the_first_episodes_and_finds_a_tampered_row() {
     let verify =
         || bin().args(["verify", manifest.to_str().unwrap(), "--results", results.to_str().unwrap(), "--episodes", "2", "--only", "cem"]).output().unwrap();
     let out = verify();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let text = stdout(&out);
     assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
     assert!(
         text.contains("identical  pendulum/cem/seed-1 (the first 2 episodes: 1 seed episode, 1 planned episode)") && text.contains("2 trial(s) checked"),
@@ -29,7 +29,7 @@ fn verify_reruns_the_first_episodes_and_finds_a_tampered_row() {
     lines[2] = cells.join(",");
     std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
     let out = verify();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let text = stdout(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("DIFFERENT  pendulum/cem/seed-2") && text.contains("line 3") && text.contains("1 different"), "{text}");
 
@@ -63,7 +63,7 @@ fn verify_by_default_checks_the_first_planned_episode_of_one_seed_per_planner_wh
     assert!(run(&manifest, &results, &[], &[]).status.success());
     let verify = || bin().args(["verify", manifest.to_str().unwrap(), "--results", results.to_str().unwrap()]).output().unwrap();
     let out = verify();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let text = stdout(&out);
     assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
     assert!(text.contains("identical  pendulum/cem/seed-1 (the first 4 episodes: 3 seed episodes, 1 planned episode)"), "{text}");
     assert!(text.contains("1 trial(s) checked") && !text.contains("seed-2"), "one seed per planner: {text}");

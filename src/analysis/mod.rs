@@ -33,11 +33,20 @@ use std::path::{Path, PathBuf};
 
 use crate::error::InputError;
 
+/// How many trials under `results_dir` are complete (its own: a reading's base trials do not
+/// count), the rest running, stopped or failed.
+pub fn finished_trials(results_dir: &Path) -> anyhow::Result<usize> {
+    Ok(load_results(results_dir)?.provenance.len())
+}
+
 /// Analyze `results/<manifest>`: two figures per environment (`<env>.svg`, the return per
 /// episode, and `<env>-running-max.svg`), one more per column of `columns` (`<env>-<column>.svg`,
 /// any per-episode column of `seed-<k>.csv` drawn the same way), the ablation figures of a
 /// manifest with sweeps, and `summary.md`, written to `<report>/<manifest>/`. Returns the files
 /// written.
+///
+/// A directory with no finished trial of its own is bad input (`finished_trials` says so
+/// beforehand, for callers that skip such directories).
 pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow::Result<Vec<PathBuf>> {
     if !results_dir.is_dir() {
         return Err(InputError::new(format!("{}: not a results directory (expected results/<manifest>)", results_dir.display())).into());

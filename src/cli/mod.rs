@@ -339,7 +339,8 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
     };
     writable_dir(&report, "--report")?;
     // `results/` itself: every manifest's tree under it, in name order.
-    let trees: Vec<PathBuf> = if holds_trials(&args.results, 3) || !holds_trials(&args.results, 4) {
+    let root = !holds_trials(&args.results, 3) && holds_trials(&args.results, 4);
+    let trees: Vec<PathBuf> = if !root {
         vec![args.results.clone()]
     } else {
         let mut dirs: Vec<PathBuf> = std::fs::read_dir(&args.results)?.flatten().map(|e| e.path()).filter(|p| holds_trials(p, 3)).collect();
@@ -347,6 +348,13 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
         dirs
     };
     for tree in &trees {
+        // Under `results/`, a manifest whose first trial is still running has nothing to report
+        // yet: said, and the others analysed (`analyze` of that directory alone says it is bad
+        // input).
+        if root && crate::analysis::finished_trials(tree)? == 0 {
+            println!("skipped {}: no trial finished yet (under way, stopped or failed)", tree.display());
+            continue;
+        }
         for path in crate::analysis::analyze(tree, &report, &args.metrics)? {
             println!("wrote {}", path.display());
         }
