@@ -79,12 +79,33 @@ fn analyzing_results_skips_a_manifest_with_no_finished_trial_and_says_so() {
     let report = dir.path().join("report");
     let out = bin().arg("analyze").arg(&results).arg("--report").arg(&report).output().unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(stdout(&out).contains("no trial finished yet") && stdout(&out).contains("first"), "{}", stdout(&out));
+    let said = format!("skipped {}: no trial finished yet (1 under way or stopped, 0 failed)", results.join("first").display());
+    assert!(stdout(&out).contains(&said), "{}", stdout(&out));
     assert!(report.join("small/summary.md").exists() && !report.join("first").exists());
     // Alone, the same directory is bad input.
     let out = bin().arg("analyze").arg(results.join("first")).arg("--report").arg(&report).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("no finished trials"), "{}", stderr(&out));
+}
+
+#[test]
+fn analyzing_results_names_the_failed_trials_of_a_manifest_with_none_finished_and_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    assert!(run(&write_manifest(dir.path(), "small.toml", SMALL), &results, &[], &[]).status.success());
+    // Every trial of `tiny` (one planner, two seeds) fails on NaN returns.
+    let out = run(&write_manifest(dir.path(), "tiny.toml", TINY_CEM), &results, &[], &[("MCTS_CEM_NAN_RETURNS", "1")]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let report = dir.path().join("report");
+    let out = bin().arg("analyze").arg(&results).arg("--report").arg(&report).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "a failure is not skipped quietly: {}", stdout(&out));
+    let err = stderr(&out);
+    for seed in [1, 2] {
+        let json = results.join(format!("tiny/pendulum/cem/seed-{seed}.json"));
+        assert!(err.contains(&format!("{}: the trial failed", json.display())) && err.contains("NaN candidate returns"), "{err}");
+    }
+    assert!(stdout(&out).contains("no trial finished yet (0 under way or stopped, 2 failed)"), "{}", stdout(&out));
+    assert!(report.join("small/summary.md").exists() && !report.join("tiny").exists(), "the others are analysed");
 }
 
 #[test]

@@ -76,7 +76,7 @@ fn load_planners(dir: &Path, keep: &dyn Fn(&str) -> bool) -> anyhow::Result<Resu
                 continue;
             }
             planner_dirs.push(((env.clone(), planner.clone()), planner_dir.clone()));
-            for (seed, csv) in seed_files(&planner_dir)? {
+            for (seed, csv) in seed_files(&planner_dir, "csv")? {
                 let json = planner_dir.join(format!("seed-{seed}.json"));
                 let Some(provenance) = complete_provenance(&json) else {
                     incomplete.push((csv, not_complete(&json)));
@@ -122,6 +122,16 @@ fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
     Ok(frame)
 }
 
+/// Every trial's provenance under `dir` (`<env>/<planner>/seed-<k>.json`, readable ones), whatever
+/// its state: a trial has one from its start, before its first row.
+pub fn trial_records(dir: &Path) -> Vec<(PathBuf, TrialRecord)> {
+    let planners = sorted_dirs(dir).unwrap_or_default().into_iter().flat_map(|env| sorted_dirs(&env).unwrap_or_default());
+    planners
+        .flat_map(|planner| seed_files(&planner, "json").unwrap_or_default())
+        .filter_map(|(_, json)| Some((json.clone(), TrialRecord::parse(&std::fs::read_to_string(&json).ok()?)?)))
+        .collect()
+}
+
 /// What an incomplete trial's provenance says of it, in words.
 fn not_complete(path: &Path) -> String {
     let record = std::fs::read_to_string(path).ok().and_then(|t| TrialRecord::parse(&t));
@@ -147,14 +157,14 @@ fn sorted_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(dirs)
 }
 
-/// `(k, path)` of every `seed-<k>.csv` in `dir`, by seed value.
-fn seed_files(dir: &Path) -> anyhow::Result<Vec<(u64, PathBuf)>> {
+/// `(k, path)` of every `seed-<k>.<extension>` in `dir`, by seed value.
+fn seed_files(dir: &Path, extension: &str) -> anyhow::Result<Vec<(u64, PathBuf)>> {
     let mut files: Vec<(u64, PathBuf)> = std::fs::read_dir(dir)
         .with_context(|| format!("reading {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter_map(|p| {
             let name = file_name(&p);
-            let k = name.strip_prefix("seed-")?.strip_suffix(".csv")?.parse().ok()?;
+            let k = name.strip_prefix("seed-")?.strip_suffix(extension)?.strip_suffix('.')?.parse().ok()?;
             Some((k, p))
         })
         .collect();

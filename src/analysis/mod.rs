@@ -33,10 +33,18 @@ use std::path::{Path, PathBuf};
 
 use crate::error::InputError;
 
-/// How many trials under `results_dir` are complete (its own: a reading's base trials do not
-/// count), the rest running, stopped or failed.
-pub fn finished_trials(results_dir: &Path) -> anyhow::Result<usize> {
-    Ok(load_results(results_dir)?.provenance.len())
+pub use load::trial_records;
+
+/// The readings under `root` (a results root) that have no report in `report` yet — no trial of
+/// theirs finished — which the front page counts as under way.
+fn readings_without_report(root: &Path, report: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(root) else { return 0 };
+    entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|dir| dir.is_dir() && dir.file_name().is_some_and(|n| !report.join(n).join("summary.md").is_file()))
+        .filter(|dir| load::trial_records(dir).first().is_some_and(|(_, r)| index::ManifestKind::of(&r.manifest_file) == index::ManifestKind::Reading))
+        .count()
 }
 
 /// Analyze `results/<manifest>`: two figures per environment (`<env>.svg`, the return per
@@ -238,7 +246,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         written.push(ablations_figure);
     }
     let front = report.join("README.md");
-    std::fs::write(&front, index::report_index(report, &analysed)?).with_context(|| format!("writing {}", front.display()))?;
+    let waiting = results_dir.parent().map_or(0, |root| readings_without_report(root, report));
+    std::fs::write(&front, index::report_index(report, &analysed, waiting)?).with_context(|| format!("writing {}", front.display()))?;
     written.push(front);
     Ok(written)
 }

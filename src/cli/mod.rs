@@ -347,17 +347,29 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
         dirs.sort();
         dirs
     };
+    let mut failed = 0;
     for tree in &trees {
-        // Under `results/`, a manifest whose first trial is still running has nothing to report
-        // yet: said, and the others analysed (`analyze` of that directory alone says it is bad
-        // input).
-        if root && crate::analysis::finished_trials(tree)? == 0 {
-            println!("skipped {}: no trial finished yet (under way, stopped or failed)", tree.display());
+        // Under `results/`, a manifest with no finished trial has nothing to report yet: said,
+        // and the others analysed (`analyze` of that directory alone says it is bad input). A
+        // failed trial among its trials is an error, named, after the others are analysed.
+        let trials = crate::analysis::trial_records(tree);
+        if root && !trials.iter().any(|(_, r)| r.is_complete()) {
+            let failures: Vec<_> = trials.iter().filter(|(_, r)| r.status == "failed").collect();
+            for (json, r) in &failures {
+                eprintln!("error: {}: the trial failed: {}", json.display(), r.failure.as_deref().unwrap_or("no reason recorded"));
+            }
+            failed += failures.len();
+            let (n, f) = (trials.len() - failures.len(), failures.len());
+            println!("skipped {}: no trial finished yet ({n} under way or stopped, {f} failed)", tree.display());
             continue;
         }
         for path in crate::analysis::analyze(tree, &report, &args.metrics)? {
             println!("wrote {}", path.display());
         }
+    }
+    if failed > 0 {
+        eprintln!("error: {failed} failed trial(s) in manifests with no finished trial (above); the others are analysed");
+        return Ok(1);
     }
     Ok(0)
 }

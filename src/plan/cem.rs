@@ -55,7 +55,7 @@ pub struct CemConfig {
     /// every sampled action clipped to the environment's bounds before the model scores it, so
     /// the refit, the executed mean and (in MCTS-CEM) every tree action drawn from the root
     /// Gaussian stay in bounds. The refit is to the clipped elite (as iCEM's), so σ falls to 0 on
-    /// a dimension where every elite sits at one bound. Left out of the configuration hash at its
+    /// a dimension where every elite sits at the same bound. Left out of the configuration hash at its
     /// default.
     #[serde(default, skip_serializing_if = "ActionClip::is_none")]
     pub action_clip: ActionClip,
