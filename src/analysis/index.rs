@@ -500,8 +500,9 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool)
 }
 
 /// The readings tables: per run that has analysed readings (the root of their chains of bases),
-/// one row per test of its claims, one column per reading (the run first), each cell the
-/// verdict and the paired difference, so which verdicts hold under every reading shows at once.
+/// one row per test of its claims, one column per reading (the run first, a reading of a reading
+/// after its base), each cell the verdict and the paired difference, so which verdicts hold under
+/// every reading shows at once.
 fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
     let readings: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Reading).collect();
     out.push_str("\n## Readings\n\n");
@@ -520,11 +521,10 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
     roots.sort();
     roots.dedup();
     for root in roots {
-        let columns: Vec<&(String, Verdicts)> = analysed
-            .iter()
-            .filter(|(name, _)| name == root)
-            .chain(readings.iter().copied().filter(|(_, v)| v.bases.last().map(String::as_str) == Some(root)))
-            .collect();
+        let mut of_root: Vec<&(String, Verdicts)> = readings.iter().copied().filter(|(_, v)| v.bases.last().map(String::as_str) == Some(root)).collect();
+        // By the length of their chain of bases, then by name (`analysed` is in name order).
+        of_root.sort_by_key(|(_, v)| v.bases.len());
+        let columns: Vec<&(String, Verdicts)> = analysed.iter().filter(|(name, _)| name == root).chain(of_root).collect();
         // The rows: the run's claim tests (a reading's, where the run itself is not analysed here).
         let Some((_, first)) = columns.first() else { continue };
         let rows: Vec<&TestedClaim> = first.claims.iter().collect();
@@ -872,6 +872,29 @@ mod tests {
         let mut v = Verdicts::new(name, file, None, Some(5), claims, &[], &[], None);
         v.bases = bases.iter().map(|b| b.to_string()).collect();
         (name.to_string(), v)
+    }
+
+    #[test]
+    fn a_reading_of_a_reading_has_its_column_after_its_base() {
+        let run = analysed_dir("flip-2core", "experiments/paper-2core/flip.toml", &[], vec![flip_test("a ≈ b", Verdict::Contradicted, 5)]);
+        let sims = analysed_dir(
+            "flip-2core-sims100",
+            "experiments/readings/flip-2core-sims100.toml",
+            &["flip-2core"],
+            vec![flip_test("a ≈ b", Verdict::NotResolved, 5)],
+        );
+        // "clip" sorts before "sims100" by name, but reads sims100's trials.
+        let clip = analysed_dir(
+            "flip-2core-clip",
+            "experiments/readings/flip-2core-clip.toml",
+            &["flip-2core-sims100", "flip-2core"],
+            vec![flip_test("a ≈ b", Verdict::Supported, 5)],
+        );
+        let mut out = String::new();
+        readings_tables(&mut out, &[run, clip, sims]);
+        let header = out.lines().find(|l| l.starts_with("| environment |")).expect("a table");
+        let at = |name: &str| header.find(&format!("[{name}]")).unwrap_or_else(|| panic!("{name}: {header}"));
+        assert!(at("flip-2core") < at("flip-2core-sims100") && at("flip-2core-sims100") < at("flip-2core-clip"), "{header}");
     }
 
     #[test]
