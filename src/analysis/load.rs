@@ -137,7 +137,7 @@ fn not_complete(path: &Path) -> String {
     let record = std::fs::read_to_string(path).ok().and_then(|t| TrialRecord::parse(&t));
     match record {
         None => "no readable provenance".into(),
-        Some(r) if r.status == "failed" => format!("**failed**: {}", r.failure.unwrap_or_default()),
+        Some(r) if r.is_failed() => format!("**failed**: {}", r.failure.unwrap_or_default()),
         Some(r) if r.status == "running" => "running (or killed)".into(),
         Some(r) => r.status,
     }

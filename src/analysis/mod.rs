@@ -53,8 +53,8 @@ fn readings_without_report(root: &Path, report: &Path) -> usize {
 /// manifest with sweeps, and `summary.md`, written to `<report>/<manifest>/`. Returns the files
 /// written.
 ///
-/// A directory with no finished trial of its own is bad input (`finished_trials` says so
-/// beforehand, for callers that skip such directories).
+/// A directory with no finished trial of its own is bad input (`trial_records` tells callers
+/// that skip such directories beforehand).
 pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow::Result<Vec<PathBuf>> {
     if !results_dir.is_dir() {
         return Err(InputError::new(format!("{}: not a results directory (expected results/<manifest>)", results_dir.display())).into());
@@ -246,8 +246,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         written.push(ablations_figure);
     }
     let front = report.join("README.md");
-    let waiting = results_dir.parent().map_or(0, |root| readings_without_report(root, report));
-    std::fs::write(&front, index::report_index(report, &analysed, waiting)?).with_context(|| format!("writing {}", front.display()))?;
+    let no_report = results_dir.parent().map_or(0, |root| readings_without_report(root, report));
+    std::fs::write(&front, index::report_index(report, &analysed, no_report)?).with_context(|| format!("writing {}", front.display()))?;
     written.push(front);
     Ok(written)
 }

@@ -42,6 +42,10 @@ impl TrialRecord {
     pub fn is_complete(&self) -> bool {
         self.status == "complete"
     }
+
+    pub fn is_failed(&self) -> bool {
+        self.status == "failed"
+    }
 }
 
 #[cfg(test)]

@@ -352,16 +352,18 @@ fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
         // Under `results/`, a manifest with no finished trial has nothing to report yet: said,
         // and the others analysed (`analyze` of that directory alone says it is bad input). A
         // failed trial among its trials is an error, named, after the others are analysed.
-        let trials = crate::analysis::trial_records(tree);
-        if root && !trials.iter().any(|(_, r)| r.is_complete()) {
-            let failures: Vec<_> = trials.iter().filter(|(_, r)| r.status == "failed").collect();
-            for (json, r) in &failures {
-                eprintln!("error: {}: the trial failed: {}", json.display(), r.failure.as_deref().unwrap_or("no reason recorded"));
+        if root {
+            let trials = crate::analysis::trial_records(tree);
+            if !trials.iter().any(|(_, r)| r.is_complete()) {
+                let failures: Vec<_> = trials.iter().filter(|(_, r)| r.is_failed()).collect();
+                for (json, r) in &failures {
+                    eprintln!("error: {}: the trial failed: {}", json.display(), r.failure.as_deref().unwrap_or("no reason recorded"));
+                }
+                failed += failures.len();
+                let (n, f) = (trials.len() - failures.len(), failures.len());
+                println!("skipped {}: no trial finished yet ({n} under way or stopped, {f} failed)", tree.display());
+                continue;
             }
-            failed += failures.len();
-            let (n, f) = (trials.len() - failures.len(), failures.len());
-            println!("skipped {}: no trial finished yet ({n} under way or stopped, {f} failed)", tree.display());
-            continue;
         }
         for path in crate::analysis::analyze(tree, &report, &args.metrics)? {
             println!("wrote {}", path.display());

@@ -2,10 +2,9 @@
 //!
 //! Each decision fits one diagonal Gaussian over H-step action sequences, from mean 0 and std 1:
 //! sample candidates (not clipped, the environment clipping what is executed, unless
-//! `action_clip = "bounds"`), roll each out through the ensemble
-//! with per-member particles, score it by Σ_t [r_t + λ·EV_t], refit mean and (population) std
-//! to the top k (Eq. 3 with a diagonal covariance, as Tschantz), repeat; act with the final
-//! mean's first action.
+//! `action_clip = "bounds"`), roll each out through the ensemble with per-member particles, score
+//! it by Σ_t [r_t + λ·EV_t], refit mean and (population) std to the top k (Eq. 3 with a diagonal
+//! covariance, as Tschantz), repeat; act with the final mean's first action.
 //!
 //! The sign: the paper writes G = Σ_t [−r + λ·EV] (Eq. 22) and minimises it, which as printed
 //! would *avoid* information. Its text, active inference's expected free energy and Tschantz's
@@ -55,8 +54,8 @@ pub struct CemConfig {
     /// every sampled action clipped to the environment's bounds before the model scores it, so
     /// the refit, the executed mean and (in MCTS-CEM) every tree action drawn from the root
     /// Gaussian stay in bounds. The refit is to the clipped elite (as iCEM's), so σ falls to 0 on
-    /// a dimension where every elite sits at the same bound. Left out of the configuration hash at its
-    /// default.
+    /// a dimension where every elite sits at the same bound. Left out of the configuration hash
+    /// at its default.
     #[serde(default, skip_serializing_if = "ActionClip::is_none")]
     pub action_clip: ActionClip,
 }
