@@ -158,7 +158,7 @@ pub fn bench_report(bench: &Path, results: &Path, manifests: &[PathBuf], threads
     writeln!(md, "\n## Projected wall time of the paper manifests\n")?;
     let rates = Rates::load(bench)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    writeln!(md, "From these figures (`mcts-cem estimate`, which `make replicate` prints before it starts), {threads} trials at once, from scratch; an upper bound (every rollout to the full horizon, every episode to its time limit). The last column adds up the complete trials' own episode seconds (trial time, not wall time: two trials at once take about half as long) against what the same figures project for those trials at the threads they ran with.\n")?;
+    writeln!(md, "From these figures (`mcts-cem estimate`, which `make replicate` prints before it starts), {threads} trials at once, from scratch; an upper bound (every rollout to the full horizon, every episode to its time limit). The last column adds up the complete trials' own episode seconds (trial time, not wall time) against what the same figures project for those trials at the threads they ran with.\n")?;
     writeln!(md, "| manifest | trials | projected wall time | measured so far |")?;
     writeln!(md, "|---|---:|---:|---|")?;
     for path in manifests {
