@@ -135,6 +135,24 @@ pub struct TestedClaim {
     pub per_seed: Vec<SeedDifference>,
 }
 
+impl TestedClaim {
+    /// "k of n seeds so far" where this test pairs fewer seeds than the `expected` its manifest
+    /// asks for (a run under way).
+    pub fn so_far(&self, expected: Option<usize>) -> Option<String> {
+        expected.zip(self.difference).filter(|(n, d)| d.n < *n).map(|(n, d)| format!("{} of {n} seeds so far", d.n))
+    }
+
+    /// The verdict as the report writes it: while the run is under way "no verdict yet", so a
+    /// partial run is never read as judged (its interval is still shown beside it).
+    pub fn verdict_words(&self, expected: Option<usize>) -> &'static str {
+        if self.so_far(expected).is_some() {
+            "no verdict yet"
+        } else {
+            self.verdict.words()
+        }
+    }
+}
+
 /// One seed's paired difference A − B.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SeedDifference {
@@ -303,18 +321,20 @@ pub fn window_words(t: &TestedClaim) -> String {
     t.windows.iter().map(|w| format!("{}: {}", w.window, w.difference.words(2, false))).collect::<Vec<_>>().join("; ")
 }
 
-/// Markdown paragraphs, one per claim with tests in `tested`.
-pub fn claims_markdown(tested: &[TestedClaim]) -> String {
+/// Markdown paragraphs, one per claim with tests in `tested`, of a run whose manifest asks for
+/// `expected` seeds (a test pairing fewer is marked, and judged only once they are all in).
+pub fn claims_markdown(tested: &[TestedClaim], expected: Option<usize>) -> String {
     let mut out = String::new();
     for claim in CLAIMS.iter().filter(|c| tested.iter().any(|t| t.env == c.env)) {
         out.push_str(&format!("**{}.** The paper: {}\n\n", claim.env, claim.text));
         for t in tested.iter().filter(|t| t.env == claim.env) {
             let margin = t.margin.map_or(String::new(), |m| format!(", M = {m:.2}"));
+            let so_far = t.so_far(expected).map_or(String::new(), |s| format!(" ({s})"));
             out.push_str(&format!(
-                "- {} ({}): **{}**: {}{margin}; {}: {}.\n",
+                "- {} ({}): **{}**{so_far}: {}{margin}; {}: {}.\n",
                 t.claim,
                 t.metric,
-                t.verdict.words(),
+                t.verdict_words(expected),
                 t.reason,
                 "difference, 95% CI",
                 difference_words(t)

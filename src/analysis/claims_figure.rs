@@ -27,6 +27,8 @@ fn colour(v: Verdict) -> RGBColor {
 /// One row of the figure: the test, and where it came from.
 struct Row<'a> {
     test: &'a TestedClaim,
+    /// Its verdict's words and colour ("no verdict yet" and grey while its run is under way).
+    verdict: (&'static str, RGBColor),
     /// "paper's budget", "reduced budget", "reading: sims100" (the reading's own part of its
     /// name), with "· k of n seeds so far" while its run is under way.
     budget: String,
@@ -38,14 +40,17 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
     for (name, v) in analysed.iter().filter(|(_, v)| v.kind.tests_claims()) {
         let (rank, budget) = match v.kind {
             // The reading's own part of its name ("sims100" of "halfcheetah_run-2core-sims100").
-            ManifestKind::Reading => (1, format!("reading: {}", v.own_name(name))),
+            // A reading of a reading after its base, as in the readings tables.
+            ManifestKind::Reading => (v.bases.len().max(1), format!("reading: {}", v.own_name(name))),
             ManifestKind::Reduced => (0, "reduced budget".to_string()),
             _ => (0, "paper's budget".to_string()),
         };
         for t in &v.claims {
             let env = CLAIMS.iter().position(|c| c.env == t.env).unwrap_or(CLAIMS.len());
             let budget = v.so_far(t).map_or(budget.clone(), |so_far| format!("{budget} · {so_far}"));
-            rows.push((env, rank, Row { test: t, budget }));
+            let pending = v.so_far(t).is_some();
+            let verdict = (v.verdict_words(t), colour(if pending { Verdict::NotRun } else { t.verdict }));
+            rows.push((env, rank, Row { test: t, verdict, budget }));
         }
     }
     // Stable: within an environment and rank, the directories' order and each one's tests' order.
@@ -63,9 +68,9 @@ pub fn write_claims_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyh
                 top: format!("{} · {}", t.env, t.metric),
                 // "mcts-cem ≈ cem (within ±M, M = …)": the margin is drawn, its words stay in the table.
                 label: t.claim.split_once(" (within").map_or(t.claim.clone(), |(head, _)| format!("{head} (±M)")),
-                right: t.verdict.words().to_string(),
+                right: row.verdict.0.to_string(),
                 right_sub: row.budget,
-                colour: colour(t.verdict),
+                colour: row.verdict.1,
                 difference: t.difference,
                 per_seed: t.per_seed.iter().map(|s| s.difference).collect(),
                 margin: t.margin,
@@ -110,7 +115,29 @@ mod tests {
         let analysed = vec![
             (
                 "flip".to_string(),
-                verdicts("experiments/paper-2core/f.toml", vec![claim("halfcheetah-flip", "B ≈ A", Verdict::Contradicted, &[-30.0, -20.0, -41.0], Some(4.2))]),
+                verdicts(
+                    "experiments/paper-2core/f.toml",
+                    vec![claim("halfcheetah-flip", "B ≈ A", Verdict::Contradicted, &[-30.0, -20.0, -41.0, -25.0, -35.0], Some(4.2))],
+                ),
+            ),
+            // A reading of a reading, under way: 2 of its 5 seeds in, so no verdict is drawn for
+            // it yet. It sorts before its base by name, and is drawn after it.
+            (
+                "flip-clip".to_string(),
+                Verdicts {
+                    bases: vec!["flip-sims".into(), "flip".into()],
+                    ..verdicts("experiments/readings/flip-clip.toml", vec![claim("halfcheetah-flip", "B ≈ A", Verdict::Supported, &[1.0, -1.0], Some(4.2))])
+                },
+            ),
+            (
+                "flip-sims".to_string(),
+                Verdicts {
+                    bases: vec!["flip".into()],
+                    ..verdicts(
+                        "experiments/readings/flip-sims.toml",
+                        vec![claim("halfcheetah-flip", "B ≈ A", Verdict::NotResolved, &[1.0, -9.0, 3.0, 2.0, 0.0], Some(4.2))],
+                    )
+                },
             ),
             (
                 "pendulum".to_string(),
@@ -125,10 +152,16 @@ mod tests {
         let (p, f) = (svg.find("A &gt; B").or(svg.find("A > B")).expect("pendulum row"), svg.find("B ≈ A").expect("flip row"));
         assert!(p < f, "pendulum's row first");
         assert!(!svg.contains("not a claim test"));
-        assert_eq!(svg.matches("<circle").count(), 3 + 5, "one dot per paired seed");
+        assert_eq!(svg.matches("<circle").count(), 5 + 2 + 5 + 5, "one dot per paired seed");
+        let (sims, clip) = (svg.find("reading: sims").expect("sims row"), svg.find("reading: clip").expect("clip row"));
+        assert!(f < sims && sims < clip, "a run, its reading, the reading's reading");
         assert!(svg.contains("contradicted") && svg.contains("reduced budget"), "verdicts and budgets are written out");
+        assert!(
+            svg.contains("no verdict yet") && svg.contains("reading: clip · 2 of") && svg.matches("supported").count() == 1,
+            "the run under way (pendulum's the one supported): {svg}"
+        );
         assert!(svg.contains("paper&apos;s budget") || svg.contains("paper's budget") || svg.contains("paper&#39;s budget"), "{svg}");
         // No directory tested a claim: no figure.
-        assert!(!write_claims_figure(&dir.path().join("none.svg"), &analysed[2..]).unwrap());
+        assert!(!write_claims_figure(&dir.path().join("none.svg"), &analysed[4..]).unwrap());
     }
 }

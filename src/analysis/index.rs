@@ -252,7 +252,12 @@ impl Verdicts {
     /// "k of n seeds so far" where a test of this directory pairs fewer seeds than its manifest
     /// asks for (a run still under way).
     pub fn so_far(&self, test: &TestedClaim) -> Option<String> {
-        self.expected_seeds.zip(test.difference).filter(|(n, d)| d.n < *n).map(|(n, d)| format!("{} of {n} seeds so far", d.n))
+        test.so_far(self.expected_seeds)
+    }
+
+    /// The verdict's words for `test`: "no verdict yet" while this directory's run is under way.
+    pub fn verdict_words(&self, test: &TestedClaim) -> &'static str {
+        test.verdict_words(self.expected_seeds)
     }
 }
 
@@ -483,7 +488,7 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool)
                 t.env,
                 t.claim,
                 t.metric,
-                t.verdict.words(),
+                v.verdict_words(t),
                 t.reason,
                 difference_words(t),
                 window_words(t),
@@ -538,7 +543,7 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
                 .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.claim == t.claim && c.metric == t.metric) {
                     Some(c) if c.difference.is_some() => {
                         let so_far = v.so_far(c).map_or(String::new(), |s| format!("; **{s}**"));
-                        format!("**{}**: {}{so_far}", c.verdict.words(), difference_words(c))
+                        format!("**{}**: {}{so_far}", v.verdict_words(c), difference_words(c))
                     }
                     Some(c) => c.verdict.words().to_string(),
                     None => "–".into(),
@@ -1004,6 +1009,25 @@ mod tests {
         assert_eq!(v.so_far(&flip_test("a", Verdict::NotResolved, 5)), None, "complete: no marker");
         let unknown = Verdicts { expected_seeds: None, ..v };
         assert_eq!(unknown.so_far(&flip_test("a", Verdict::NotResolved, 2)), None, "a manifest not readable here: nothing claimed");
+    }
+
+    #[test]
+    fn a_test_of_a_run_under_way_is_given_no_verdict_in_either_table_until_its_seeds_are_in() {
+        let run = analysed_dir("flip-2core", "experiments/paper-2core/flip.toml", &[], vec![flip_test("a ≈ b", Verdict::Contradicted, 5)]);
+        let partial =
+            analysed_dir("flip-2core-clip", "experiments/readings/flip-2core-clip.toml", &["flip-2core"], vec![flip_test("a ≈ b", Verdict::Supported, 3)]);
+        let mut readings = String::new();
+        readings_tables(&mut readings, &[run.clone(), partial.clone()]);
+        let row = readings.lines().find(|l| l.starts_with("| halfcheetah-flip |")).expect("a row");
+        assert!(row.contains("**contradicted**: 1.00 [0.00, 2.00] (n = 5)"), "the complete base keeps its verdict: {row}");
+        assert!(row.contains("**no verdict yet**: 1.00 [0.00, 2.00] (n = 3); **3 of 5 seeds so far**") && !row.contains("supported"), "{row}");
+        let mut claims = String::new();
+        claims_table(&mut claims, &[run, (partial.0.clone(), Verdicts { kind: ManifestKind::Paper, ..partial.1.clone() })], false);
+        let under_way = claims.lines().find(|l| l.contains("seeds so far")).expect("the run under way's row");
+        assert!(under_way.contains("| **no verdict yet**: ") && !under_way.contains("supported"), "{under_way}");
+        let summary = super::super::claims::claims_markdown(&partial.1.claims, Some(5));
+        assert!(summary.contains("**no verdict yet** (3 of 5 seeds so far)") && !summary.contains("supported"), "{summary}");
+        assert!(super::super::claims::claims_markdown(&partial.1.claims, Some(3)).contains("**supported**"), "all its seeds in");
     }
 
     #[test]

@@ -218,6 +218,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let summary = summary::Summary {
         manifest,
         claims: &verdicts.claims,
+        expected_seeds: expected,
         groups: &groups,
         ablations: &ablations,
         rows: &rows,

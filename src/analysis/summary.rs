@@ -109,6 +109,8 @@ pub struct Summary<'a> {
     /// The paper's claims tested here (a manifest of `experiments/paper/` or
     /// `experiments/paper-2core/`; none elsewhere).
     pub claims: &'a [TestedClaim],
+    /// The seeds the manifest asks for (where known): a claim test pairing fewer is not judged yet.
+    pub expected_seeds: Option<usize>,
     /// Sweep variants against their reference (manifests with `[[sweeps]]`).
     pub groups: &'a [Group],
     pub ablations: &'a [VariantComparison],
@@ -187,7 +189,7 @@ impl Summary<'_> {
                 .unwrap();
             }
         }
-        let claims = claims_markdown(self.claims);
+        let claims = claims_markdown(self.claims, self.expected_seeds);
         if !claims.is_empty() {
             writeln!(out, "\n## The paper's claims\n\n{claims}").unwrap();
         }
