@@ -10,7 +10,9 @@ claims use (the last 20% of the planned episodes, last-20% returns), this prints
     progress       the episode's return plus its control cost (the reward's other term)
 and the share of all planned decisions with some action dimension outside [−1, 1]. Then the paired
 differences by seed of each quantity (mean, 95% t interval): MCTS-CEM − CEM within each results
-directory, and, with two directories, first − second for every planner both ran.
+directory (where it holds both: a reading's planners paired from its base are not read here), and,
+with two directories, first − second for every planner both ran. A trial counts once its
+seed-<k>.json says complete, as in the report.
 
     python3 contrib/readings/control_cost.py results/halfcheetah_run-2core
     python3 contrib/readings/control_cost.py results/halfcheetah_run-2core-clip results/halfcheetah_run-2core-sims100
@@ -23,7 +25,7 @@ import os
 import statistics
 import sys
 
-from reading_numbers import interval
+from reading_numbers import finished, interval
 
 CTRL_COST = 0.1
 BOUND = 1.0
@@ -56,9 +58,11 @@ def per_seed(root):
                 if not (name.startswith("trajectory-") and name.endswith(".csv")):
                     continue
                 seed = int(name[len("trajectory-"):-4])
-                if os.path.exists(os.path.join(d, f"seed-{seed}.ckpt")):
-                    continue  # unfinished
+                if not finished(d, seed):
+                    continue
                 planned = [e for _, e in sorted(episodes(os.path.join(d, name)).items()) if e[0] == "plan"]
+                if not planned:
+                    continue  # a trial of seed episodes only: nothing planned to measure
                 window = planned[-max(1, math.ceil(0.2 * len(planned))):]
                 rows = []
                 for _, decisions, ret in window:
@@ -66,15 +70,18 @@ def per_seed(root):
                     excess = sum(r * CTRL_COST * sum(a * a - BOUND * BOUND for a in act if abs(a) > BOUND) for r, act in decisions)
                     rows.append({"control cost": cost, "out of bounds": excess, "progress": ret[0] + cost})
                 values = {q: statistics.fmean(r[q] for r in rows) for q in QUANTITIES}
-                for name, episodes_ in (("decisions out of bounds, window", window), ("decisions out of bounds, planned", planned)):
-                    acts = [act for _, decisions, _ in episodes_ for _, act in decisions]
-                    values[name] = sum(any(abs(a) > BOUND for a in act) for act in acts) / len(acts)
+                for label, span in (("decisions out of bounds, window", window), ("decisions out of bounds, planned", planned)):
+                    acts = [act for _, decisions, _ in span for _, act in decisions]
+                    values[label] = sum(any(abs(a) > BOUND for a in act) for act in acts) / len(acts)
                 out.setdefault((env, planner), {})[seed] = values
     return out
 
 
 def paired(label, ours, theirs):
     seeds = sorted(set(ours) & set(theirs))
+    if not seeds:
+        print(f"  {label}: no seed finished by both")
+        return
     for q in QUANTITIES:
         diffs = [ours[s][q] - theirs[s][q] for s in seeds]
         m, lo, hi = interval(diffs)

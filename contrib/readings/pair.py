@@ -3,7 +3,8 @@ the last-20% mean return over planned episodes, per seed both finished, its mean
 interval. For the comparisons no report table holds, e.g. iCEM (which clips to the action bounds)
 against the clipped-CEM reading's CEM rather than its base's unclipped one:
 
-    python3 contrib/readings/pair.py results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem
+    python3 contrib/readings/pair.py results/halfcheetah_run-2core-clip:cem results/halfcheetah_run-2core:cem
+    python3 contrib/readings/pair.py results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem  # once run
 
 A and B are `<results directory>:<planner label>`; the environment is the one both directories
 hold (or `<results directory>:<planner label>:<env>`). Pairing by seed is valid across manifests
@@ -11,6 +12,7 @@ because environment resets and seed episodes are keyed on (seed, environment).
 
 Only the standard library: no environment to install.
 """
+import os
 import sys
 
 from reading_numbers import interval, last20, trials
@@ -19,6 +21,8 @@ from reading_numbers import interval, last20, trials
 def planner_trials(spec):
     """{env: {seed: planned rows}} of one `<dir>:<planner>[:<env>]`."""
     root, planner, *env = spec.split(":")
+    if not os.path.isdir(root):
+        sys.exit(f"{spec}: no results directory {root}")
     found = {e: seeds for (e, p), seeds in trials(root).items() if p == planner and (not env or e == env[0])}
     if not found:
         sys.exit(f"{spec}: no finished trial of planner {planner!r} under {root}")
@@ -27,8 +31,13 @@ def planner_trials(spec):
 
 def main(a, b):
     ours, theirs = planner_trials(a), planner_trials(b)
-    for env in sorted(set(ours) & set(theirs)):
+    envs = sorted(set(ours) & set(theirs))
+    if not envs:
+        sys.exit(f"{a} ({', '.join(sorted(ours))}) and {b} ({', '.join(sorted(theirs))}) share no environment")
+    for env in envs:
         seeds = sorted(set(ours[env]) & set(theirs[env]))
+        if not seeds:
+            sys.exit(f"{env}: {a} and {b} share no finished seed")
         diffs = [last20(ours[env][s]) - last20(theirs[env][s]) for s in seeds]
         m, lo, hi = interval(diffs)
         ci = "" if lo is None else f" [{lo:.1f}, {hi:.1f}]"

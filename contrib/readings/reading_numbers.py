@@ -9,6 +9,7 @@ paired differences reading − base per seed, their mean and 95% t interval.
 Only the standard library: no environment to install.
 """
 import csv
+import json
 import math
 import os
 import statistics
@@ -21,8 +22,18 @@ DIAGNOSTICS = ["sigma0", "mu0_distance", "off_mean_fraction", "child_action_std"
 T975 = {1: 12.7062, 2: 4.30265, 3: 3.18245, 4: 2.77645, 5: 2.57058, 6: 2.44691, 7: 2.36462, 8: 2.30600, 9: 2.26216}
 
 
+def finished(trial_dir, seed):
+    """Whether seed-<k>.json records the trial complete (as the report reads it: a running,
+    interrupted or failed trial is left out)."""
+    try:
+        with open(os.path.join(trial_dir, f"seed-{seed}.json")) as f:
+            return json.load(f).get("status") == "complete"
+    except FileNotFoundError:
+        return False
+
+
 def trials(root):
-    """{(env, planner): {seed: planned rows}} of every finished trial (a .ckpt beside it: unfinished)."""
+    """{(env, planner): {seed: planned rows}} of every finished trial."""
     out = {}
     for env in sorted(os.listdir(root)):
         env_dir = os.path.join(root, env)
@@ -33,7 +44,7 @@ def trials(root):
             for name in sorted(os.listdir(d)):
                 if name.startswith("seed-") and name.endswith(".csv"):
                     seed = int(name[5:-4])
-                    if os.path.exists(os.path.join(d, f"seed-{seed}.ckpt")):
+                    if not finished(d, seed):
                         continue
                     with open(os.path.join(d, name)) as f:
                         rows = [r for r in csv.DictReader(f) if r["phase"] == "plan"]

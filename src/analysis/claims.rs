@@ -135,6 +135,9 @@ pub struct TestedClaim {
     pub per_seed: Vec<SeedDifference>,
 }
 
+/// What the report writes for a test of a run under way, in place of a verdict.
+pub const PENDING: &str = "no verdict yet";
+
 impl TestedClaim {
     /// "k of n seeds so far" where this test pairs fewer seeds than the `expected` its manifest
     /// asks for (a run under way).
@@ -146,7 +149,7 @@ impl TestedClaim {
     /// partial run is never read as judged (its interval is still shown beside it).
     pub fn verdict_words(&self, expected: Option<usize>) -> &'static str {
         if self.so_far(expected).is_some() {
-            "no verdict yet"
+            PENDING
         } else {
             self.verdict.words()
         }

@@ -153,13 +153,25 @@ mod tests {
         assert!(p < f, "pendulum's row first");
         assert!(!svg.contains("not a claim test"));
         assert_eq!(svg.matches("<circle").count(), 5 + 2 + 5 + 5, "one dot per paired seed");
-        let (sims, clip) = (svg.find("reading: sims").expect("sims row"), svg.find("reading: clip").expect("clip row"));
-        assert!(f < sims && sims < clip, "a run, its reading, the reading's reading");
+        let at = |text: &str| svg.find(text).unwrap_or_else(|| panic!("{text}: {svg}"));
+        assert!(at("reduced budget") < at("reading: sims") && at("reading: sims") < at("reading: clip"), "a run, its reading, the reading's reading");
         assert!(svg.contains("contradicted") && svg.contains("reduced budget"), "verdicts and budgets are written out");
         assert!(
             svg.contains("no verdict yet") && svg.contains("reading: clip · 2 of") && svg.matches("supported").count() == 1,
             "the run under way (pendulum's the one supported): {svg}"
         );
+        // Drawn in grey: without the pending row, the supported colour is drawn as often and the
+        // pending grey less.
+        let hex = |v: Verdict| {
+            let RGBColor(r, g, b) = colour(v);
+            format!("#{r:02X}{g:02X}{b:02X}")
+        };
+        let (green, grey) = (svg.matches(&hex(Verdict::Supported)).count(), svg.matches(&hex(Verdict::NotRun)).count());
+        let without_clip: Vec<(String, Verdicts)> = analysed.iter().filter(|(n, _)| n != "flip-clip").cloned().collect();
+        assert!(write_claims_figure(&path, &without_clip).unwrap());
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(svg.matches(&hex(Verdict::Supported)).count(), green, "the pending row drew nothing in the supported colour");
+        assert!(svg.matches(&hex(Verdict::NotRun)).count() < grey, "the pending row is the grey one");
         assert!(svg.contains("paper&apos;s budget") || svg.contains("paper's budget") || svg.contains("paper&#39;s budget"), "{svg}");
         // No directory tested a claim: no figure.
         assert!(!write_claims_figure(&dir.path().join("none.svg"), &analysed[4..]).unwrap());

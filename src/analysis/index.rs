@@ -13,7 +13,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use super::ablation::VariantComparison;
-use super::claims::{difference_words, tested_claims, window_words, TestedClaim, Verdict, CLAIMS};
+use super::claims::{difference_words, tested_claims, window_words, TestedClaim, Verdict, CLAIMS, PENDING};
 use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
 
@@ -301,7 +301,9 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
         writeln!(out, "No claim tested yet: none of the paper's {planned} claim tests has results here.").unwrap();
         return;
     }
-    let count = |v: Verdict| rows.iter().filter(|(_, t)| t.verdict == v).count();
+    // A test of a run under way has no verdict yet: counted apart, never as its verdict so far.
+    let count = |x: Verdict| rows.iter().filter(|(v, t)| v.so_far(t).is_none() && t.verdict == x).count();
+    let pending = rows.iter().filter(|(v, t)| v.so_far(t).is_some()).count();
     let reduced = rows.iter().filter(|(v, t)| v.kind == ManifestKind::Reduced && t.verdict != Verdict::NotRun).count();
     let tested = rows.len() - count(Verdict::NotRun);
     let mut counts: Vec<String> = [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable]
@@ -311,6 +313,9 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
         .collect();
     if count(Verdict::NotRun) > 0 {
         counts.push(format!("{} with no results yet", count(Verdict::NotRun)));
+    }
+    if pending > 0 {
+        counts.push(format!("{pending} with no verdict yet (its run under way)"));
     }
     let budgets = match reduced {
         0 => "all at the paper's budget".to_string(),
@@ -335,7 +340,7 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
     }
     for claim in claims {
         let on: Vec<&(&Verdicts, &TestedClaim)> = rows.iter().filter(|(_, t)| t.claim == claim).collect();
-        let mut verdicts: Vec<Verdict> = on.iter().map(|(_, t)| t.verdict).collect();
+        let mut verdicts: Vec<&str> = on.iter().map(|(v, t)| v.verdict_words(t)).collect();
         verdicts.dedup();
         let place = |(v, t): &&(&Verdicts, &TestedClaim)| {
             let metric = if t.metric == METRICS[1] { String::new() } else { format!(", {}", t.metric) };
@@ -348,13 +353,14 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
                 2 => format!("on both ({})", on.iter().map(place).collect::<Vec<_>>().join("; ")),
                 n => format!("on all {n} ({})", on.iter().map(place).collect::<Vec<_>>().join("; ")),
             };
-            format!("**{}** {all}", verdicts[0].words())
+            format!("**{}** {all}", verdicts[0])
         } else {
             let mut parts = Vec::new();
-            for v in [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable, Verdict::NotRun] {
-                let these: Vec<String> = on.iter().filter(|(_, t)| t.verdict == v).map(place).collect();
+            let order = [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable, Verdict::NotRun];
+            for words in order.map(Verdict::words).into_iter().chain([PENDING]) {
+                let these: Vec<String> = on.iter().filter(|(v, t)| v.verdict_words(t) == words).map(place).collect();
                 if !these.is_empty() {
-                    parts.push(format!("**{}** on {}", v.words(), these.join("; ")));
+                    parts.push(format!("**{words}** on {}", these.join("; ")));
                 }
             }
             parts.join(", ")
@@ -367,7 +373,7 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
 /// Under the readings of the paper's open choices, which verdicts change: every complete
 /// reading's tests against its nearest base's (a reading of a reading against that reading, so
 /// an effect is never counted twice), those that differ named. A reading is read only when its
-/// tests pair every seed and so do its base's where the base is itself a reading; the others are
+/// tests pair every seed and so do its base's; the others are
 /// counted — not complete (running, stopped or failed; `no_report` more have no finished trial
 /// and so no report), or complete with their base not.
 fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize) {
@@ -377,7 +383,7 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)], no_repor
         return;
     }
     let finished = |v: &Verdicts| v.complete() && !v.claims.is_empty() && v.claims.iter().all(|t| t.difference.is_some() && v.so_far(t).is_none());
-    let base_ready = |v: &Verdicts| base_of(v).is_some_and(|(_, b)| b.kind != ManifestKind::Reading || finished(b));
+    let base_ready = |v: &Verdicts| base_of(v).is_some_and(|(_, b)| finished(b));
     let (done, not_complete): (Vec<_>, Vec<_>) = readings.into_iter().partition(|(_, v)| finished(v));
     let (complete, waiting): (Vec<_>, Vec<_>) = done.into_iter().partition(|(_, v)| base_ready(v));
     let mut unread = Vec::new();
@@ -974,6 +980,31 @@ mod tests {
         let mut out = String::new();
         readings_headline(&mut out, &[run], 1);
         assert!(out.contains("none complete yet (1 more under way or stopped; not read until complete)."), "{out}");
+    }
+
+    #[test]
+    fn the_headline_gives_a_run_under_way_no_verdict_and_reads_no_reading_of_it() {
+        let (name, partial) = analysed_dir(
+            "flip-2core",
+            "experiments/paper-2core/flip.toml",
+            &[],
+            vec![flip_test("a ≈ b", Verdict::Contradicted, 3), flip_test("a > c", Verdict::Supported, 5)],
+        );
+        let run = (name, Verdicts { kind: ManifestKind::Reduced, ..partial });
+        let mut out = String::new();
+        headline(&mut out, std::slice::from_ref(&run), 0);
+        assert!(out.contains("2 tests of the paper's §5 claims (all at reduced budgets): 1 supported, 1 with no verdict yet (its run under way)."), "{out}");
+        assert!(out.contains("- `a ≈ b`: **no verdict yet** on halfcheetah-flip, reduced budget.") && !out.contains("contradicted"), "{out}");
+        // A complete reading of it waits for its base.
+        let sims = analysed_dir(
+            "flip-2core-sims100",
+            "experiments/readings/flip-2core-sims100.toml",
+            &["flip-2core"],
+            vec![flip_test("a ≈ b", Verdict::NotResolved, 5)],
+        );
+        let mut out = String::new();
+        readings_headline(&mut out, &[run, sims], 0);
+        assert!(out.contains("none complete yet (1 complete whose base is not yet; not read until complete)."), "{out}");
     }
 
     #[test]
