@@ -47,9 +47,9 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
         };
         for t in &v.claims {
             let env = CLAIMS.iter().position(|c| c.env == t.env).unwrap_or(CLAIMS.len());
-            let budget = v.so_far(t).map_or(budget.clone(), |so_far| format!("{budget} · {so_far}"));
-            let pending = v.so_far(t).is_some();
-            let verdict = (v.verdict_words(t), colour(if pending { Verdict::NotRun } else { t.verdict }));
+            let so_far = v.so_far(t);
+            let verdict = (v.verdict_words(t), colour(if so_far.is_some() { Verdict::NotRun } else { t.verdict }));
+            let budget = so_far.map_or(budget.clone(), |so_far| format!("{budget} · {so_far}"));
             rows.push((env, rank, Row { test: t, verdict, budget }));
         }
     }
