@@ -75,7 +75,7 @@ run-manifests:
 	$(BIN) estimate $(MANIFESTS) --threads $(THREADS) --limit-hours 12 $(if $(filter 1,$(CONFIRM)),--confirmed); \
 	for m in $(MANIFESTS); do \
 	  echo "== $$m"; $(BIN) run $$m --threads $(THREADS); \
-	  $(BIN) analyze results/$$(basename $$m .toml); \
+	  $(BIN) analyze $$m; \
 	done
 
 ## report: analyze every results directory into report/ (one whose first trial is still

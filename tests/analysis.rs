@@ -115,6 +115,25 @@ fn analyze_of_a_missing_directory_is_bad_input() {
 }
 
 #[test]
+fn analyze_of_a_manifest_reads_the_results_directory_of_its_name_not_of_its_file() {
+    // `make replicate-2core` analyses each manifest it ran: experiments/paper-2core/pendulum.toml
+    // is named `pendulum-2core`, so its results are in results/pendulum-2core, not results/pendulum.
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "file-stem.toml", SMALL);
+    let analyze = || bin().current_dir(dir.path()).arg("analyze").arg("file-stem.toml").output().unwrap();
+    let out = analyze();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("file-stem.toml") && err.contains("results/small") && err.contains("does not exist yet"), "{err}");
+    assert!(!dir.path().join("report").exists());
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let out = analyze();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(dir.path().join("report/small/summary.md").is_file() && !dir.path().join("report/file-stem").exists());
+}
+
+#[test]
 fn analyze_reads_planners_whose_columns_differ_in_type() {
     // random's model_evals is 0 (an integer), cem's a mean like 576.5, and random's info_gain is
     // empty throughout: the loader must not let polars infer a different type per file.

@@ -596,7 +596,8 @@ const KIND_ORDER: [ManifestKind; 6] =
     [ManifestKind::Paper, ManifestKind::Reduced, ManifestKind::Reading, ManifestKind::Ablation, ManifestKind::Baseline, ManifestKind::Other];
 
 /// One line per baselines directory: each pair of `BASELINE_PAIRS` whose planners both ran
-/// (its own trials or its base's), paired per seed, and its compute figure. Not a claim test.
+/// (its own trials or its base's), paired per seed, and its compute figure; while its run is under
+/// way, said before the pairs. Not a claim test.
 fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Path) {
     let baselines: Vec<&(String, Verdicts)> = analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Baseline).collect();
     out.push_str("\n## Baselines beyond the paper\n\n");
@@ -625,7 +626,8 @@ fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Pa
             .chain(figures)
             .collect::<Vec<_>>()
             .join(", ");
-        writeln!(out, "- **{name}** ({links}): {said}.").unwrap();
+        let under_way = if v.complete() { "" } else { " *under way*, each pair over the seeds both planners have finished so far:" };
+        writeln!(out, "- **{name}** ({links}):{under_way} {said}.").unwrap();
     }
 }
 
@@ -1082,9 +1084,20 @@ mod tests {
         let found: Vec<(String, Vec<f64>)> = baseline_findings(&v).into_iter().map(|f| (f.label, f.per_seed)).collect();
         // In BASELINE_PAIRS' order; mcts-icem and mppi did not run.
         assert_eq!(found, vec![("mcts-cem − icem".to_string(), vec![-1.0, 5.0]), ("icem − cem".to_string(), vec![10.0, 5.0])]);
-        let mut out = String::new();
-        baseline_lines(&mut out, &[("baselines_pendulum".into(), v)], Path::new("/nonexistent"));
+        let line = |v: &Verdicts| {
+            let mut out = String::new();
+            baseline_lines(&mut out, &[("baselines_pendulum".into(), v.clone())], Path::new("/nonexistent"));
+            out
+        };
+        let links = "- **baselines_pendulum** ([experiments/baselines/pendulum.toml](../experiments/baselines/pendulum.toml), [summary](baselines_pendulum/summary.md)):";
+        let out = line(&v);
         assert!(out.contains("no claim of the paper is judged on them"), "{out}");
-        assert!(out.contains("- **baselines_pendulum** ([experiments/baselines/pendulum.toml](../experiments/baselines/pendulum.toml), [summary](baselines_pendulum/summary.md)): mcts-cem − icem: +2.0"), "{out}");
+        assert!(out.contains(&format!("{links} *under way*, each pair over the seeds both planners have finished so far: mcts-cem − icem: +2.0")), "{out}");
+        // Every planner at its 3 seeds: the run is complete and the line says nothing of it.
+        v.seeds.push(seed("icem", 2, -172.0));
+        v.seeds.push(seed("mcts-random", 1, -900.0));
+        v.seeds.push(seed("mcts-random", 2, -900.0));
+        assert!(v.complete());
+        assert!(line(&v).contains(&format!("{links} mcts-cem − icem: +1.7 [")), "{}", line(&v));
     }
 }

@@ -147,7 +147,9 @@ struct BenchReportArgs {
 
 #[derive(Args)]
 struct AnalyzeArgs {
-    /// A manifest's results directory, e.g. results/smoke, or the results root (every manifest under it).
+    /// A manifest's results directory, e.g. results/smoke, or the results root (every manifest under
+    /// it), or a manifest file, e.g. experiments/paper-2core/halfcheetah_run.toml: the directory `run`
+    /// writes it to by default, `results/<its name>` (a manifest's name need not be its file's).
     results: PathBuf,
     /// Where figures and tables go (`<report>/<manifest>/`). Without it, `./report/`, and only for
     /// a results directory inside `./results/`: analysing anything else needs `--report`, so a
@@ -324,7 +326,21 @@ fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
     Ok(0)
 }
 
-fn analyze_command(args: AnalyzeArgs) -> anyhow::Result<i32> {
+fn analyze_command(mut args: AnalyzeArgs) -> anyhow::Result<i32> {
+    if args.results.is_file() && args.results.extension().is_some_and(|e| e == "toml") {
+        let manifest = Manifest::load(&args.results)?;
+        let tree = Path::new("results").join(&manifest.name);
+        if !tree.is_dir() {
+            return Err(InputError::new(format!(
+                "{}: its results directory {} does not exist yet; run `mcts-cem run {}` first",
+                args.results.display(),
+                tree.display(),
+                args.results.display()
+            ))
+            .into());
+        }
+        args.results = tree;
+    }
     let report = match args.report {
         Some(report) => report,
         None if inside(&args.results, Path::new("results")) => PathBuf::from("report"),
