@@ -49,7 +49,8 @@ pub struct DecisionStats {
     pub predicted_return: Option<f64>,
     /// Its reward part (CEM: the elite's Σ_t r; trees: the chosen child's Q less its EV part).
     pub predicted_reward: Option<f64>,
-    /// Its information part, λ·Σ_t EV_t (CEM with λ > 0; trees with `tree_info_gain`).
+    /// Its information part, λ·Σ_t EV_t (CEM with λ > 0; trees with `tree_info_gain` or
+    /// `rollout_info_gain`).
     pub predicted_ev: Option<f64>,
     /// Mean information gain per step of the chosen plan (when λ > 0).
     pub info_gain: Option<f64>,
