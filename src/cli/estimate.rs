@@ -46,7 +46,7 @@ fn repository(manifests: &[PathBuf]) -> PathBuf {
 pub fn estimate(args: EstimateArgs) -> anyhow::Result<i32> {
     let repo = repository(&args.manifests);
     let bench = args.bench.clone().unwrap_or_else(|| repo.join("results/bench"));
-    let results = args.results.clone().unwrap_or_else(|| repo.join("results"));
+    let results = args.results.clone().unwrap_or_else(|| repo.join(super::RESULTS));
     let rates = Rates::load(&bench).map_err(|e| InputError::new(e.to_string()))?;
     let threads = args.threads as usize;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -1,5 +1,5 @@
-//! The `mcts-cem` command line: `run`, `resume`, `estimate`, `analyze`, `merge`, `envs`,
-//! `check-env`, `replay`.
+//! The `mcts-cem` command line: `run`, `resume`, `estimate`, `verify`, `bench-report`, `analyze`,
+//! `merge`, `envs`, `check-env`, `replay`, `explain`.
 
 mod envs;
 mod estimate;
@@ -10,6 +10,11 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{InputError, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TRIAL_FAILED};
 use crate::experiment::{plan_trials, run, Manifest, RunOptions, TrialStatus};
+
+/// The results root every command defaults to: `run` writes `<RESULTS>/<manifest name>/`.
+const RESULTS: &str = "results";
+/// The report root: `analyze` of a tree inside [`RESULTS`] writes its figures and tables here.
+const REPORT: &str = "report";
 
 #[derive(Parser)]
 #[command(name = "mcts-cem", version, about = "Replication suite for 'Boosting MCTS with Free Energy Minimization'")]
@@ -64,7 +69,7 @@ struct ExplainArgs {
     #[arg(long, value_name = "FILE", conflicts_with_all = ["trial", "episode", "step", "json"])]
     redraw: Option<PathBuf>,
     /// Where the figures go (`<report>/explain/`).
-    #[arg(long, default_value = "report")]
+    #[arg(long, default_value = REPORT)]
     report: PathBuf,
 }
 
@@ -76,7 +81,7 @@ struct RunArgs {
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
     threads: u16,
     /// Root of the results tree.
-    #[arg(long, default_value = "results")]
+    #[arg(long, default_value = RESULTS)]
     results: PathBuf,
     /// List the trials (identity, config hash, done / partial / new) without running.
     #[arg(long)]
@@ -119,7 +124,7 @@ struct VerifyArgs {
     #[arg(long)]
     episodes: Option<usize>,
     /// Root of the results tree.
-    #[arg(long, default_value = "results")]
+    #[arg(long, default_value = RESULTS)]
     results: PathBuf,
     /// Only the trials PATTERN matches (repeatable): whole components of the id
     /// `env/planner/seed-k`, e.g. `cem/seed-1`. Without it, one seed per planner.
@@ -133,7 +138,7 @@ struct BenchReportArgs {
     #[arg(long, default_value = "results/bench")]
     bench: PathBuf,
     /// The results tree whose complete trials check the projections.
-    #[arg(long, default_value = "results")]
+    #[arg(long, default_value = RESULTS)]
     results: PathBuf,
     /// The manifests to project.
     #[arg(long, default_values = ["experiments/paper/pendulum.toml", "experiments/paper/sparse_mountain_car.toml", "experiments/paper/halfcheetah_run.toml", "experiments/paper/halfcheetah_flip.toml"])]
@@ -329,7 +334,7 @@ fn bench_report_command(args: BenchReportArgs) -> anyhow::Result<i32> {
 fn analyze_command(mut args: AnalyzeArgs) -> anyhow::Result<i32> {
     if args.results.is_file() && args.results.extension().is_some_and(|e| e == "toml") {
         let manifest = Manifest::load(&args.results)?;
-        let tree = Path::new("results").join(&manifest.name);
+        let tree = Path::new(RESULTS).join(&manifest.name);
         if !tree.is_dir() {
             return Err(InputError::new(format!(
                 "{}: its results directory {} does not exist yet; run `mcts-cem run {}` first",
@@ -343,7 +348,7 @@ fn analyze_command(mut args: AnalyzeArgs) -> anyhow::Result<i32> {
     }
     let report = match args.report {
         Some(report) => report,
-        None if inside(&args.results, Path::new("results")) => PathBuf::from("report"),
+        None if inside(&args.results, Path::new(RESULTS)) => PathBuf::from(REPORT),
         None => {
             return Err(InputError::new(format!(
                 "{}: not inside ./results/, so its figures would overwrite ./report/ (the report of the committed results); \
