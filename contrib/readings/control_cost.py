@@ -17,6 +17,11 @@ seed-<k>.json says complete, as in the report.
     python3 contrib/readings/control_cost.py results/halfcheetah_run-2core
     python3 contrib/readings/control_cost.py results/halfcheetah_run-2core-clip results/halfcheetah_run-2core-sims100
 
+With --pair, two planners of any directories, `<results directory>:<planner label>` as in
+pair.py, e.g. iCEM (which clips) against the clipped reading's CEM:
+
+    python3 contrib/readings/control_cost.py --pair results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem
+
 Only the standard library: no environment to install.
 """
 import csv
@@ -102,7 +107,21 @@ def show(root):
     return table
 
 
+def pair(a, b):
+    """A − B of each quantity per seed, A and B `<dir>:<planner>`, in every environment both ran."""
+    (root_a, planner_a), (root_b, planner_b) = (spec.split(":") for spec in (a, b))
+    ours, theirs = per_seed(root_a), per_seed(root_b)
+    envs = sorted({e for e, p in ours if p == planner_a} & {e for e, p in theirs if p == planner_b})
+    if not envs:
+        sys.exit(f"{a} and {b}: no environment where both have a finished trial")
+    print(f"## {a} − {b}, paired by seed (window: the last 20% of planned episodes; per-episode means)")
+    for env in envs:
+        paired(env, ours[(env, planner_a)], theirs[(env, planner_b)])
+
+
 def main(roots):
+    if roots[:1] == ["--pair"] and len(roots) == 3:
+        return pair(roots[1], roots[2])
     tables = [show(root) for root in roots]
     if len(tables) == 2:
         print(f"## {roots[0]} − {roots[1]}, paired by seed")
