@@ -156,8 +156,10 @@ mod tests {
         let at = |text: &str| svg.find(text).unwrap_or_else(|| panic!("{text}: {svg}"));
         assert!(at("reduced budget") < at("reading: sims") && at("reading: sims") < at("reading: clip"), "a run, its reading, the reading's reading");
         assert!(svg.contains("contradicted") && svg.contains("reduced budget"), "verdicts and budgets are written out");
+        // The figure's text, its wrapped lines joined again by spaces.
+        let texts = svg.split("</text>").filter_map(|t| t.rsplit('>').next()).map(str::trim).collect::<Vec<_>>().join(" ");
         assert!(
-            svg.contains("no verdict yet") && svg.contains("reading: clip · 2 of") && svg.matches("supported").count() == 1,
+            svg.contains("no verdict yet") && texts.contains("reading: clip · 2 of 5 seeds so far") && svg.matches("supported").count() == 1,
             "the run under way (pendulum's the one supported): {svg}"
         );
         // Drawn in grey: without the pending row, the supported colour is drawn as often and the

@@ -39,11 +39,16 @@ impl Sizes {
     }
 }
 
-/// An upper estimate of a sans-serif line's width in px at nominal `size` (the average glyph of
-/// a label, digits and capitals included, is under half the font's px size).
+/// An upper estimate of a sans-serif line's width in px at nominal `size`: [`EM_PER_CHAR`] of the
+/// font's px size per character.
 pub fn text_width(text: &str, size: u32) -> u32 {
-    (text.chars().count() as f64 * 0.5 * size as f64 / NOMINAL_PER_PX).ceil() as u32
+    (text.chars().count() as f64 * EM_PER_CHAR * size as f64 / NOMINAL_PER_PX).ceil() as u32
 }
+
+/// The average glyph's advance, in em, with a margin. DejaVu Sans (what `sans-serif` is on most
+/// Linux systems, and the widest of the usual ones) averages 0.52–0.54 em on the report's notes,
+/// paths and captions (rendered by rsvg), capitals 0.66: at 0.5 a long path ran off the figure.
+const EM_PER_CHAR: f64 = 0.56;
 
 /// `text` broken at spaces into lines no wider than `width` px at nominal `size`.
 pub fn wrap(text: &str, width: u32, size: u32) -> Vec<String> {
