@@ -22,6 +22,7 @@ fn explain_reproduces_a_recorded_decision_and_draws_it_and_a_changed_record_is_c
 
     let data: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(data["matches"], true);
+    assert_eq!(data["results"], "checkpoint-fixture", "the manifest's results directory");
     assert_eq!(data["cem"]["iterations"].as_array().unwrap().len(), 2, "the manifest's 2 CEM iterations");
     assert_eq!(data["cem"]["iterations"][0]["elite_returns"].as_array().unwrap().len(), 3, "top_k = 3");
     let nodes = data["tree"]["nodes"].as_array().unwrap();
@@ -33,8 +34,9 @@ fn explain_reproduces_a_recorded_decision_and_draws_it_and_a_changed_record_is_c
     let recorded: f64 = row.split(',').nth(6).unwrap().parse().unwrap();
     assert_eq!(data["recorded_action"][0].as_f64().unwrap().to_bits(), recorded.to_bits());
     for figure in ["cem", "tree"] {
-        let svg = std::fs::read_to_string(report.join(format!("explain/pendulum-mcts-cem-seed-0-episode-2-step-3-{figure}.svg"))).unwrap();
+        let svg = std::fs::read_to_string(report.join(format!("explain/checkpoint-fixture-pendulum-mcts-cem-seed-0-episode-2-step-3-{figure}.svg"))).unwrap();
         assert!(svg.contains("<circle") || svg.contains("<polyline"), "{figure}: drawn");
+        assert!(svg.contains("checkpoint-fixture: pendulum/mcts-cem/seed-0, episode 2"), "{figure}: the title names the manifest's trial");
     }
 
     // A record the re-run cannot reproduce (the action edited): exit 1 with both actions.

@@ -30,7 +30,7 @@ import os
 import statistics
 import sys
 
-from reading_numbers import finished, interval
+from reading_numbers import finished, interval, planner_spec
 
 CTRL_COST = 0.1
 BOUND = 1.0
@@ -108,10 +108,10 @@ def show(root):
 
 
 def pair(a, b):
-    """A − B of each quantity per seed, A and B `<dir>:<planner>`, in every environment both ran."""
-    (root_a, planner_a), (root_b, planner_b) = (spec.split(":") for spec in (a, b))
+    """A − B of each quantity per seed, A and B `<dir>:<planner>[:<env>]`, in every environment both ran."""
+    (root_a, planner_a, env_a), (root_b, planner_b, env_b) = (planner_spec(spec) for spec in (a, b))
     ours, theirs = per_seed(root_a), per_seed(root_b)
-    envs = sorted({e for e, p in ours if p == planner_a} & {e for e, p in theirs if p == planner_b})
+    envs = sorted({e for e, p in ours if p == planner_a and env_a in (None, e)} & {e for e, p in theirs if p == planner_b and env_b in (None, e)})
     if not envs:
         sys.exit(f"{a} and {b}: no environment where both have a finished trial")
     print(f"## {a} − {b}, paired by seed (window: the last 20% of planned episodes; per-episode means)")

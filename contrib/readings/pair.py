@@ -12,18 +12,15 @@ because environment resets and seed episodes are keyed on (seed, environment).
 
 Only the standard library: no environment to install.
 """
-import os
 import sys
 
-from reading_numbers import interval, last20, trials
+from reading_numbers import interval, last20, planner_spec, trials
 
 
 def planner_trials(spec):
     """{env: {seed: planned rows}} of one `<dir>:<planner>[:<env>]`."""
-    root, planner, *env = spec.split(":")
-    if not os.path.isdir(root):
-        sys.exit(f"{spec}: no results directory {root}")
-    found = {e: seeds for (e, p), seeds in trials(root).items() if p == planner and (not env or e == env[0])}
+    root, planner, env = planner_spec(spec)
+    found = {e: seeds for (e, p), seeds in trials(root).items() if p == planner and env in (None, e)}
     if not found:
         sys.exit(f"{spec}: no finished trial of planner {planner!r} under {root}")
     return found

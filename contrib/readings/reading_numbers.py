@@ -2,7 +2,10 @@
 CSVs (results/<manifest>/<env>/<planner>/seed-<k>.csv): per planner and seed, the last-20% mean
 return over the planned episodes and the means over planned episodes of the diagnostics columns
 (experiments/README.md lists them); then, per planner the reading and its base both ran, the
-paired differences reading − base per seed, their mean and 95% t interval.
+paired differences reading − base per seed, their mean and 95% t interval. On Sparse Mountain
+Car, the report's success figures too (its planned episodes split into an early half, the first
+⌈P/2⌉, and a late one; a miss counts the episode's 500 raw steps) and the mean steps over every
+planned episode, each paired as well.
 
     python3 contrib/readings/reading_numbers.py results/halfcheetah_run-2core-sims100 results/halfcheetah_run-2core
 
@@ -52,9 +55,29 @@ def trials(root):
     return out
 
 
+def planner_spec(spec):
+    """(results directory, planner label, env or None) of `<dir>:<planner>[:<env>]`."""
+    root, planner, *env = spec.split(":")
+    if not os.path.isdir(root):
+        sys.exit(f"{spec}: no results directory {root}")
+    return root, planner, env[0] if env else None
+
+
 def last20(rows):
     k = max(1, math.ceil(0.2 * len(rows)))
     return statistics.fmean(float(r["return"]) for r in rows[-k:])
+
+
+def success(rows):
+    """{figure: value} of one Sparse Mountain Car trial's planned rows (none elsewhere), as the
+    report's success table reads them."""
+    if not rows or "reached_goal" not in rows[0] or not rows[0]["reached_goal"]:
+        return {}
+    early, late = rows[: (len(rows) + 1) // 2], rows[(len(rows) + 1) // 2 :]
+    rate = lambda part: statistics.fmean(float(r["reached_goal"]) for r in part)
+    steps = lambda part: statistics.fmean(float(r["steps"]) for r in part)
+    return {"early success rate": rate(early), "late success rate": rate(late),
+            "late mean steps (500 when missed)": steps(late), "mean steps, every planned episode": steps(rows)}
 
 
 def mean_of(rows, column):
@@ -78,6 +101,8 @@ def show(root):
             values = [mean_of(seeds[s], column) for s in sorted(seeds)]
             if any(v is not None for v in values):
                 print(f"    {column}: " + ", ".join("-" if v is None else f"{v:.3f}" for v in values))
+        for figure in success(next(iter(seeds.values()))):
+            print(f"    {figure}: " + ", ".join(f"{success(seeds[s])[figure]:.2f}" for s in sorted(seeds)))
 
 
 def main(reading, base):
@@ -91,6 +116,11 @@ def main(reading, base):
         m, lo, hi = interval(diffs)
         ci = "" if lo is None else f" [{lo:.1f}, {hi:.1f}]"
         print(f"{key[0]} / {key[1]}: last-20% return, reading − base per seed " + ", ".join(f"{d:.1f}" for d in diffs) + f"; mean {m:.1f}{ci} (n = {len(seeds)})")
+        for figure in success(ours[key][seeds[0]]) if seeds else []:
+            diffs = [success(ours[key][s])[figure] - success(theirs[key][s])[figure] for s in seeds]
+            m, lo, hi = interval(diffs)
+            ci = "" if lo is None else f" [{lo:.2f}, {hi:.2f}]"
+            print(f"    {figure}, reading − base per seed " + ", ".join(f"{d:.2f}" for d in diffs) + f"; mean {m:.2f}{ci}")
 
 
 if __name__ == "__main__":

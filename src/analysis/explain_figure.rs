@@ -29,8 +29,9 @@ fn heat(t: f64) -> RGBColor {
 pub fn write_explain_figures(json: &Value, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     let state: Vec<String> = numbers(&json["observation"]).iter().map(|v| format!("{v:.3}")).collect();
+    let results = json["results"].as_str().map(|r| format!("{r}: ")).unwrap_or_default();
     let title = format!(
-        "{}, episode {}, decision {}: state [{}]",
+        "{results}{}, episode {}, decision {}: state [{}]",
         json["trial"].as_str().unwrap_or("?"),
         json["episode"].as_u64().unwrap_or(0),
         json["step"].as_u64().unwrap_or(0),

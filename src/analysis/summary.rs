@@ -12,7 +12,7 @@ use super::claims::{claims_markdown, TestedClaim};
 use super::metrics::{Comparison, PlannerRow, BASELINE_PAIRS, COMPUTE};
 use super::provenance::TrialRecord;
 use super::success::SuccessRow;
-use super::text::{draw_notes, draw_wrapped, min_size, notes_height, wrap, Sizes};
+use super::text::{draw_notes, draw_wrapped, min_size, monospace_char_width, notes_height, wrap, Sizes};
 
 /// Distinct values, in first-seen order, joined.
 fn distinct(values: impl Iterator<Item = String>) -> String {
@@ -94,6 +94,51 @@ fn main_table(rows: &[PlannerRow]) -> (Vec<String>, Vec<Vec<String>>) {
         table.push(line);
     }
     (header, table)
+}
+
+/// Characters between a table's columns in `summary.svg`.
+const GAP: usize = 2;
+/// How many ways `summary.svg` has to lay out a row; see [`row_lines`].
+const ROW_SHAPES: usize = 3;
+
+/// The lines of one row of metric `m`'s block (columns of [`main_table`]), each with its indent
+/// in characters: all on one line (`shape` 0); its identity (env, planner, seeds) over the metric
+/// and its interval (1); or env and seeds, the planner, then the metric (2), for long sweep labels.
+fn row_lines(shape: usize, m: usize) -> Vec<(usize, Vec<usize>)> {
+    const INDENT: usize = 4;
+    match shape {
+        0 => vec![(0, vec![0, 1, 2, m, m + 1])],
+        1 => vec![(0, vec![0, 1, 2]), (INDENT, vec![m, m + 1])],
+        _ => vec![(0, vec![0, 2]), (INDENT, vec![1]), (INDENT, vec![m, m + 1])],
+    }
+}
+
+/// How `summary.svg` draws a table whose columns are `widths` characters wide: the row shape (see
+/// [`row_lines`]), the figure's width (px) and its font size. The fewest lines a row that fit at
+/// 8 pt; a planner label too long for any (over about 90 characters) runs past the edge.
+fn table_layout(widths: &[usize]) -> (usize, u32, u32) {
+    let span = |line: &(usize, Vec<usize>)| line.0 + line.1.iter().map(|&c| widths[c] + GAP).sum::<usize>();
+    let chars = |shape| (3..widths.len()).step_by(2).flat_map(|m| row_lines(shape, m)).map(|l| span(&l)).max().unwrap_or(40);
+    let fitted = (0..ROW_SHAPES).find_map(|shape| fit_width(chars(shape)).map(|(width, size)| (shape, width, size)));
+    fitted.unwrap_or((ROW_SHAPES - 1, 1000, min_size(1000)))
+}
+
+/// The width (px) and nominal font size at which `chars` monospace characters, with a 24 px
+/// margin each side, fit a figure whose text prints at 8 pt: the width fixes the size, the size
+/// the width the line needs, so widen until both hold. None where no width does (a line of more
+/// than about 95 characters: at 8 pt a 6.5 in page holds no more).
+fn fit_width(chars: usize) -> Option<(u32, u32)> {
+    // Near 95 characters the widths converge slowly; past it they grow without end.
+    let mut width = 1000u32;
+    while width <= 20_000 {
+        let size = min_size(width);
+        let need = (chars as f64 * monospace_char_width(size)).ceil() as u32 + 48;
+        if need <= width {
+            return Some((width, size));
+        }
+        width = need;
+    }
+    None
 }
 
 fn markdown_table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
@@ -257,29 +302,18 @@ impl Summary<'_> {
         let (header, table) = main_table(self.rows);
         let widths: Vec<usize> =
             (0..header.len()).map(|c| table.iter().map(|r| r[c].chars().count()).chain([header[c].chars().count()]).max().unwrap_or(1)).collect();
-        let blocks: Vec<Vec<usize>> = (3..header.len()).step_by(2).map(|m| vec![0, 1, 2, m, m + 1]).collect();
-        // Monospace glyphs are 0.6 of the font's px size; the size follows the width it needs.
-        const GAP: usize = 2;
-        let chars = blocks.iter().map(|b| b.iter().map(|&c| widths[c] + GAP).sum::<usize>()).max().unwrap_or(40);
-        // The width the table needs at a size, and the size that width needs, until both hold.
-        let (mut width, mut size) = (1000u32, min_size(1000));
-        for _ in 0..20 {
-            let need = (chars as f64 * 0.6 * size as f64 / 1.24).ceil() as u32 + 48;
-            if need <= width {
-                break;
-            }
-            width = need;
-            size = min_size(width);
-        }
-        let char_w = 0.6 * size as f64 / 1.24;
+        let metrics: Vec<usize> = (3..header.len()).step_by(2).collect();
+        let (shape, width, size) = table_layout(&widths);
+        let char_w = monospace_char_width(size);
         let sizes = Sizes::for_width(width);
         let row_h = sizes.line() + 6;
         let note = vec![produced_by(self.provenance)];
         let title = format!("{}: returns per environment and planner (mean ± std over seeds, 95% t CI)", self.manifest);
         let title_lines = wrap(&title, width - 32, size).len() as i32;
-        let block_h = (table.len() as i32 + 1) * row_h + 16;
+        let lines_per_row = row_lines(shape, 3).len() as i32;
+        let block_h = (table.len() as i32 + 1) * lines_per_row * row_h + 16;
         let top = title_lines * sizes.line() + 24;
-        let height = top + block_h * blocks.len() as i32 + notes_height(&note, width, sizes) as i32;
+        let height = top + block_h * metrics.len() as i32 + notes_height(&note, width, sizes) as i32;
         let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", path.display());
         let root = SVGBackend::new(path, (width, height as u32)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
@@ -292,23 +326,63 @@ impl Summary<'_> {
             }
         };
         draw_wrapped(&root, &title, (16, 12), width - 32, size, ("sans-serif", size).into_font().color(&BLACK)).map_err(|e| err(&e))?;
-        for (b, columns) in blocks.iter().enumerate() {
+        for (b, &m) in metrics.iter().enumerate() {
             let y0 = top + b as i32 * block_h;
-            for (r, line) in std::iter::once(&header).chain(&table).enumerate() {
-                let y = y0 + r as i32 * row_h;
+            for (r, row) in std::iter::once(&header).chain(&table).enumerate() {
+                let y = y0 + r as i32 * lines_per_row * row_h;
                 if r % 2 == 1 {
-                    root.draw(&Rectangle::new([(16, y - 3), (width as i32 - 16, y + row_h - 3)], RGBColor(240, 240, 240).filled())).map_err(|e| err(&e))?;
+                    let bottom = y + lines_per_row * row_h - 3;
+                    root.draw(&Rectangle::new([(16, y - 3), (width as i32 - 16, bottom)], RGBColor(240, 240, 240).filled())).map_err(|e| err(&e))?;
                 }
-                let mut x = 24.0;
-                for &c in columns {
-                    root.draw(&Text::new(line[c].clone(), (x as i32, y), font(r == 0))).map_err(|e| err(&e))?;
-                    x += (widths[c] + GAP) as f64 * char_w;
+                for (l, (indent, columns)) in row_lines(shape, m).into_iter().enumerate() {
+                    let mut x = 24.0 + indent as f64 * char_w;
+                    for c in columns {
+                        root.draw(&Text::new(row[c].clone(), (x as i32, y + l as i32 * row_h), font(r == 0))).map_err(|e| err(&e))?;
+                        x += (widths[c] + GAP) as f64 * char_w;
+                    }
                 }
             }
         }
-        let (_, below) = root.split_vertically(top + block_h * blocks.len() as i32);
+        let (_, below) = root.split_vertically(top + block_h * metrics.len() as i32);
         draw_notes(&below, &note, width, sizes).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The line of `chars` characters fits the width at the size that width prints at 8 pt.
+    fn fits(chars: usize, width: u32, size: u32) -> bool {
+        size == min_size(width) && chars as f64 * monospace_char_width(size) + 48.0 <= width as f64
+    }
+
+    #[test]
+    fn a_fitted_width_holds_its_line_at_8_pt() {
+        for chars in [10, 60, 80, 90] {
+            let (width, size) = fit_width(chars).unwrap_or_else(|| panic!("{chars} characters fit"));
+            assert!(fits(chars, width, size), "{chars} characters in {width} px at {size}");
+        }
+        // At 8 pt a glyph prints 0.61 · 8 = 4.9 pt wide: 468 pt hold 95 of them, margins aside.
+        assert_eq!(fit_width(96), None);
+    }
+
+    #[test]
+    fn rows_take_more_lines_only_when_one_does_not_fit() {
+        // env, planner, seeds, then one metric and its interval.
+        let short = [15, 12, 5, 14, 16];
+        assert_eq!(table_layout(&short).0, 0);
+        // A sweep label as long as smoke's: the identity over the metric.
+        let swept = [15, 58, 5, 14, 16];
+        let (shape, width, size) = table_layout(&swept);
+        assert_eq!(shape, 1);
+        for line in row_lines(shape, 3) {
+            let chars = line.0 + line.1.iter().map(|&c| swept[c] + GAP).sum::<usize>();
+            assert!(fits(chars, width, size), "{line:?}");
+        }
+        // Longer still: the planner on a line of its own.
+        assert_eq!(table_layout(&[15, 80, 5, 14, 16]).0, 2);
     }
 }

@@ -50,6 +50,14 @@ pub fn text_width(text: &str, size: u32) -> u32 {
 /// paths and captions (rendered by rsvg), capitals 0.66: at 0.5 a long path ran off the figure.
 const EM_PER_CHAR: f64 = 0.56;
 
+/// The advance of one monospace glyph in px at nominal `size`. DejaVu Sans Mono (what `monospace`
+/// is on most Linux systems) advances 0.602 em a glyph: at 0.6 a table's widest row ran 1 px over.
+pub fn monospace_char_width(size: u32) -> f64 {
+    MONO_EM_PER_CHAR * size as f64 / NOMINAL_PER_PX
+}
+
+const MONO_EM_PER_CHAR: f64 = 0.61;
+
 /// `text` broken at spaces into lines no wider than `width` px at nominal `size`.
 pub fn wrap(text: &str, width: u32, size: u32) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();

@@ -400,9 +400,12 @@ fn analyze_command(mut args: AnalyzeArgs) -> anyhow::Result<i32> {
 fn explain_command(args: ExplainArgs) -> anyhow::Result<i32> {
     writable_dir(&args.report, "--report")?;
     let out = args.report.join("explain");
+    // `<results>-<env>-<planner>-seed-<k>-episode-<e>-step-<s>`: a JSON from before the
+    // `results` key (the committed decisions of 2026-12) keeps the name it was drawn under.
     let stem_of = |json: &serde_json::Value| {
         let trial = json["trial"].as_str().unwrap_or("trial").replace('/', "-");
-        format!("{trial}-episode-{}-step-{}", json["episode"].as_u64().unwrap_or(0), json["step"].as_u64().unwrap_or(0))
+        let results = json["results"].as_str().map(|r| format!("{r}-")).unwrap_or_default();
+        format!("{results}{trial}-episode-{}-step-{}", json["episode"].as_u64().unwrap_or(0), json["step"].as_u64().unwrap_or(0))
     };
     if let Some(file) = &args.redraw {
         let text = std::fs::read_to_string(file).map_err(|e| InputError::new(format!("--redraw {}: {e}", file.display())))?;

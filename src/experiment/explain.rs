@@ -89,11 +89,22 @@ pub fn explain(seed_json: &Path, episode: usize, step: usize) -> Result<Explaine
     let recorded_action = row.action.clone().expect("filtered above");
     let matches = earlier_mismatch.is_none() && same(&decision.action, &recorded_action);
     let mut json = describe(&decision, &trial.id(), trial.planner.kind(), episode, step, &row.obs, &recorded_action, matches, &bounds.low, &bounds.high);
+    // Which manifest's trial: two manifests can run the same env, planner and seed.
+    if let Some(results) = results_name(seed_json) {
+        json["results"] = results.into();
+    }
     // A tree whose root is fitted by another planner (MCTS-iCEM) says which, for the figures.
     if let Some(fit) = serde_json::to_value(&trial.planner).ok().and_then(|v| v.get("root_fit").cloned()) {
         json["root_fit"] = fit;
     }
     Ok(Explained { json, matches, recorded: recorded_action, action: decision.action, earlier_mismatch })
+}
+
+/// The name of the results directory a trial's `seed-<k>.json` lies in,
+/// `<results>/<env>/<planner>/seed-<k>.json` (the manifest's name, as `report/` names it).
+fn results_name(seed_json: &Path) -> Option<String> {
+    let dir = std::fs::canonicalize(seed_json).ok()?.parent()?.parent()?.parent()?.to_path_buf();
+    dir.file_name()?.to_str().map(str::to_string)
 }
 
 /// `seed-<k>.json` → `trajectory-<k>.csv` beside it.
