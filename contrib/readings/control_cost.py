@@ -130,4 +130,7 @@ def main(roots):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    args = sys.argv[1:]
+    if not args or len(args) > 3 or {"-h", "--help"} & set(args) or (args[0] == "--pair") != (len(args) == 3):
+        sys.exit(__doc__)
+    main(args)
