@@ -120,7 +120,9 @@ def pair(a, b):
 
 
 def main(roots):
-    if roots[:1] == ["--pair"] and len(roots) == 3:
+    if {"-h", "--help"} & set(roots) or len(roots) not in ((3,) if roots[:1] == ["--pair"] else (1, 2)):
+        sys.exit(__doc__)
+    if roots[0] == "--pair":
         return pair(roots[1], roots[2])
     tables = [show(root) for root in roots]
     if len(tables) == 2:
@@ -130,7 +132,4 @@ def main(roots):
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    if not args or len(args) > 3 or {"-h", "--help"} & set(args) or (args[0] == "--pair") != (len(args) == 3):
-        sys.exit(__doc__)
-    main(args)
+    main(sys.argv[1:])
