@@ -56,6 +56,12 @@ fn experiments_readme_documents_every_manifest_key() {
     let tree_keys = expected_fields(&tree_err.unwrap_err().message);
     assert!(tree_keys.contains(&"simulations".to_string()) && tree_keys.contains(&"rollout_info_gain".to_string()), "{tree_keys:?}");
     missing.extend(tree_keys.into_iter().filter(|k| !documented(k)));
+    let claim_err = mcts_cem::experiment::claim_spec::ClaimSpec::from_table(bogus_table(), 1, &["pendulum"], &[]).unwrap_err();
+    let claim_keys = expected_fields(&claim_err.message);
+    assert!(claim_keys.contains(&"hypothesis".to_string()), "{}", claim_err.message);
+    // `a` and `b` share a row.
+    let shared_row = |k: &str| ["a", "b"].contains(&k) && readme.contains("| `a`, `b` |");
+    missing.extend(claim_keys.into_iter().filter(|k| !documented(k) && !shared_row(k)));
     assert!(missing.is_empty(), "undocumented manifest keys: {missing:?}");
 }
 

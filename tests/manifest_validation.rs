@@ -71,21 +71,9 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
 #[test]
 fn malformed_manifests_exit_2_name_the_key_and_touch_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let results = dir.path().join("results");
     let cases = cases();
     assert!(cases.len() >= 30);
-    for (i, (what, text, needle)) in cases.iter().enumerate() {
-        let path = write_manifest(dir.path(), &format!("case-{i}.toml"), text);
-        let out = run(&path, &results, &[], &[]);
-        let msg = stderr(&out);
-        assert_eq!(out.status.code(), Some(2), "{what}: exit code; stderr: {msg}");
-        assert!(msg.contains(&format!("case-{i}.toml")), "{what}: the message names the file: {msg}");
-        assert!(msg.contains(needle), "{what}: the message names `{needle}`: {msg}");
-        assert!(!results.exists(), "{what}: nothing written under results/");
-        if std::env::var_os("SHOW_MESSAGES").is_some() {
-            eprintln!("{what}:\n  {}", msg.trim());
-        }
-    }
+    assert_each_refused(dir.path(), &cases);
 }
 
 #[test]

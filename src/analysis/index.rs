@@ -26,47 +26,7 @@ pub const CLAIMS_FIGURE: &str = "claims.svg";
 /// The ablations figure, `report/ablations.svg` (`ablations_figure`), embedded at the ablation lines.
 pub const ABLATIONS_FIGURE: &str = "ablations.svg";
 
-/// Where a manifest lives, which decides what its analysis states.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ManifestKind {
-    /// `experiments/paper/`: the paper's budget; its claims are tested.
-    Paper,
-    /// `experiments/paper-2core/`: reduced budgets; its claims are tested, and the budget says so.
-    Reduced,
-    /// `experiments/ablations/`: one finding line per ablation.
-    Ablation,
-    /// `experiments/readings/`: the claims tested again under one of the paper's open readings
-    /// (or the reduced budget's choices), paired with the base's trials; shown beside the base.
-    Reading,
-    /// `experiments/baselines/`: planners beyond the paper beside its own, paired per seed; no
-    /// claim of the paper is judged on them.
-    Baseline,
-    Other,
-}
-
-impl ManifestKind {
-    /// From the directory of the manifest file.
-    pub fn of(manifest_file: &str) -> ManifestKind {
-        match Path::new(manifest_file).parent().and_then(|d| d.file_name()).and_then(|n| n.to_str()) {
-            Some("paper") => ManifestKind::Paper,
-            Some("paper-2core") => ManifestKind::Reduced,
-            Some("ablations") => ManifestKind::Ablation,
-            Some("readings") => ManifestKind::Reading,
-            Some("baselines") => ManifestKind::Baseline,
-            _ => ManifestKind::Other,
-        }
-    }
-
-    pub fn tests_claims(self) -> bool {
-        matches!(self, ManifestKind::Paper | ManifestKind::Reduced | ManifestKind::Reading)
-    }
-
-    /// A manifest of this kind may name a `base` whose committed trials it is analysed with.
-    pub fn pairs_with_base(self) -> bool {
-        matches!(self, ManifestKind::Reading | ManifestKind::Baseline)
-    }
-}
+pub use crate::experiment::ManifestKind;
 
 /// One trial's last-20% mean return, for pairing seeds across directories.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -592,8 +552,17 @@ fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)], figure: boo
 }
 
 /// The order of the front page's directory sections; from `Other` on, harness checks.
-const KIND_ORDER: [ManifestKind; 6] =
-    [ManifestKind::Paper, ManifestKind::Reduced, ManifestKind::Reading, ManifestKind::Ablation, ManifestKind::Baseline, ManifestKind::Other];
+const KIND_ORDER: [ManifestKind; 9] = [
+    ManifestKind::Paper,
+    ManifestKind::Reduced,
+    ManifestKind::Reading,
+    ManifestKind::Confirmation,
+    ManifestKind::Ablation,
+    ManifestKind::Baseline,
+    ManifestKind::Extension,
+    ManifestKind::Other,
+    ManifestKind::Smoke,
+];
 
 /// One line per baselines directory: each pair of `BASELINE_PAIRS` whose planners both ran
 /// (its own trials or its base's), paired per seed, and its compute figure; while its run is under

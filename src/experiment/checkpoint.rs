@@ -13,6 +13,7 @@ use std::path::Path;
 use super::atomic::write_atomic;
 use super::provenance::Machine;
 use super::records::{EpisodeRecord, TimingRecord};
+use super::registration::Registration;
 use super::trajectory::EpisodeTrajectory;
 use super::trial::hex;
 use crate::model::ReplayBuffer;
@@ -44,6 +45,10 @@ pub struct TrialState {
     /// The CPU features and kernels of its start and of every resume.
     pub machines: Vec<Machine>,
     pub code_changes: Vec<CodeChange>,
+    /// The repository's HEAD and the manifest's hash when the trial started (absent in
+    /// checkpoints of trials started before they were recorded).
+    #[serde(default)]
+    pub registration: Option<Registration>,
 }
 
 impl TrialState {
@@ -58,6 +63,7 @@ impl TrialState {
             resumed_at: Vec::new(),
             machines: vec![Machine::this(0)],
             code_changes: Vec::new(),
+            registration: None,
         }
     }
 

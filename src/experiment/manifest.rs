@@ -10,6 +10,8 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
+use super::claim_spec::ClaimSpec;
+use super::manifest_kind::{ManifestKind, KIND_NAMES};
 use crate::env::EnvConfig;
 use crate::error::InputError;
 use crate::model::ModelConfig;
@@ -22,6 +24,8 @@ pub struct Manifest {
     pub path: PathBuf,
     /// Names the results directory `results/<name>/`.
     pub name: String,
+    /// What the manifest is for: its `kind` key, or else its folder's (`ManifestKind::of_folder`).
+    pub kind: ManifestKind,
     pub seeds: Vec<u64>,
     /// Planned episodes per trial, after the seed episodes (the paper's "episodes", §5).
     pub planned_episodes: usize,
@@ -38,6 +42,8 @@ pub struct Manifest {
     /// its own are paired with, per seed (the common random numbers of ARCHITECTURE.md,
     /// "Determinism", make that valid).
     pub base: Option<Box<Manifest>>,
+    /// The `[[claims]]`: the tests its results are judged by, stated in data.
+    pub claims: Vec<ClaimSpec>,
 }
 
 /// The `[model]` table: its typed settings and the raw table sweeps are applied to.
@@ -100,6 +106,9 @@ pub enum SweepTarget {
 #[serde(deny_unknown_fields)]
 struct RawManifest {
     name: Spanned<String>,
+    /// What the manifest is for (`KIND_NAMES`); its folder decides when absent.
+    #[serde(default)]
+    kind: Option<Spanned<String>>,
     /// A reading's base manifest, a path from the repository root.
     #[serde(default)]
     base: Option<Spanned<String>>,
@@ -119,6 +128,8 @@ struct RawManifest {
     model: Option<Spanned<toml::Table>>,
     #[serde(default)]
     sweeps: Vec<Spanned<RawSweep>>,
+    #[serde(default)]
+    claims: Vec<Spanned<toml::Table>>,
 }
 
 #[derive(Deserialize)]
@@ -161,7 +172,18 @@ impl Manifest {
 
         let name = raw.name.get_ref().clone();
         check_safe_name("name", &name).map_err(|e| ctx.error(raw.name.span().start, "", e))?;
+        let kind = match &raw.kind {
+            None => ManifestKind::of_folder(path),
+            Some(kind) => ManifestKind::named(kind.get_ref()).ok_or_else(|| {
+                let names: Vec<&str> = KIND_NAMES.iter().map(|(n, _)| *n).collect();
+                ctx.error(kind.span().start, "", SettingError::unknown_variant("kind", kind.get_ref(), &names))
+            })?,
+        };
 
+        if let (ManifestKind::Confirmation, None, Some(at)) = (kind, &raw.base, &raw.kind) {
+            let why = "= \"confirmation\" needs a `base`: the manifest whose configuration it runs on fresh seeds (its seeds are the pilot)";
+            return Err(ctx.error(at.span().start, "", SettingError::new("kind", why)));
+        }
         let base = match &raw.base {
             None => None,
             Some(base) => Some(Box::new(ctx.base(base, chain)?)),
@@ -216,11 +238,66 @@ impl Manifest {
             (None, None) => None,
         };
         let sweeps = ctx.sweeps(&raw.sweeps, &planners, model.is_some())?;
-        let manifest = Manifest { path: path.to_path_buf(), name, seeds, planned_episodes, seed_episodes, envs, planners, model, sweeps, base };
+        let mut manifest =
+            Manifest { path: path.to_path_buf(), name, kind, seeds, planned_episodes, seed_episodes, envs, planners, model, sweeps, base, claims: Vec::new() };
         // Expanding checks what only the whole can: sweep values, labels after suffixes.
         manifest.trials()?;
         manifest.check_pairing(&ctx, &raw)?;
+        manifest.claims = ctx.claims(&raw.claims, &manifest)?;
+        if manifest.kind == ManifestKind::Confirmation {
+            manifest.check_confirmation(&ctx, &raw)?;
+        }
         Ok(manifest)
+    }
+
+    /// A confirmation runs its base's configuration, unchanged, on fresh seeds, judged by tests
+    /// registered before its first trial: it names its base, lists its seeds (none of the base's,
+    /// which are the pilot), every planner of the base by label alone, and its claims, each
+    /// `registered = "before"`; it sets nothing else.
+    fn check_confirmation(&self, ctx: &Ctx, raw: &RawManifest) -> Result<(), InputError> {
+        let at = raw.kind.as_ref().map_or(0, |k| k.span().start);
+        let base = self.base.as_ref().expect("a confirmation's base is checked first");
+        match &raw.seeds {
+            Some(seeds) if matches!(seeds.get_ref(), toml::Value::Array(_)) => {
+                let pilot: BTreeSet<u64> = base.seeds.iter().copied().collect();
+                let shared: Vec<String> = self.seeds.iter().filter(|s| pilot.contains(s)).map(u64::to_string).collect();
+                if !shared.is_empty() {
+                    let why = format!(
+                        "{} also {} the base's (the pilot's): a confirmation is judged on fresh seeds alone",
+                        shared.join(", "),
+                        if shared.len() == 1 { "is" } else { "are" }
+                    );
+                    return Err(ctx.error(seeds.span().start, "", SettingError::new("seeds", why)));
+                }
+            }
+            Some(seeds) => return Err(ctx.error(seeds.span().start, "", SettingError::new("seeds", "must list its fresh seeds explicitly, e.g. [5, 6, 7]"))),
+            None => return Err(ctx.error(at, "", SettingError::new("seeds", "is missing: a confirmation lists its fresh seeds, none of its base's"))),
+        }
+        let set: [(&str, Option<usize>); 5] = [
+            ("envs", raw.envs.as_ref().map(|v| v.span().start)),
+            ("model", raw.model.as_ref().map(|v| v.span().start)),
+            ("planned_episodes", raw.planned_episodes.as_ref().map(|v| v.span().start)),
+            ("seed_episodes", raw.seed_episodes.as_ref().map(|v| v.span().start)),
+            ("sweeps", raw.sweeps.first().map(|v| v.span().start)),
+        ];
+        if let Some((key, Some(at))) = set.into_iter().find(|(_, at)| at.is_some()) {
+            let why = "is set, but a confirmation runs its base's configuration unchanged: take it out (to change it, write a reading)";
+            return Err(ctx.error(at, "", SettingError::new(key, why)));
+        }
+        for entry in raw.planners.get_ref() {
+            if entry.get_ref().keys().any(|k| k != "label") {
+                let why = "a confirmation names each planner of its base by `label` alone (it runs the base's settings unchanged)";
+                return Err(ctx.error(entry.span().start, "[[planners]]", SettingError::new("", why)));
+            }
+        }
+        if self.claims.is_empty() {
+            return Err(ctx.error(at, "", SettingError::new("claims", "is missing: a confirmation registers the tests it is judged by as [[claims]]")));
+        }
+        if let Some(claim) = self.claims.iter().find(|c| c.registered != super::claim_spec::Registered::Before) {
+            let why = "must be \"before\": a confirmation's tests are fixed before its first trial";
+            return Err(ctx.error_at_line(claim.line, &format!("claim \"{}\"", claim.id), SettingError::new("registered", why)));
+        }
+        Ok(())
     }
 
     /// The manifests this one is paired with, nearest first: its base, the base's base, ….
@@ -447,6 +524,23 @@ impl Ctx<'_> {
                 return Err(self.error_at_line(line, &what, err));
             }
             out.push(PlannerEntry { label, config, table, line });
+        }
+        Ok(out)
+    }
+
+    /// The `[[claims]]` of `manifest` (its environments and planners known), ids unique.
+    fn claims(&self, raw: &[Spanned<toml::Table>], manifest: &Manifest) -> Result<Vec<ClaimSpec>, InputError> {
+        let envs: Vec<&str> = manifest.envs.iter().map(|e| e.config.name()).collect();
+        let labels = manifest.paired_labels();
+        let mut out: Vec<ClaimSpec> = Vec::new();
+        for entry in raw {
+            let line = line_of(self.source, entry.span().start);
+            let id = entry.get_ref().get("id").and_then(|v| v.as_str()).map_or("[[claims]]".to_string(), |id| format!("claim \"{id}\""));
+            let claim = ClaimSpec::from_table(entry.get_ref().clone(), line, &envs, &labels).map_err(|e| self.error_at_line(line, &id, e))?;
+            if out.iter().any(|c| c.id == claim.id) {
+                return Err(self.error_at_line(line, &id, SettingError::new("id", "is used by two claims; ids name the report's rows and must be unique")));
+            }
+            out.push(claim);
         }
         Ok(out)
     }

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::CodeChange;
+use super::registration::Registration;
 use super::trial::TrialConfig;
 
 /// Git commit of the source this binary was built from, and whether its code had
@@ -100,4 +101,9 @@ pub struct Provenance {
     /// SHA-256 of the finished `trajectory-<k>.csv` (complete trials), checked like the above.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory_sha256: Option<String>,
+    /// The repository's HEAD and the manifest's SHA-256 when the trial started, kept across
+    /// resumes: what shows a manifest's `[[claims]]` were fixed before it ran. Absent in trials
+    /// started before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub registration: Option<Registration>,
 }

@@ -15,6 +15,7 @@ use super::episode::run_episode;
 use super::error::TrialError;
 use super::provenance::{cpu_features, git_commit, git_dirty, kernels, Git, Machine, Provenance, TrialStatusTag};
 use super::records::{episodes_csv, timing_csv, EpisodeRecord, Phase, TimingRecord};
+use super::registration::Registration;
 use super::store::{trial_status, TrialPaths, TrialStatus};
 use super::trajectory::{trajectory_csv, EpisodeTrajectory};
 use super::trial::TrialConfig;
@@ -127,6 +128,9 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, Tr
         TrialStatus::Unreadable { path, why } => return Err(TrialError::Unreadable { path, why }),
         TrialStatus::New | TrialStatus::Stale { .. } => TrialState::new(hash.clone(), commit.clone()),
     };
+    if state.records.is_empty() {
+        state.registration = Some(Registration::now(ctx.manifest_file));
+    }
 
     let provenance = |status: TrialStatusTag, state: &TrialState, failure: Option<String>| Provenance {
         results_sha256: (status == TrialStatusTag::Complete).then(|| super::trial::hex(&Sha256::digest(episodes_csv(&state.records).as_bytes()))),
@@ -147,6 +151,7 @@ pub fn run_trial(trial: &TrialConfig, ctx: &TrialContext) -> Result<TrialEnd, Tr
         resumed_at: state.resumed_at.clone(),
         code_changes: state.code_changes.clone(),
         failure,
+        registration: state.registration.clone(),
     };
     let write_provenance = |p: &Provenance| {
         let json = serde_json::to_string_pretty(p).expect("provenance serializes") + "\n";

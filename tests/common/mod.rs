@@ -81,6 +81,25 @@ impl Csv {
 }
 
 /// A small manifest written into `dir`.
+/// Each (what is wrong, manifest text, text the message must contain) of `cases`, written to
+/// `dir/case-<i>.toml` and run: exit code 2, a message naming the file and the needle, nothing
+/// written under `dir/results/` (`SHOW_MESSAGES=1` prints each message).
+pub fn assert_each_refused(dir: &Path, cases: &[(&str, String, &str)]) {
+    let results = dir.join("results");
+    for (i, (what, text, needle)) in cases.iter().enumerate() {
+        let path = write_manifest(dir, &format!("case-{i}.toml"), text);
+        let out = run(&path, &results, &[], &[]);
+        let msg = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{what}: exit code; stderr: {msg}");
+        assert!(msg.contains(&format!("case-{i}.toml")), "{what}: the message names the file: {msg}");
+        assert!(msg.contains(needle), "{what}: the message names `{needle}`: {msg}");
+        assert!(!results.exists(), "{what}: nothing written under results/");
+        if std::env::var_os("SHOW_MESSAGES").is_some() {
+            eprintln!("{what}:\n  {}", msg.trim());
+        }
+    }
+}
+
 pub fn write_manifest(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();

@@ -1,6 +1,13 @@
 //! The statistics of the report: a mean with its 95% Student-t interval over seeds (ddof = 1),
 //! paired differences per seed, and a stratified percentile bootstrap for seeds pooled across
-//! environments (as rliable does).
+//! environments (as rliable does); the one-sided tests and TOST (`one_sided`), Holm's adjustment
+//! and Stouffer's combination (`multiplicity`) that confirmations are judged by.
+
+mod multiplicity;
+mod one_sided;
+
+pub use multiplicity::{holm, stouffer, stouffer_weights};
+pub use one_sided::{one_sided_t, tost, OneSided, Side, Tost};
 
 use rand::RngExt;
 use statrs::distribution::{ContinuousCDF, StudentsT};
