@@ -6,7 +6,7 @@
 //! before it ran.
 
 use crate::common::*;
-use mcts_cem::experiment::{not_registered_before, Manifest, ManifestKind, Provenance, TrialConfig};
+use mcts_cem::experiment::{manifest_sha256, not_registered_before, Manifest, ManifestKind, Provenance, TrialConfig};
 use std::path::Path;
 
 /// A resolved configuration with what a confirmation may change blanked out.
@@ -177,24 +177,28 @@ fn a_trial_records_head_and_manifest_hash_at_its_start_and_the_check_reads_them(
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let trials = registrations(&results);
     let head = String::from_utf8(std::process::Command::new("git").arg("-C").arg(repo).args(["rev-parse", "HEAD"]).output().unwrap().stdout).unwrap();
+    let commit = String::from_utf8(
+        std::process::Command::new("git").arg("-C").arg(repo).args(["log", "-1", "--format=%H", "--", "confirm.toml"]).output().unwrap().stdout,
+    )
+    .unwrap();
     for p in &trials {
         let r = p.registration.as_ref().expect("every new trial records its registration");
         assert_eq!(r.head.as_deref(), Some(head.trim()));
-        assert_eq!(r.manifest_sha256.len(), 64);
+        assert_eq!(r.manifest_commit.as_deref(), Some(commit.trim()), "the manifest was committed and unmodified at the start");
+        assert_eq!(r.manifest_sha256, manifest_sha256(&manifest));
     }
     let records: Vec<_> = trials.iter().map(|p| p.registration.as_ref()).collect();
-    assert_eq!(not_registered_before(&manifest, &records), None, "committed, then run: registered before");
+    assert_eq!(not_registered_before(&manifest_sha256(&manifest), &records), None, "committed, then run: registered before");
 
     // Changed after the trials began: not registered before.
     std::fs::write(&manifest, CONFIRM.replace("alpha = 0.025", "alpha = 0.05")).unwrap();
-    let why = not_registered_before(&manifest, &records).expect("an edited manifest is caught");
+    let why = not_registered_before(&manifest_sha256(&manifest), &records).expect("an edited manifest is caught");
     assert!(why.contains("changed after its trials began"), "{why}");
-    // Committed only after its trials ran (the same bytes as they recorded): not an ancestor.
     std::fs::write(&manifest, CONFIRM).unwrap();
+    // Run before it was committed (and committed, unchanged, only afterwards): not registered.
     let late = tempfile::tempdir().unwrap();
     git(late.path(), &["init", "-q"]);
     write_manifest(late.path(), "base.toml", BASE);
-    std::fs::write(late.path().join("README"), "first").unwrap();
     commit_all(late.path(), "before the manifest");
     let late_manifest = write_manifest(late.path(), "confirm.toml", CONFIRM);
     let late_results = late.path().join("results");
@@ -202,12 +206,80 @@ fn a_trial_records_head_and_manifest_hash_at_its_start_and_the_check_reads_them(
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     commit_all(late.path(), "the manifest, after its run");
     let late_trials = registrations(&late_results);
+    assert!(late_trials.iter().all(|p| p.registration.as_ref().is_some_and(|r| r.manifest_commit.is_none())));
     let records: Vec<_> = late_trials.iter().map(|p| p.registration.as_ref()).collect();
-    let why = not_registered_before(&late_manifest, &records).expect("a manifest committed after its run is caught");
-    assert!(why.contains("not an ancestor"), "{why}");
-    // A trial with no record (started before trials recorded one) cannot count as registered.
-    let why = not_registered_before(&manifest, &[None]).expect("no record, no registration");
-    assert!(why.contains("recorded no registration"), "{why}");
+    let why = not_registered_before(&manifest_sha256(&late_manifest), &records).expect("a manifest committed after its run is caught");
+    assert!(why.contains("not committed"), "{why}");
     // Same trials, same bytes: the record is part of the provenance but never of the results.
     assert_eq!(result_csvs(&results.join("confirm")), result_csvs(&late_results.join("confirm")));
+}
+
+/// The last planned episode's return of each seed's trial (the last-20% window of 2 planned
+/// episodes), from `seed-<k>.csv`.
+fn last_returns(dir: &Path, seeds: &[u64]) -> Vec<f64> {
+    seeds
+        .iter()
+        .map(|s| {
+            let csv = Csv::read(&dir.join(format!("seed-{s}.csv")));
+            let col = csv.col("return");
+            csv.rows.last().unwrap()[col].parse().unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn a_confirmation_is_judged_on_its_fresh_seeds_with_its_pilot_beside_it_and_its_trials_are_its_bases() {
+    let dir = tempfile::tempdir().unwrap();
+    let repo = dir.path();
+    git(repo, &["init", "-q"]);
+    let base = write_manifest(repo, "base.toml", BASE);
+    let manifest = write_manifest(repo, "confirm.toml", CONFIRM);
+    commit_all(repo, "register the confirmation");
+    let results = repo.join("results");
+    for m in [&base, &manifest] {
+        let out = run(m, &results, &["--threads", "2"], &[]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    }
+    // Seed 2 of the confirmation is seed 2 of its base, byte for byte (no stream names the manifest).
+    let same = write_manifest(repo, "base-seed-2.toml", &BASE.replace("name = \"base\"", "name = \"base-seed-2\"").replace("seeds = [0, 1]", "seeds = [2]"));
+    let out = run(&same, &results, &[], &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    for planner in ["random", "cem"] {
+        let file = format!("pendulum/{planner}/seed-2.csv");
+        assert_eq!(std::fs::read(results.join("confirm").join(&file)).unwrap(), std::fs::read(results.join("base-seed-2").join(&file)).unwrap(), "{file}");
+    }
+
+    let report = repo.join("report");
+    let analyze = |name: &str| {
+        let out = bin().arg("analyze").arg(results.join(name)).arg("--report").arg(&report).output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "analyze {name}: {}", stderr(&out));
+    };
+    analyze("base");
+    analyze("confirm");
+    let verdicts: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(report.join("confirm/verdicts.json")).unwrap()).unwrap();
+    let row = &verdicts["confirmations"][0];
+    assert_eq!(row["id"], "cem-beats-random");
+    assert_eq!(row["fresh"]["seeds"], serde_json::json!([2, 3]), "judged on the fresh seeds");
+    assert_eq!(row["pilot"]["seeds"], serde_json::json!([0, 1]), "the pilot, the base's seeds");
+    assert!(row.get("not_registered").is_none(), "{row}");
+    // The per-seed differences are the CSVs' last-20% returns, CEM − random.
+    for (set, seeds, from) in [("fresh", [2, 3], "confirm"), ("pilot", [0, 1], "base")] {
+        let (a, b) = (last_returns(&results.join(from).join("pendulum/cem"), &seeds), last_returns(&results.join(from).join("pendulum/random"), &seeds));
+        let want: Vec<f64> = a.iter().zip(&b).map(|(a, b)| a - b).collect();
+        let got: Vec<f64> = row[set]["per_seed"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        close(&got, &want, set);
+        // Its p is the one-sided t test of the registered hypothesis on exactly these.
+        let p = mcts_cem::analysis::stats::one_sided_t(&want, 0.0, mcts_cem::analysis::stats::Side::Greater).p;
+        close(&[row[set]["p"].as_f64().unwrap()], &[p], &format!("{set} p"));
+    }
+    let front = std::fs::read_to_string(report.join("README.md")).unwrap();
+    assert!(front.contains("## Confirmation\n"), "{front}");
+    assert!(front.contains("| `cem-beats-random` ([confirm](confirm/summary.md)) | cem − random > 0"), "{front}");
+    assert!(front.contains("Confirmations on fresh seeds"), "the headline names it");
+
+    // Edited after its trials began: the report says it was not registered before, and judges nothing.
+    std::fs::write(&manifest, CONFIRM.replace("alpha = 0.025", "alpha = 0.25")).unwrap();
+    analyze("confirm");
+    let front = std::fs::read_to_string(report.join("README.md")).unwrap();
+    assert!(front.contains("no verdict: not registered before its run (the manifest changed after its trials began"), "{front}");
 }

@@ -90,6 +90,9 @@ pub struct Verdicts {
     /// complete — unfinished or failed — and so left out of every figure and table.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub left_out: usize,
+    /// A confirmation's registered tests (`confirmation.rs`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub confirmations: Vec<super::confirmation::ConfirmationRow>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -182,6 +185,7 @@ impl Verdicts {
             bases,
             seed_episode_mean: Vec::new(),
             left_out: 0,
+            confirmations: Vec::new(),
         }
     }
 }
@@ -259,6 +263,7 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
     out.push_str("\n## What the replication found\n\n");
     if rows.is_empty() {
         writeln!(out, "No claim tested yet: none of the paper's {planned} claim tests has results here.").unwrap();
+        super::confirmation_section::headline(out, analysed);
         return;
     }
     // A test of a run under way has no verdict yet: counted apart, never as its verdict so far.
@@ -327,6 +332,7 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
         };
         writeln!(out, "- `{claim}`: {said}.").unwrap();
     }
+    super::confirmation_section::headline(out, analysed);
     readings_headline(out, analysed, no_report);
 }
 
@@ -688,6 +694,7 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)], no_report: u
     let dirs = summary_dirs(report)?;
     headline(&mut out, analysed, no_report);
     claims_table(&mut out, analysed, report.join(CLAIMS_FIGURE).is_file());
+    super::confirmation_section::section(&mut out, analysed);
     readings_tables(&mut out, analysed);
     super::cross_task::section(&mut out, analysed);
     ablation_lines(&mut out, analysed, report.join(ABLATIONS_FIGURE).is_file());

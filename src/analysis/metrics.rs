@@ -53,6 +53,15 @@ pub fn window_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
     })
 }
 
+/// Every trial's mean of `column` over the planned episodes `window` picks (a registered claim's
+/// per-seed figure, in `values[0]`), sorted as [`seed_metrics`].
+pub fn window_of(results: &DataFrame, column: &str, window: crate::experiment::claim_spec::Window) -> PolarsResult<Vec<SeedMetrics>> {
+    per_trial_of(results, column, |r| {
+        let w = &r[window.range(r.len())];
+        [w.iter().sum::<f64>() / w.len() as f64, f64::NAN, f64::NAN]
+    })
+}
+
 /// The compute beside the returns, a planner row of its own: member-forward model evaluations
 /// per decision (`model_evals`), each trial's mean over its planned episodes.
 pub const COMPUTE: &str = "model evals per decision";

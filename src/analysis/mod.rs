@@ -6,6 +6,8 @@ mod ablations_figure;
 mod claims;
 mod claims_figure;
 mod compute_figure;
+mod confirmation;
+mod confirmation_section;
 mod cross_task;
 mod curves;
 mod explain_figure;
@@ -215,6 +217,9 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let mut verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
     verdicts.seed_episode_mean = curves::seed_episode_means(&curves);
     verdicts.left_out = results.incomplete.len();
+    if kind == index::ManifestKind::Confirmation {
+        (verdicts.confirmations, verdicts.budget) = confirmation::analyse(manifest_file, results_dir, &results)?;
+    }
     let summary = summary::Summary {
         manifest,
         claims: &verdicts.claims,

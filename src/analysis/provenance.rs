@@ -14,6 +14,9 @@ pub struct TrialRecord {
     pub manifest_file: String,
     pub git: GitRecord,
     pub config: ConfigRecord,
+    /// HEAD, the manifest's commit and hash when the trial started (absent in older trials).
+    #[serde(default)]
+    pub registration: Option<crate::experiment::Registration>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]

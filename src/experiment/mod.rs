@@ -33,7 +33,7 @@ pub use manifest::Manifest;
 pub use manifest_kind::{ManifestKind, KIND_NAMES};
 pub use merge::merge;
 pub use provenance::{cpu_features, kernels, Machine, Provenance, TrialStatusTag};
-pub use registration::{not_registered_before, Registration};
+pub use registration::{manifest_sha256, not_registered_before, Registration};
 pub use runner::{plan_trials, run, PlannedTrial, RunOptions, RunSummary};
 pub use store::{TrialPaths, TrialStatus};
 pub use trajectory::{parse_trajectory, rebuild_buffer, trajectory_csv, EpisodeTrajectory, TrajectoryStep};

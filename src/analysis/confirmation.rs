@@ -1,0 +1,160 @@
+//! A confirmation's registered tests (`[[claims]]` of a `kind = "confirmation"` manifest), judged
+//! on its fresh seeds alone; beside them, never judged, the same test on the pilot (its base's
+//! committed seeds), all seeds pooled and the Stouffer combination of the two one-sided p-values
+//! (weights √(nᵢ/N), chosen after the pilot: descriptive). Holm's adjustment across every
+//! confirmation is the front page's (`confirmation_section.rs`): one directory does not see the
+//! family.
+
+use polars::prelude::DataFrame;
+use serde::{Deserialize, Serialize};
+
+use super::metrics::window_of;
+use super::stats::{one_sided_t, stouffer, stouffer_weights, t_interval, tost, Difference, Side};
+use crate::experiment::claim_spec::{ClaimSpec, Hypothesis, Metric};
+
+/// One set of seeds' paired differences A − B and the registered test on them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedsTest {
+    /// The mean difference with its 95% t interval.
+    pub difference: Difference,
+    /// The one-sided p of the registered hypothesis (an equivalence: the larger of its two
+    /// tests'); absent below two seeds.
+    pub p: Option<f64>,
+    pub seeds: Vec<i64>,
+    pub per_seed: Vec<f64>,
+}
+
+/// One registered test with what its directory can say of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConfirmationRow {
+    pub id: String,
+    pub claim: String,
+    pub env: String,
+    /// "mcts-cem − cem > 0", "… within ±12.6".
+    pub hypothesis: String,
+    pub metric: String,
+    pub window: String,
+    pub alpha: f64,
+    /// Where the bound, margin and δ came from (the manifest's `source`).
+    pub source: String,
+    /// The fresh seeds the manifest lists.
+    pub expected_seeds: usize,
+    /// Why the test does not count as registered before its run; absent when it does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_registered: Option<String>,
+    pub fresh: SeedsTest,
+    pub pilot: SeedsTest,
+    /// Pilot and fresh seeds together: mean and 95% t interval (descriptive).
+    pub pooled: Difference,
+    /// Stouffer's combination of the pilot's and the fresh one-sided p (descriptive).
+    pub combined_p: Option<f64>,
+}
+
+impl ConfirmationRow {
+    /// Whether every listed fresh seed is in (both planners of the test complete on it).
+    pub fn complete(&self) -> bool {
+        self.fresh.seeds.len() >= self.expected_seeds
+    }
+}
+
+/// The column of `seed-<k>.csv` a metric reads.
+fn column(metric: Metric) -> &'static str {
+    match metric {
+        Metric::Return => "return",
+        Metric::Success => "reached_goal",
+        Metric::Steps => "steps",
+    }
+}
+
+/// `claim`'s paired differences on the trials of `frame`, by seed, and the registered test.
+fn seeds_test(claim: &ClaimSpec, frame: &DataFrame) -> anyhow::Result<SeedsTest> {
+    let figures = window_of(frame, column(claim.metric), claim.window)?;
+    let of = |planner: &str| -> Vec<&super::metrics::SeedMetrics> { figures.iter().filter(|m| m.env == claim.env && m.planner == planner).collect() };
+    let (a_trials, b_trials) = (of(&claim.a), of(&claim.b));
+    let (mut seeds, mut per_seed) = (Vec::new(), Vec::new());
+    for a in a_trials {
+        if let Some(b) = b_trials.iter().find(|b| b.seed == a.seed) {
+            seeds.push(a.seed);
+            per_seed.push(a.values[0] - b.values[0]);
+        }
+    }
+    let p = test_p(claim.hypothesis, &per_seed);
+    Ok(SeedsTest { difference: t_interval(&per_seed).into(), p, seeds, per_seed })
+}
+
+/// The one-sided p of `hypothesis` on `differences` (TOST's larger p for an equivalence).
+pub fn test_p(hypothesis: Hypothesis, differences: &[f64]) -> Option<f64> {
+    let p = match hypothesis {
+        Hypothesis::Greater { bound } => one_sided_t(differences, bound, Side::Greater).p,
+        Hypothesis::Less { bound } => one_sided_t(differences, bound, Side::Less).p,
+        Hypothesis::Equivalent { margin } => tost(differences, margin).p,
+    };
+    p.is_finite().then_some(p)
+}
+
+/// The rows of a confirmation's `claims`: `fresh`, its own trials; `pilot`, its base's (paired as
+/// the base's analysis pairs them); `not_registered`, what the registration check found.
+pub fn confirmation_rows(
+    claims: &[ClaimSpec],
+    expected_seeds: usize,
+    fresh: &DataFrame,
+    pilot: &DataFrame,
+    not_registered: Option<&str>,
+) -> anyhow::Result<Vec<ConfirmationRow>> {
+    let mut rows = Vec::new();
+    for claim in claims {
+        let (fresh, pilot) = (seeds_test(claim, fresh)?, seeds_test(claim, pilot)?);
+        let all: Vec<f64> = pilot.per_seed.iter().chain(&fresh.per_seed).copied().collect();
+        let combined_p = match (pilot.p, fresh.p) {
+            (Some(p0), Some(p1)) => Some(stouffer(&[p0, p1], &stouffer_weights(&[pilot.per_seed.len(), fresh.per_seed.len()])).1),
+            _ => None,
+        };
+        rows.push(ConfirmationRow {
+            id: claim.id.clone(),
+            claim: claim.text.clone(),
+            env: claim.env.clone(),
+            hypothesis: claim.hypothesis_words(),
+            metric: serde_plain(claim.metric),
+            window: serde_plain(claim.window),
+            alpha: claim.alpha,
+            source: claim.source.clone(),
+            expected_seeds,
+            not_registered: not_registered.map(str::to_string),
+            pooled: t_interval(&all).into(),
+            combined_p,
+            fresh,
+            pilot,
+        });
+    }
+    Ok(rows)
+}
+
+/// A unit enum's manifest spelling ("return", "last-20%").
+fn serde_plain(value: impl Serialize) -> String {
+    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
+/// The rows of the confirmation whose trials are `fresh` (read from `results_dir`), its manifest
+/// at `manifest_file`: the pilot read from its base's results directory beside `results_dir`, and
+/// the registration checked against the manifest as it is now. Also the configuration in words
+/// (the base's name and budget).
+pub fn analyse(manifest_file: &str, results_dir: &std::path::Path, fresh: &super::Results) -> anyhow::Result<(Vec<ConfirmationRow>, String)> {
+    use crate::error::InputError;
+    use crate::experiment::{manifest_sha256, not_registered_before, Manifest};
+    let path = std::path::Path::new(manifest_file);
+    let manifest = Manifest::load(path).map_err(|e| {
+        InputError::new(format!(
+            "{}: a confirmation is judged against its pilot, the base it names, so its manifest must load: {}",
+            results_dir.display(),
+            e.message
+        ))
+    })?;
+    let base = manifest.base.as_deref().expect("a confirmation names its base (the parser requires it)");
+    let pilot = super::load::load_paired(&results_dir.parent().unwrap_or(std::path::Path::new(".")).join(&base.name), base)?;
+    let records: Vec<_> = fresh.provenance.iter().map(|p| p.registration.as_ref()).collect();
+    let why = if records.is_empty() { None } else { not_registered_before(&manifest_sha256(path), &records) };
+    let rows = confirmation_rows(&manifest.claims, manifest.seeds.len(), &fresh.frame, &pilot.frame, why.as_deref())?;
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let budget = format!("`{}` on fresh seeds; {}", base.name, super::index::ReadingOf::new(&manifest, &text).budget);
+    Ok((rows, budget))
+}

@@ -1,0 +1,149 @@
+//! The front page's "Confirmation" section and its headline lines: every registered test of the
+//! analysed confirmations, judged on its fresh seeds under Holm's adjustment across them all (one
+//! family), with the pilot, the pooled seeds and the Stouffer combination beside it, labelled
+//! descriptive.
+
+use std::fmt::Write;
+
+use super::confirmation::{ConfirmationRow, SeedsTest};
+use super::index::{ManifestKind, Verdicts};
+use super::stats::holm;
+
+/// One registered test, where it was analysed, and its Holm-adjusted fresh p within the family.
+pub struct Judged<'a> {
+    pub dir: &'a str,
+    pub manifest_file: &'a str,
+    /// The configuration it confirms, in words ("inside the bounds, 100 simulations").
+    pub budget: &'a str,
+    pub row: &'a ConfirmationRow,
+    pub holm_p: Option<f64>,
+    /// Whether every test of the family has all its fresh seeds in: until then a verdict is
+    /// interim (Holm's adjustment depends on the others' p).
+    pub family_complete: bool,
+}
+
+/// Every registered test of the analysed confirmations, the family's Holm adjustment applied to
+/// their fresh p-values (a test that could not be computed, or is not registered, is left out).
+pub fn family(analysed: &[(String, Verdicts)]) -> Vec<Judged<'_>> {
+    let rows: Vec<(&str, &Verdicts, &ConfirmationRow)> = analysed
+        .iter()
+        .filter(|(_, v)| v.kind == ManifestKind::Confirmation)
+        .flat_map(|(name, v)| v.confirmations.iter().map(move |r| (name.as_str(), v, r)))
+        .collect();
+    let p: Vec<f64> = rows.iter().map(|(_, _, r)| if r.not_registered.is_some() { f64::NAN } else { r.fresh.p.unwrap_or(f64::NAN) }).collect();
+    let adjusted = holm(&p);
+    let family_complete = rows.iter().all(|(_, _, r)| r.complete());
+    rows.into_iter()
+        .zip(adjusted)
+        .map(|((dir, v, row), a)| Judged { dir, manifest_file: &v.manifest_file, budget: &v.budget, row, holm_p: a.is_finite().then_some(a), family_complete })
+        .collect()
+}
+
+impl Judged<'_> {
+    /// The verdict in words: *confirmed* (Holm-adjusted p ≤ α), *not confirmed*, or why there is
+    /// none yet; "interim" while the family is not complete.
+    pub fn verdict(&self) -> String {
+        let r = self.row;
+        if let Some(why) = &r.not_registered {
+            return format!("no verdict: not registered before its run ({why})");
+        }
+        if !r.complete() {
+            return format!("{} of {} seeds so far: no verdict yet", r.fresh.seeds.len(), r.expected_seeds);
+        }
+        let Some(p) = self.holm_p else { return "not testable (fewer than two seeds, or no spread)".into() };
+        let word = if p <= r.alpha { "confirmed" } else { "not confirmed" };
+        if self.family_complete {
+            word.to_string()
+        } else {
+            format!("{word} so far (interim: the family's other tests are not all in, and Holm's adjustment depends on them)")
+        }
+    }
+}
+
+fn p_words(p: Option<f64>) -> String {
+    match p {
+        None => "–".into(),
+        Some(p) if p < 1e-4 => format!("{p:.1e}"),
+        Some(p) => format!("{p:.4}"),
+    }
+}
+
+fn test_words(t: &SeedsTest) -> String {
+    format!("{}, p = {}", t.difference.words(2, true), p_words(t.p))
+}
+
+/// The section, after the claims table: nothing when no confirmation has been analysed.
+pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
+    let judged = family(analysed);
+    if judged.is_empty() {
+        return;
+    }
+    out.push_str("\n## Confirmation\n\n");
+    writeln!(
+        out,
+        "Tests registered in a confirmation manifest (`experiments/confirm/`, `[[claims]]`) before its first trial, each \
+         judged on **fresh seeds alone** — the committed seeds of its base are the *pilot*, which chose the test and its \
+         size — by a one-sided paired t test at the stated α (an equivalence: two one-sided tests), the {} test{} below one \
+         family under Holm's step-down adjustment. The pilot, all seeds pooled and the Stouffer combination of the pilot's \
+         and the fresh one-sided p (weights √(nᵢ/N)) are **descriptive**: the weights were chosen after the pilot. \
+         Differences are A − B, mean [95% t interval] (n).\n",
+        judged.len(),
+        if judged.len() == 1 { "" } else { "s" }
+    )
+    .unwrap();
+    out.push_str("| test | hypothesis (H₁) | configuration | fresh seeds: A − B, one-sided p | Holm-adjusted p | verdict | pilot (descriptive) | all seeds pooled (descriptive) | Stouffer p (descriptive) |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    for j in &judged {
+        let r = j.row;
+        writeln!(
+            out,
+            "| `{}` ([{}]({}/summary.md)) | {}, {} over the {} window, α = {} | {} ([{}]({})) | {} | {} | **{}** | {} | {} | {} |",
+            r.id,
+            j.dir,
+            j.dir,
+            r.hypothesis,
+            r.metric,
+            r.window,
+            r.alpha,
+            j.budget,
+            j.manifest_file,
+            std::path::Path::new("..").join(j.manifest_file).display(),
+            test_words(&r.fresh),
+            p_words(j.holm_p),
+            j.verdict(),
+            test_words(&r.pilot),
+            r.pooled.words(2, true),
+            p_words(r.combined_p)
+        )
+        .unwrap();
+    }
+    out.push('\n');
+    for j in &judged {
+        writeln!(out, "- `{}`: {} (source of its numbers: {}).", j.row.id, j.row.claim, j.row.source).unwrap();
+    }
+}
+
+/// The headline's lines: each registered test's verdict on its fresh seeds, its configuration
+/// named.
+pub fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
+    let judged = family(analysed);
+    if judged.is_empty() {
+        return;
+    }
+    writeln!(out, "\nConfirmations on fresh seeds (registered before their runs; Holm across all {}; `report/README.md`, Confirmation):", judged.len())
+        .unwrap();
+    for j in &judged {
+        let r = j.row;
+        writeln!(
+            out,
+            "- `{}` on {} ({}; {} fresh seeds): **{}**; fresh A − B {}.",
+            r.hypothesis,
+            r.env,
+            j.budget,
+            r.expected_seeds,
+            j.verdict(),
+            r.fresh.difference.words(2, true)
+        )
+        .unwrap();
+    }
+}
