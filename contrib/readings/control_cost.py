@@ -14,15 +14,15 @@ directory (where it holds both: a reading's planners paired from its base are no
 with two directories, first − second for every planner both ran. A trial counts once its
 seed-<k>.json says complete, as in the report.
 
-    python3 contrib/readings/control_cost.py results/halfcheetah_run-2core
-    python3 contrib/readings/control_cost.py results/halfcheetah_run-2core-clip results/halfcheetah_run-2core-sims100
+    .venv/bin/python contrib/readings/control_cost.py results/halfcheetah_run-2core
+    .venv/bin/python contrib/readings/control_cost.py results/halfcheetah_run-2core-clip results/halfcheetah_run-2core-sims100
 
 With --pair, two planners of any directories, `<results directory>:<planner label>` as in
 pair.py, e.g. iCEM (which clips) against the clipped reading's CEM:
 
-    python3 contrib/readings/control_cost.py --pair results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem
+    .venv/bin/python contrib/readings/control_cost.py --pair results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem
 
-Only the standard library: no environment to install.
+Run it with the project's `.venv` (its pinned scipy gives the t quantile, as reading_numbers.py says).
 """
 import csv
 import math

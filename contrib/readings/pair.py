@@ -3,14 +3,14 @@ the last-20% mean return over planned episodes, per seed both finished, its mean
 interval. For the comparisons no report table holds, e.g. iCEM (which clips to the action bounds)
 against the clipped-CEM reading's CEM rather than its base's unclipped one:
 
-    python3 contrib/readings/pair.py results/halfcheetah_run-2core-clip:cem results/halfcheetah_run-2core:cem
-    python3 contrib/readings/pair.py results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem  # once run
+    .venv/bin/python contrib/readings/pair.py results/halfcheetah_run-2core-clip:cem results/halfcheetah_run-2core:cem
+    .venv/bin/python contrib/readings/pair.py results/baselines_halfcheetah_run-2core:icem results/halfcheetah_run-2core-clip:cem  # once run
 
 A and B are `<results directory>:<planner label>`; the environment is the one both directories
 hold (or `<results directory>:<planner label>:<env>`). Pairing by seed is valid across manifests
 because environment resets and seed episodes are keyed on (seed, environment).
 
-Only the standard library: no environment to install.
+Run it with the project's `.venv` (its pinned scipy gives the t quantile, as reading_numbers.py says).
 """
 import sys
 

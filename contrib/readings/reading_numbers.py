@@ -7,9 +7,10 @@ Car, the report's success figures too (its planned episodes split into an early 
 ⌈P/2⌉, and a late one; a miss counts the episode's 500 raw steps) and the mean steps over every
 planned episode, each paired as well.
 
-    python3 contrib/readings/reading_numbers.py results/halfcheetah_run-2core-sims100 results/halfcheetah_run-2core
+    .venv/bin/python contrib/readings/reading_numbers.py results/halfcheetah_run-2core-sims100 results/halfcheetah_run-2core
 
-Only the standard library: no environment to install.
+Run it with the project's `.venv` (`make smoke` or `make test` makes it): the t quantile comes from
+its pinned scipy (tests/fixtures/requirements.txt), exact for any number of seeds, as the report's.
 """
 import csv
 import json
@@ -18,11 +19,10 @@ import os
 import statistics
 import sys
 
+from scipy import stats
+
 DIAGNOSTICS = ["sigma0", "mu0_distance", "off_mean_fraction", "child_action_std", "child_q_std", "tree_nodes", "tree_depth",
                "model_evals", "model_error"]
-# Student's t, 97.5% quantile, by degrees of freedom (n − 1), to six significant digits (the
-# report's intervals use the exact quantile: fewer digits move an end by 0.1 now and then).
-T975 = {1: 12.7062, 2: 4.30265, 3: 3.18245, 4: 2.77645, 5: 2.57058, 6: 2.44691, 7: 2.36462, 8: 2.30600, 9: 2.26216}
 
 
 def finished(trial_dir, seed):
@@ -89,7 +89,8 @@ def interval(diffs):
     m = statistics.fmean(diffs)
     if len(diffs) < 2:
         return m, None, None
-    half = T975[len(diffs) - 1] * statistics.stdev(diffs) / math.sqrt(len(diffs))
+    # Student's t, its exact 97.5% quantile at n − 1 degrees of freedom, as the report's intervals.
+    half = stats.t.ppf(0.975, len(diffs) - 1) * statistics.stdev(diffs) / math.sqrt(len(diffs))
     return m, m - half, m + half
 
 

@@ -41,6 +41,8 @@ pub fn write_ablations_figure(path: &Path, analysed: &[(String, Verdicts)]) -> a
                 difference: Some(f.difference),
                 per_seed: f.per_seed.clone(),
                 margin: None,
+                bound: None,
+                other_seeds: Vec::new(),
             });
         }
     }
@@ -69,6 +71,8 @@ pub fn write_group_figure(path: &Path, group: &Group, comparisons: &[VariantComp
                 difference: Some(d),
                 per_seed: c.per_seed.clone(),
                 margin: None,
+                bound: None,
+                other_seeds: Vec::new(),
             }
         })
         .collect();

@@ -58,6 +58,35 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
     rows.into_iter().map(|(_, _, r)| r).collect()
 }
 
+/// A row per registered test of the analysed confirmations, after every run's and reading's:
+/// the fresh seeds' interval and dots, the pilot's seeds as crosses.
+fn confirmation_rows(analysed: &[(String, Verdicts)]) -> Vec<ForestRow> {
+    super::confirmation_section::family(analysed)
+        .into_iter()
+        .map(|j| {
+            let r = j.row;
+            let verdict = j.verdict();
+            let colour = match verdict.as_str() {
+                "confirmed" => colour(Verdict::Supported),
+                "not confirmed" => colour(Verdict::NotResolved),
+                _ => colour(Verdict::NotRun),
+            };
+            ForestRow {
+                top: format!("{} · {} ({}) · confirmation", r.env, r.metric, r.window),
+                label: r.hypothesis.clone(),
+                right: verdict.split(" (").next().unwrap_or_default().to_string(),
+                right_sub: format!("{} fresh seeds (dots) · pilot {} (crosses)", r.fresh.seeds.len(), r.pilot.seeds.len()),
+                colour,
+                difference: Some(r.fresh.difference),
+                per_seed: r.fresh.per_seed.clone(),
+                margin: r.margin,
+                bound: r.bound.filter(|b| *b != 0.0),
+                other_seeds: r.pilot.per_seed.clone(),
+            }
+        })
+        .collect()
+}
+
 /// Draw `report/claims.svg` (nothing when no directory tested a claim). Returns whether it drew.
 pub fn write_claims_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyhow::Result<bool> {
     let rows: Vec<ForestRow> = rows(analysed)
@@ -74,13 +103,18 @@ pub fn write_claims_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyh
                 difference: t.difference,
                 per_seed: t.per_seed.iter().map(|s| s.difference).collect(),
                 margin: t.margin,
+                bound: None,
+                other_seeds: Vec::new(),
             }
         })
         .collect();
+    let mut rows = rows;
+    rows.extend(confirmation_rows(analysed));
     if rows.is_empty() {
         return Ok(false);
     }
-    let key = "dots: seeds · bar: 95% t interval · diamond: mean · line: 0 · dashed: ±M (equivalence)";
+    let key = "dots: seeds · bar: 95% t interval · diamond: mean · line: 0 · dashed: ±M (equivalence) · \
+               confirmations (last): their fresh seeds as dots and interval, the pilot's seeds as crosses, a bound dotted";
     write_forest(path, "The paper's claims: paired difference A − B per test", key, &rows)?;
     Ok(true)
 }
@@ -177,5 +211,52 @@ mod tests {
         assert!(svg.contains("paper&apos;s budget") || svg.contains("paper's budget") || svg.contains("paper&#39;s budget"), "{svg}");
         // No directory tested a claim: no figure.
         assert!(!write_claims_figure(&dir.path().join("none.svg"), &analysed[4..]).unwrap());
+    }
+
+    #[test]
+    fn a_confirmation_draws_its_fresh_seeds_as_dots_and_its_pilot_as_crosses_after_every_run() {
+        use crate::analysis::confirmation::{ConfirmationRow, SeedsTest};
+        let dir = tempfile::tempdir().unwrap();
+        let seeds = |d: &[f64], from: i64| SeedsTest {
+            difference: t_interval(d).into(),
+            p: Some(0.01),
+            seeds: (from..from + d.len() as i64).collect(),
+            per_seed: d.to_vec(),
+        };
+        let row = ConfirmationRow {
+            id: "c".into(),
+            claim: "A beats B".into(),
+            env: "pendulum".into(),
+            hypothesis: "a − b > 0".into(),
+            a: "a".into(),
+            b: "b".into(),
+            bound: Some(0.0),
+            margin: None,
+            metric: "return".into(),
+            window: "last-20%".into(),
+            alpha: 0.025,
+            source: "here".into(),
+            expected_seeds: 3,
+            not_registered: None,
+            fresh: seeds(&[1.0, 2.0, 3.0], 5),
+            pilot: seeds(&[2.0, 4.0], 0),
+            pooled: t_interval(&[1.0, 2.0, 3.0, 2.0, 4.0]).into(),
+            combined_p: Some(0.001),
+        };
+        let confirm = Verdicts { confirmations: vec![row], ..verdicts("experiments/confirm/c.toml", Vec::new()) };
+        assert_eq!(confirm.kind, ManifestKind::Confirmation);
+        let run = verdicts("experiments/paper/p.toml", vec![claim("pendulum", "A > B", Verdict::Supported, &[1.0, 2.0, 3.0, 4.0, 5.0], None)]);
+        let path = dir.path().join("claims.svg");
+        let lines = |analysed: &[(String, Verdicts)]| {
+            assert!(write_claims_figure(&path, analysed).unwrap());
+            std::fs::read_to_string(&path).unwrap()
+        };
+        let without = lines(&[("p".into(), run.clone())]);
+        let svg = lines(&[("c".into(), confirm), ("p".into(), run)]);
+        assert_eq!(svg.matches("<circle").count(), 5 + 3, "the run's seeds and the fresh ones as dots");
+        assert!(svg.matches("<line").count() >= without.matches("<line").count() + 2 * 2, "two strokes per pilot cross");
+        let (run_at, confirm_at) = (svg.find("A &gt; B").or(svg.find("A > B")).unwrap(), svg.find("return (last-20%)").unwrap_or_else(|| panic!("{svg}")));
+        assert!(run_at < confirm_at, "the run's row first, the confirmation's after");
+        assert!(svg.contains("confirmed"), "its verdict written out");
     }
 }

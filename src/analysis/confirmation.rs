@@ -32,6 +32,14 @@ pub struct ConfirmationRow {
     pub env: String,
     /// "mcts-cem − cem > 0", "… within ±12.6".
     pub hypothesis: String,
+    pub a: String,
+    pub b: String,
+    /// A one-sided hypothesis's bound.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bound: Option<f64>,
+    /// An equivalence's margin M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
     pub metric: String,
     pub window: String,
     pub alpha: f64,
@@ -114,6 +122,16 @@ pub fn confirmation_rows(
             claim: claim.text.clone(),
             env: claim.env.clone(),
             hypothesis: claim.hypothesis_words(),
+            a: claim.a.clone(),
+            b: claim.b.clone(),
+            bound: match claim.hypothesis {
+                Hypothesis::Greater { bound } | Hypothesis::Less { bound } => Some(bound),
+                Hypothesis::Equivalent { .. } => None,
+            },
+            margin: match claim.hypothesis {
+                Hypothesis::Equivalent { margin } => Some(margin),
+                _ => None,
+            },
             metric: serde_plain(claim.metric),
             window: serde_plain(claim.window),
             alpha: claim.alpha,
@@ -154,7 +172,17 @@ pub fn analyse(manifest_file: &str, results_dir: &std::path::Path, fresh: &super
     let records: Vec<_> = fresh.provenance.iter().map(|p| p.registration.as_ref()).collect();
     let why = if records.is_empty() { None } else { not_registered_before(&manifest_sha256(path), &records) };
     let rows = confirmation_rows(&manifest.claims, manifest.seeds.len(), &fresh.frame, &pilot.frame, why.as_deref())?;
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    let budget = format!("`{}` on fresh seeds; {}", base.name, super::index::ReadingOf::new(&manifest, &text).budget);
+    // The configuration: what the readings along its base chain set (`# THE READING`), then the
+    // budget of the run at the chain's root.
+    let mut set: Vec<String> = Vec::new();
+    for m in manifest.bases() {
+        for v in super::index::marked_values(&std::fs::read_to_string(&m.path).unwrap_or_default(), "THE READING") {
+            if !set.iter().any(|s| s.split(' ').next() == v.split(' ').next()) {
+                set.push(v);
+            }
+        }
+    }
+    let root = super::index::ReadingOf::new(&manifest, "").budget;
+    let budget = if set.is_empty() { format!("`{}`, {root}", base.name) } else { format!("`{}`: {}; {root}", base.name, set.join(", ")) };
     Ok((rows, budget))
 }

@@ -123,16 +123,31 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
     }
 }
 
-/// The headline's lines: each registered test's verdict on its fresh seeds, its configuration
-/// named.
-pub fn headline(out: &mut String, analysed: &[(String, Verdicts)]) {
-    let judged = family(analysed);
-    if judged.is_empty() {
+/// Whether `claim` (a headline line's relation, "mcts-cem > cem") compares the planners `row` does.
+fn compares(claim: &str, row: &ConfirmationRow) -> bool {
+    let tokens: Vec<&str> = claim.split_whitespace().collect();
+    tokens.contains(&row.a.as_str()) && tokens.contains(&row.b.as_str())
+}
+
+/// What the headline adds to the line of `claim` on `envs`: each confirmation of it, its verdict on
+/// its fresh seeds and its configuration named (the run's own verdict stays beside it).
+pub fn beside_claim(judged: &[Judged], claim: &str, envs: &[&str]) -> String {
+    judged
+        .iter()
+        .filter(|j| envs.contains(&j.row.env.as_str()) && compares(claim, j.row))
+        .map(|j| format!(" Confirmation on {} ({}; {} fresh seeds), `{}`: **{}**.", j.row.env, j.budget, j.row.expected_seeds, j.row.hypothesis, j.verdict()))
+        .collect()
+}
+
+/// The headline's lines for the confirmations no claim line of the headline carries
+/// (`claims`: those lines' relations and environments).
+pub fn headline(out: &mut String, judged: &[Judged], claims: &[(&str, Vec<&str>)]) {
+    let alone: Vec<&Judged> = judged.iter().filter(|j| !claims.iter().any(|(c, envs)| envs.contains(&j.row.env.as_str()) && compares(c, j.row))).collect();
+    if alone.is_empty() {
         return;
     }
-    writeln!(out, "\nConfirmations on fresh seeds (registered before their runs; Holm across all {}; `report/README.md`, Confirmation):", judged.len())
-        .unwrap();
-    for j in &judged {
+    writeln!(out, "\nConfirmations on fresh seeds (registered before their runs; Holm across all {}; Confirmation, below):", judged.len()).unwrap();
+    for j in alone {
         let r = j.row;
         writeln!(
             out,

@@ -1,6 +1,7 @@
 //! A forest plot: one row per paired comparison, each on its own axis (the rows' figures differ
 //! in scale), every seed's difference a dot, the mean a diamond with its 95% interval, 0 drawn,
-//! ±M dashed where the row has a margin, and two lines of words on each side. The claims figure
+//! ±M dashed where the row has a margin (a one-sided bound dotted), other seeds shown beside the
+//! row's own as crosses (a confirmation's pilot), and two lines of words on each side. The claims figure
 //! (`claims_figure`) and the ablations figure (`ablations_figure`) are both drawn by it.
 
 use anyhow::anyhow;
@@ -22,6 +23,11 @@ pub struct ForestRow {
     pub difference: Option<Difference>,
     pub per_seed: Vec<f64>,
     pub margin: Option<f64>,
+    /// A one-sided hypothesis's bound other than 0, drawn dotted.
+    pub bound: Option<f64>,
+    /// Seeds shown beside the row's own but not in its interval (a confirmation's pilot), drawn
+    /// as crosses.
+    pub other_seeds: Vec<f64>,
 }
 
 const WIDTH: u32 = 1000;
@@ -61,7 +67,8 @@ pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> 
         let Some(d) = row.difference else { continue };
         // This row's range: the dots, the interval, 0 and ±M.
         let margin = row.margin.filter(|m| m.is_finite());
-        let values = row.per_seed.iter().copied().chain([d.mean, 0.0]).chain(d.ci_low).chain(d.ci_high).chain(margin.into_iter().flat_map(|m| [m, -m]));
+        let values = row.per_seed.iter().chain(&row.other_seeds).copied().chain([d.mean, 0.0]).chain(d.ci_low).chain(d.ci_high).chain(row.bound);
+        let values = values.chain(margin.into_iter().flat_map(|m| [m, -m]));
         let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         // Every value equal (often all 0: success rates): a range around them, not a zero width.
         let pad = if hi > lo { (hi - lo) * 0.08 } else { 0.5 * hi.abs().max(1.0) };
@@ -90,6 +97,9 @@ pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> 
                 chart.draw_series(DashedLineSeries::new(vec![(x, -1.0), (x, 1.0)], 6, 4, BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
             }
         }
+        if let Some(b) = row.bound.filter(|b| b.is_finite()) {
+            chart.draw_series(DashedLineSeries::new(vec![(b, -1.0), (b, 1.0)], 2, 3, BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;
+        }
         if let (Some(low), Some(high)) = (d.ci_low, d.ci_high) {
             chart.draw_series(std::iter::once(PathElement::new(vec![(low, 0.0), (high, 0.0)], col.stroke_width(3)))).map_err(|e| plot_err(&e))?;
             for x in [low, high] {
@@ -100,6 +110,9 @@ pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> 
         let n = row.per_seed.len().max(1) as f64;
         let dots = row.per_seed.iter().enumerate().map(|(i, &x)| Circle::new((x, 0.55 - 1.1 * (i as f64 + 0.5) / n), 4, col.mix(0.75).stroke_width(2)));
         chart.draw_series(dots).map_err(|e| plot_err(&e))?;
+        let m = row.other_seeds.len().max(1) as f64;
+        let crosses = row.other_seeds.iter().enumerate().map(|(i, &x)| Cross::new((x, 0.55 - 1.1 * (i as f64 + 0.5) / m), 4, grey.stroke_width(1)));
+        chart.draw_series(crosses).map_err(|e| plot_err(&e))?;
         let diamond = EmptyElement::at((d.mean, 0.0)) + Polygon::new(vec![(0, -8), (8, 0), (0, 8), (-8, 0)], col.filled());
         chart.draw_series(std::iter::once(diamond)).map_err(|e| plot_err(&e))?;
     }

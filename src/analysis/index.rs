@@ -232,7 +232,7 @@ fn reduced_values(text: &str) -> String {
 }
 
 /// "key value" of every setting whose comment starts with `marker`, each once, in order.
-fn marked_values(text: &str, marker: &str) -> Vec<String> {
+pub(super) fn marked_values(text: &str, marker: &str) -> Vec<String> {
     let mut values: Vec<String> = Vec::new();
     for line in text.lines() {
         let Some((setting, comment)) = line.split_once('#') else { continue };
@@ -263,7 +263,7 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
     out.push_str("\n## What the replication found\n\n");
     if rows.is_empty() {
         writeln!(out, "No claim tested yet: none of the paper's {planned} claim tests has results here.").unwrap();
-        super::confirmation_section::headline(out, analysed);
+        super::confirmation_section::headline(out, &super::confirmation_section::family(analysed), &[]);
         return;
     }
     // A test of a run under way has no verdict yet: counted apart, never as its verdict so far.
@@ -303,8 +303,11 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
             claims.push(&t.claim);
         }
     }
+    let confirmations = super::confirmation_section::family(analysed);
+    let mut lines: Vec<(&str, Vec<&str>)> = Vec::new();
     for claim in claims {
         let on: Vec<&(&Verdicts, &TestedClaim)> = rows.iter().filter(|(_, t)| t.claim == claim).collect();
+        let envs: Vec<&str> = on.iter().map(|(_, t)| t.env.as_str()).collect();
         let mut verdicts: Vec<&str> = on.iter().map(|(v, t)| v.verdict_words(t)).collect();
         verdicts.dedup();
         let place = |(v, t): &&(&Verdicts, &TestedClaim)| {
@@ -330,9 +333,11 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
             }
             parts.join(", ")
         };
-        writeln!(out, "- `{claim}`: {said}.").unwrap();
+        let confirmed = super::confirmation_section::beside_claim(&confirmations, claim, &envs);
+        writeln!(out, "- `{claim}`: {said}.{confirmed}").unwrap();
+        lines.push((claim, envs));
     }
-    super::confirmation_section::headline(out, analysed);
+    super::confirmation_section::headline(out, &confirmations, &lines);
     readings_headline(out, analysed, no_report);
 }
 
