@@ -1,10 +1,17 @@
 //! The confirmation tests against scipy and statsmodels (`tests/fixtures/stats/make_fixture.py`):
 //! the one-sided paired t (`scipy.stats.ttest_rel` with `alternative`), TOST (statsmodels'
 //! `ttost_paired`), Holm (statsmodels' `multipletests`) and Stouffer (`scipy.stats.combine_pvalues`
-//! with weights), every number within 1e-9.
+//! with weights), the exact sign-flip permutation test (`scipy.stats.permutation_test`), power,
+//! seeds needed and the minimum detectable effect (statsmodels' `TTestPower`, scipy's `nct`) and
+//! Clopper–Pearson (statsmodels' `proportion_confint(method="beta")`), every number within 1e-9
+//! where the oracle is exact; seeds needed as whole numbers; the minimum detectable effect within
+//! 1e-9 of the root of scipy's exact power (statsmodels' `solve_power`, which stops near 1e-7,
+//! within 1e-6).
 
 use crate::common::close;
-use mcts_cem::analysis::stats::{holm, one_sided_t, stouffer, stouffer_weights, tost, Side};
+use mcts_cem::analysis::stats::{
+    clopper_pearson, holm, minimum_detectable, nct_cdf, one_sided_t, power, seeds_needed, sign_flip_p, stouffer, stouffer_weights, tost, Side,
+};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -42,11 +49,58 @@ struct StoufferCase {
 }
 
 #[derive(Deserialize)]
+struct PermutationCase {
+    d: Vec<f64>,
+    bound: f64,
+    side: String,
+    p: f64,
+}
+
+#[derive(Deserialize)]
+struct PowerCase {
+    d: f64,
+    n: usize,
+    alpha: f64,
+    power: f64,
+    nobs: f64,
+    mde: f64,
+    mde_statsmodels: f64,
+}
+
+#[derive(Deserialize)]
+struct NctCase {
+    t: f64,
+    df: f64,
+    delta: f64,
+    cdf: f64,
+}
+
+#[derive(Deserialize)]
+struct ProportionCase {
+    k: u64,
+    n: u64,
+    low: f64,
+    high: f64,
+}
+
+#[derive(Deserialize)]
 struct Fixture {
     t: Vec<TCase>,
     tost: Vec<TostCase>,
     holm: Vec<HolmCase>,
     stouffer: Vec<StoufferCase>,
+    permutation: Vec<PermutationCase>,
+    power: Vec<PowerCase>,
+    nct: Vec<NctCase>,
+    proportion: Vec<ProportionCase>,
+}
+
+fn side(name: &str) -> Side {
+    if name == "greater" {
+        Side::Greater
+    } else {
+        Side::Less
+    }
 }
 
 fn fixture() -> Fixture {
@@ -63,8 +117,7 @@ fn one_sided_paired_t_matches_scipy_ttest_rel() {
     let f = fixture();
     assert!(f.t.len() >= 40);
     for (i, c) in f.t.iter().enumerate() {
-        let side = if c.side == "greater" { Side::Greater } else { Side::Less };
-        let ours = one_sided_t(&differences(&c.a, &c.b), c.bound, side);
+        let ours = one_sided_t(&differences(&c.a, &c.b), c.bound, side(&c.side));
         let what = format!("case {i} (n = {}, bound {}, {})", c.a.len(), c.bound, c.side);
         close(&[ours.t], &[c.t], &format!("{what}: t"));
         // p is a probability: absolute error.
@@ -95,5 +148,39 @@ fn stouffer_matches_scipy_combine_pvalues() {
     for (i, c) in fixture().stouffer.iter().enumerate() {
         let (z, p) = stouffer(&c.p, &stouffer_weights(&c.n));
         close(&[z, p], &[c.statistic, c.p_combined], &format!("Stouffer case {i}"));
+    }
+}
+
+#[test]
+fn the_sign_flip_test_matches_scipy_permutation_test_exactly() {
+    let f = fixture();
+    assert!(f.permutation.len() >= 30);
+    for (i, c) in f.permutation.iter().enumerate() {
+        let ours = sign_flip_p(&c.d, c.bound, side(&c.side), "oracle").unwrap();
+        close(&[ours], &[c.p], &format!("permutation case {i} (n = {}, bound {}, {})", c.d.len(), c.bound, c.side));
+    }
+}
+
+#[test]
+fn power_seeds_needed_and_the_minimum_detectable_effect_match_statsmodels() {
+    let f = fixture();
+    for c in &f.nct {
+        close(&[nct_cdf(c.t, c.df, c.delta)], &[c.cdf], &format!("nct.cdf({}, {}, {})", c.t, c.df, c.delta));
+    }
+    for c in &f.power {
+        let what = format!("d = {}, n = {}, α = {}", c.d, c.n, c.alpha);
+        close(&[power(c.d, c.n, c.alpha)], &[c.power], &format!("{what}: power"));
+        assert_eq!(seeds_needed(c.d, c.alpha, 0.8), Some((c.nobs.ceil() as usize).max(2)), "{what}: seeds needed (statsmodels' nobs {})", c.nobs);
+        let mde = minimum_detectable(c.n, c.alpha, 0.8);
+        close(&[mde], &[c.mde], &format!("{what}: minimum detectable effect (scipy's exact root)"));
+        assert!((mde - c.mde_statsmodels).abs() < 1e-6, "{what}: ours {mde}, statsmodels' solve_power {}", c.mde_statsmodels);
+    }
+}
+
+#[test]
+fn clopper_pearson_matches_statsmodels_proportion_confint_beta() {
+    for c in &fixture().proportion {
+        let (low, high) = clopper_pearson(c.k, c.n, 0.05);
+        close(&[low, high], &[c.low, c.high], &format!("{} of {}", c.k, c.n));
     }
 }

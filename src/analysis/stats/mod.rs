@@ -1,13 +1,19 @@
 //! The statistics of the report: a mean with its 95% Student-t interval over seeds (ddof = 1),
 //! paired differences per seed, and a stratified percentile bootstrap for seeds pooled across
 //! environments (as rliable does); the one-sided tests and TOST (`one_sided`), Holm's adjustment
-//! and Stouffer's combination (`multiplicity`) that confirmations are judged by.
+//! and Stouffer's combination (`multiplicity`) that confirmations are judged by; the sign-flip
+//! permutation test and the Clopper–Pearson interval (`exact`); power, seeds needed and the
+//! minimum detectable effect in the noncentral t model (`power`).
 
+mod exact;
 mod multiplicity;
 mod one_sided;
+mod power;
 
+pub use exact::{clopper_pearson, sign_flip_p, EXACT_UP_TO, SAMPLED_PATTERNS};
 pub use multiplicity::{holm, stouffer, stouffer_weights};
 pub use one_sided::{one_sided_t, tost, OneSided, Side, Tost};
+pub use power::{minimum_detectable, nct_cdf, power, seeds_needed};
 
 use rand::RngExt;
 use statrs::distribution::{ContinuousCDF, StudentsT};
