@@ -220,6 +220,7 @@ mod tests {
         let seeds = |d: &[f64], from: i64| SeedsTest {
             difference: t_interval(d).into(),
             p: Some(0.01),
+            p_exact: Some(0.03),
             seeds: (from..from + d.len() as i64).collect(),
             per_seed: d.to_vec(),
         };

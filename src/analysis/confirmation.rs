@@ -9,7 +9,7 @@ use polars::prelude::DataFrame;
 use serde::{Deserialize, Serialize};
 
 use super::metrics::window_of;
-use super::stats::{one_sided_t, stouffer, stouffer_weights, t_interval, tost, Difference, Side};
+use super::stats::{one_sided_t, sign_flip_p, stouffer, stouffer_weights, t_interval, tost, Difference, Side};
 use crate::experiment::claim_spec::{ClaimSpec, Hypothesis, Metric};
 
 /// One set of seeds' paired differences A − B and the registered test on them.
@@ -20,6 +20,8 @@ pub struct SeedsTest {
     /// The one-sided p of the registered hypothesis (an equivalence: the larger of its two
     /// tests'); absent below two seeds.
     pub p: Option<f64>,
+    /// The same hypothesis's p in the exact paired sign-flip permutation test (no t model).
+    pub p_exact: Option<f64>,
     pub seeds: Vec<i64>,
     pub per_seed: Vec<f64>,
 }
@@ -87,7 +89,8 @@ fn seeds_test(claim: &ClaimSpec, frame: &DataFrame) -> anyhow::Result<SeedsTest>
         }
     }
     let p = test_p(claim.hypothesis, &per_seed);
-    Ok(SeedsTest { difference: t_interval(&per_seed).into(), p, seeds, per_seed })
+    let p_exact = exact_p(claim.hypothesis, &per_seed, &claim.id);
+    Ok(SeedsTest { difference: t_interval(&per_seed).into(), p, p_exact, seeds, per_seed })
 }
 
 /// The one-sided p of `hypothesis` on `differences` (TOST's larger p for an equivalence).
@@ -98,6 +101,32 @@ pub fn test_p(hypothesis: Hypothesis, differences: &[f64]) -> Option<f64> {
         Hypothesis::Equivalent { margin } => tost(differences, margin).p,
     };
     p.is_finite().then_some(p)
+}
+
+/// The sign-flip permutation p of `hypothesis` on `differences` (an equivalence: the larger of
+/// its two one-sided tests').
+pub fn exact_p(hypothesis: Hypothesis, differences: &[f64], key: &str) -> Option<f64> {
+    match hypothesis {
+        Hypothesis::Greater { bound } => sign_flip_p(differences, bound, Side::Greater, key),
+        Hypothesis::Less { bound } => sign_flip_p(differences, bound, Side::Less, key),
+        Hypothesis::Equivalent { margin } => {
+            Some(sign_flip_p(differences, -margin, Side::Greater, key)?.max(sign_flip_p(differences, margin, Side::Less, key)?))
+        }
+    }
+}
+
+/// The power the test had with `n` seeds at level `level` against the pilot's estimate (its mean
+/// difference in the tested direction, in its standard deviations): descriptive, the pilot being
+/// what chose the test. `None` for an equivalence, or a pilot with no spread.
+pub fn power_at_pilot(row: &ConfirmationRow, n: usize, level: f64) -> Option<f64> {
+    let d = &row.pilot.per_seed;
+    let (mean, sd) = (d.iter().sum::<f64>() / d.len() as f64, super::stats::t_interval(d).std);
+    let toward = match (row.bound, row.hypothesis.contains(" > "), row.hypothesis.contains(" < ")) {
+        (Some(b), true, _) => mean - b,
+        (Some(b), _, true) => b - mean,
+        _ => return None,
+    };
+    (sd.is_finite() && sd > 0.0 && n >= 2).then(|| super::stats::power(toward / sd, n, level))
 }
 
 /// The rows of a confirmation's `claims`: `fresh`, its own trials; `pilot`, its base's (paired as

@@ -5,7 +5,7 @@
 
 use std::fmt::Write;
 
-use super::confirmation::{ConfirmationRow, SeedsTest};
+use super::confirmation::{power_at_pilot, ConfirmationRow, SeedsTest};
 use super::index::{ManifestKind, Verdicts};
 use super::stats::holm;
 
@@ -17,6 +17,8 @@ pub struct Judged<'a> {
     pub budget: &'a str,
     pub row: &'a ConfirmationRow,
     pub holm_p: Option<f64>,
+    /// The level Holm's step-down judged it at (α over the tests not yet rejected before it).
+    pub level: f64,
     /// Whether every test of the family has all its fresh seeds in: until then a verdict is
     /// interim (Holm's adjustment depends on the others' p).
     pub family_complete: bool,
@@ -33,9 +35,21 @@ pub fn family(analysed: &[(String, Verdicts)]) -> Vec<Judged<'_>> {
     let p: Vec<f64> = rows.iter().map(|(_, _, r)| if r.not_registered.is_some() { f64::NAN } else { r.fresh.p.unwrap_or(f64::NAN) }).collect();
     let adjusted = holm(&p);
     let family_complete = rows.iter().all(|(_, _, r)| r.complete());
+    // Holm's step i (from 0, by ascending p) judges at α / (m − i).
+    let m = p.iter().filter(|p| p.is_finite()).count();
+    let rank = |i: usize| p.iter().filter(|q| q.is_finite() && **q < p[i]).count();
     rows.into_iter()
         .zip(adjusted)
-        .map(|((dir, v, row), a)| Judged { dir, manifest_file: &v.manifest_file, budget: &v.budget, row, holm_p: a.is_finite().then_some(a), family_complete })
+        .enumerate()
+        .map(|(i, ((dir, v, row), a))| Judged {
+            dir,
+            manifest_file: &v.manifest_file,
+            budget: &v.budget,
+            row,
+            holm_p: a.is_finite().then_some(a),
+            level: row.alpha / m.saturating_sub(rank(i)).max(1) as f64,
+            family_complete,
+        })
         .collect()
 }
 
@@ -69,7 +83,7 @@ fn p_words(p: Option<f64>) -> String {
 }
 
 fn test_words(t: &SeedsTest) -> String {
-    format!("{}, p = {}", t.difference.words(2, true), p_words(t.p))
+    format!("{}, p = {} (exact sign-flip p = {})", t.difference.words(2, true), p_words(t.p), p_words(t.p_exact))
 }
 
 /// The section, after the claims table: nothing when no confirmation has been analysed.
@@ -91,13 +105,13 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
         if judged.len() == 1 { "" } else { "s" }
     )
     .unwrap();
-    out.push_str("| test | hypothesis (H₁) | configuration | fresh seeds: A − B, one-sided p | Holm-adjusted p | verdict | pilot (descriptive) | all seeds pooled (descriptive) | Stouffer p (descriptive) |\n");
-    out.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    out.push_str("| test | hypothesis (H₁) | configuration | fresh seeds: A − B, one-sided p | Holm-adjusted p | verdict | power at the pilot's estimate, at the level Holm judged it (descriptive) | pilot (descriptive) | all seeds pooled (descriptive) | Stouffer p (descriptive) |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
     for j in &judged {
         let r = j.row;
         writeln!(
             out,
-            "| `{}` ([{}]({}/summary.md)) | {}, {} over the {} window, α = {} | {} ([{}]({})) | {} | {} | **{}** | {} | {} | {} |",
+            "| `{}` ([{}]({}/summary.md)) | {}, {} over the {} window, α = {} | {} ([{}]({})) | {} | {} | **{}** | {} | {} | {} | {} |",
             r.id,
             j.dir,
             j.dir,
@@ -111,6 +125,7 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
             test_words(&r.fresh),
             p_words(j.holm_p),
             j.verdict(),
+            power_at_pilot(r, r.expected_seeds, j.level).map_or("–".to_string(), |p| format!("{p:.2} at α = {:.5}", j.level)),
             test_words(&r.pilot),
             r.pooled.words(2, true),
             p_words(r.combined_p)
