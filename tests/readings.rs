@@ -197,3 +197,23 @@ fn a_reading_is_analysed_with_its_bases_trials_and_shown_beside_the_run() {
     let claims = front.split("## Readings").next().unwrap();
     assert!(!claims.contains("[r/pendulum.svg]"), "the claims table stays the run's own");
 }
+
+#[test]
+fn a_reading_that_sweeps_a_shared_setting_is_refused_unless_it_runs_every_planner() {
+    // A sweep of an environment or model key gives each variant settings no base trial ran.
+    for key in ["env.action_repeat", "model.epochs"] {
+        let sweep = format!("\n[[sweeps]]\nkey = \"{key}\"\nvalues = [1, 2]\n");
+        let (_dir, path) = layout(&format!("{SIMS}{sweep}"));
+        let err = Manifest::load(&path).expect_err("paired with base trials of another setting");
+        assert!(err.message.contains(&format!("sweeps `{key}`")) && err.message.contains("missing: \"cem\""), "{}", err.message);
+        assert!(err.message.contains("r.toml:"), "names the file and line: {}", err.message);
+        // Running every planner itself, it is paired with nothing of the base's: accepted.
+        let all = format!("{SIMS}\n[[planners]]\nlabel = \"cem\"\n{sweep}");
+        let (_dir, path) = layout(&all);
+        let reading = Manifest::load(&path).unwrap_or_else(|e| panic!("{key}: {e}"));
+        assert_eq!(reading.trials().unwrap().len(), 2 * 2 * 2, "{key}: two planners × two values × two seeds");
+    }
+    // A planner key changes only the swept planner: still paired with the base's CEM.
+    let (_dir, path) = layout(&format!("{SIMS}\n[[sweeps]]\nkey = \"planner.tree.simulations\"\nvalues = [4, 8]\n"));
+    assert!(Manifest::load(&path).is_ok());
+}

@@ -305,8 +305,9 @@ impl Manifest {
         std::iter::successors(self.base.as_deref(), |m| m.base.as_deref())
     }
 
-    /// A reading that changes what every planner shares (environment, model, seeds, episodes)
-    /// cannot be paired with its base's trials: it must run every planner of the base itself.
+    /// A reading that changes what every planner shares (environment, model, seeds, episodes, or
+    /// sweeps an environment or model key) cannot be paired with its base's trials: it must run
+    /// every planner of the base itself.
     fn check_pairing(&self, ctx: &Ctx, raw: &RawManifest) -> Result<(), InputError> {
         let (Some(base), Some(key)) = (&self.base, &raw.base) else { return Ok(()) };
         let shared = |m: &Manifest| -> Vec<String> {
@@ -316,7 +317,22 @@ impl Manifest {
         };
         let listed: BTreeSet<&str> = self.planners.iter().map(|p| p.label.as_str()).collect();
         let missing: Vec<String> = base.paired_labels().into_iter().filter(|l| !listed.contains(l.as_str())).collect();
-        if shared(self) == shared(base) || missing.is_empty() {
+        if missing.is_empty() {
+            return Ok(());
+        }
+        // A sweep of an environment or model key gives the reading's variants settings no base
+        // trial ran: none of them can be paired with the base's planners.
+        if let Some(sweep) = self.sweeps.iter().find(|s| s.target().0 != SweepTarget::Planner) {
+            let names: Vec<&str> = missing.iter().map(String::as_str).collect();
+            let why = format!(
+                "sweeps `{}`, a setting every planner shares, so its variants cannot be paired with the base's trials \
+                 (which ran one value): list every planner of the base (missing: {}), or sweep a `planner.` key",
+                sweep.key,
+                quoted_list(&names)
+            );
+            return Err(ctx.error_at_line(sweep.line, "[[sweeps]]", SettingError::new("key", why)));
+        }
+        if shared(self) == shared(base) {
             return Ok(());
         }
         let names: Vec<&str> = missing.iter().map(String::as_str).collect();
