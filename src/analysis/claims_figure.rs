@@ -66,7 +66,7 @@ fn confirmation_rows(analysed: &[(String, Verdicts)]) -> Vec<ForestRow> {
         .map(|j| {
             let r = j.row;
             let verdict = j.verdict();
-            let colour = match verdict.as_str() {
+            let colour = match verdict.split([':', '(']).next().unwrap_or_default().trim() {
                 "confirmed" => colour(Verdict::Supported),
                 "not confirmed" => colour(Verdict::NotResolved),
                 _ => colour(Verdict::NotRun),
@@ -74,7 +74,7 @@ fn confirmation_rows(analysed: &[(String, Verdicts)]) -> Vec<ForestRow> {
             ForestRow {
                 top: format!("{} · {} ({}) · confirmation", r.env, r.metric, r.window),
                 label: r.hypothesis.clone(),
-                right: verdict.split(" (").next().unwrap_or_default().to_string(),
+                right: verdict.split([':', '(']).next().unwrap_or_default().trim().to_string(),
                 right_sub: format!("{} fresh seeds (dots) · pilot {} (crosses)", r.fresh.seeds.len(), r.pilot.seeds.len()),
                 colour,
                 difference: Some(r.fresh.difference),
@@ -244,7 +244,9 @@ mod tests {
             pooled: t_interval(&[1.0, 2.0, 3.0, 2.0, 4.0]).into(),
             combined_p: Some(0.001),
         };
-        let confirm = Verdicts { confirmations: vec![row], ..verdicts("experiments/confirm/c.toml", Vec::new()) };
+        // In a folder of its own: the family is its one test (the repository's experiments/confirm/ registers others).
+        let file = dir.path().join("confirm/c.toml").display().to_string();
+        let confirm = Verdicts { confirmations: vec![row], ..verdicts(&file, Vec::new()) };
         assert_eq!(confirm.kind, ManifestKind::Confirmation);
         let run = verdicts("experiments/paper/p.toml", vec![claim("pendulum", "A > B", Verdict::Supported, &[1.0, 2.0, 3.0, 4.0, 5.0], None)]);
         let path = dir.path().join("claims.svg");

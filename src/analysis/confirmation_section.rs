@@ -17,26 +17,66 @@ pub struct Judged<'a> {
     pub budget: &'a str,
     pub row: &'a ConfirmationRow,
     pub holm_p: Option<f64>,
-    /// The level Holm's step-down judged it at (α over the tests not yet rejected before it).
+    /// The level Holm's step-down judges it at, α / (m − i) at step i of the tests in so far
+    /// (those not in taken to come after it).
     pub level: f64,
-    /// Whether every test of the family has all its fresh seeds in: until then a verdict is
-    /// interim (Holm's adjustment depends on the others' p).
+    /// m·p, capped at 1: what Holm's adjusted p can be at most whatever the family's other tests
+    /// give (Holm never adjusts a p by more than m), so a test whose m·p ≤ α is confirmed before
+    /// the family is complete.
+    pub bonferroni_p: Option<f64>,
+    /// The tests registered for the family (Holm's m).
+    pub family_size: usize,
+    /// Whether every registered test has all its fresh seeds in: until then Holm's adjusted p is
+    /// not final (it depends on the others' p).
     pub family_complete: bool,
 }
 
+/// The tests registered for the family: every `[[claims]]` entry with `registered = "before"`
+/// of the confirmation manifests (`kind = "confirmation"`) in the folders the analysed ones
+/// came from, as (manifest name, claim id), read tolerantly. The family is what was registered,
+/// not what has run: a confirmation not yet started still counts in Holm's m.
+pub fn registered(analysed: &[(String, Verdicts)]) -> Vec<(String, String)> {
+    let mut folders: Vec<&std::path::Path> =
+        analysed.iter().filter(|(_, v)| v.kind == ManifestKind::Confirmation).filter_map(|(_, v)| std::path::Path::new(&v.manifest_file).parent()).collect();
+    folders.sort();
+    folders.dedup();
+    let mut out = Vec::new();
+    for folder in folders {
+        let mut files: Vec<std::path::PathBuf> =
+            std::fs::read_dir(folder).into_iter().flatten().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+        files.sort();
+        for file in files {
+            let Some(table) = std::fs::read_to_string(&file).ok().and_then(|t| t.parse::<toml::Table>().ok()) else { continue };
+            if table.get("kind").and_then(|k| k.as_str()) != Some("confirmation") {
+                continue;
+            }
+            let name = table.get("name").and_then(|n| n.as_str()).unwrap_or_default().to_string();
+            for claim in table.get("claims").and_then(|c| c.as_array()).into_iter().flatten() {
+                if claim.get("registered").and_then(|r| r.as_str()) == Some("before") {
+                    out.push((name.clone(), claim.get("id").and_then(|i| i.as_str()).unwrap_or_default().to_string()));
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Every registered test of the analysed confirmations, the family's Holm adjustment applied to
-/// their fresh p-values (a test that could not be computed, or is not registered, is left out).
+/// their fresh p-values (a test that could not be computed, or is not registered, is left out),
+/// the family's size m at least the tests registered (`registered`).
 pub fn family(analysed: &[(String, Verdicts)]) -> Vec<Judged<'_>> {
     let rows: Vec<(&str, &Verdicts, &ConfirmationRow)> = analysed
         .iter()
         .filter(|(_, v)| v.kind == ManifestKind::Confirmation)
         .flat_map(|(name, v)| v.confirmations.iter().map(move |r| (name.as_str(), v, r)))
         .collect();
+    let size = registered(analysed).len().max(rows.len());
     let p: Vec<f64> = rows.iter().map(|(_, _, r)| if r.not_registered.is_some() { f64::NAN } else { r.fresh.p.unwrap_or(f64::NAN) }).collect();
     let adjusted = holm(&p);
-    let family_complete = rows.iter().all(|(_, _, r)| r.complete());
-    // Holm's step i (from 0, by ascending p) judges at α / (m − i).
-    let m = p.iter().filter(|p| p.is_finite()).count();
+    let family_complete = size == rows.len() && rows.iter().all(|(_, _, r)| r.complete());
+    // Holm's step i (from 0, by ascending p) judges at α / (m − i); the tests not in yet are
+    // taken to come after these (as the pilots planned: Pendulum's first).
+    let m = size;
     let rank = |i: usize| p.iter().filter(|q| q.is_finite() && **q < p[i]).count();
     rows.into_iter()
         .zip(adjusted)
@@ -48,6 +88,8 @@ pub fn family(analysed: &[(String, Verdicts)]) -> Vec<Judged<'_>> {
             row,
             holm_p: a.is_finite().then_some(a),
             level: row.alpha / m.saturating_sub(rank(i)).max(1) as f64,
+            bonferroni_p: row.fresh.p.filter(|_| row.not_registered.is_none()).map(|p| (p * size as f64).min(1.0)),
+            family_size: size,
             family_complete,
         })
         .collect()
@@ -65,11 +107,16 @@ impl Judged<'_> {
             return format!("{} of {} seeds so far: no verdict yet", r.fresh.seeds.len(), r.expected_seeds);
         }
         let Some(p) = self.holm_p else { return "not testable (fewer than two seeds, or no spread)".into() };
-        let word = if p <= r.alpha { "confirmed" } else { "not confirmed" };
         if self.family_complete {
-            word.to_string()
-        } else {
-            format!("{word} so far (interim: the family's other tests are not all in, and Holm's adjustment depends on them)")
+            return if p <= r.alpha { "confirmed" } else { "not confirmed" }.into();
+        }
+        match self.bonferroni_p {
+            Some(b) if b <= r.alpha => {
+                format!("confirmed (m·p = {} ≤ α with m = {}: whatever the family's other tests give)", p_words(Some(b)), self.family_size)
+            }
+            _ => {
+                format!("no verdict yet: the family's other tests are not all in, and Holm's adjustment depends on them (m·p = {})", p_words(self.bonferroni_p))
+            }
         }
     }
 }
@@ -97,12 +144,13 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
         out,
         "Tests registered in a confirmation manifest (`experiments/confirm/`, `[[claims]]`) before its first trial, each \
          judged on **fresh seeds alone** — the committed seeds of its base are the *pilot*, which chose the test and its \
-         size — by a one-sided paired t test at the stated α (an equivalence: two one-sided tests), the {} test{} below one \
-         family under Holm's step-down adjustment. The pilot, all seeds pooled and the Stouffer combination of the pilot's \
+         size — by a one-sided paired t test at the stated α (an equivalence: two one-sided tests), the {} test{} registered \
+         in `experiments/confirm/` one family under Holm's step-down adjustment (until every one is in, a test is confirmed \
+         only where m·p ≤ α, which no other test's result can undo). The pilot, all seeds pooled and the Stouffer combination of the pilot's \
          and the fresh one-sided p (weights √(nᵢ/N)) are **descriptive**: the weights were chosen after the pilot. \
          Differences are A − B, mean [95% t interval] (n).\n",
-        judged.len(),
-        if judged.len() == 1 { "" } else { "s" }
+        judged[0].family_size,
+        if judged[0].family_size == 1 { "" } else { "s" }
     )
     .unwrap();
     out.push_str("| test | hypothesis (H₁) | configuration | fresh seeds: A − B, one-sided p | Holm-adjusted p | verdict | power at the pilot's estimate, at the level Holm judged it (descriptive) | pilot (descriptive) | all seeds pooled (descriptive) | Stouffer p (descriptive) |\n");
@@ -123,7 +171,11 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
             j.manifest_file,
             std::path::Path::new("..").join(j.manifest_file).display(),
             test_words(&r.fresh),
-            p_words(j.holm_p),
+            if j.family_complete {
+                p_words(j.holm_p)
+            } else {
+                format!("≤ {} (m·p, m = {}: the family is not all in)", p_words(j.bonferroni_p), j.family_size)
+            },
             j.verdict(),
             power_at_pilot(r, r.expected_seeds, j.level).map_or("–".to_string(), |p| format!("{p:.2} at α = {:.5}", j.level)),
             test_words(&r.pilot),
@@ -131,6 +183,11 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
             p_words(r.combined_p)
         )
         .unwrap();
+    }
+    for (name, id) in registered(analysed) {
+        if !judged.iter().any(|j| j.dir == name && j.row.id == id) {
+            writeln!(out, "| `{id}` ({name}) | – | – | not started: none of its fresh seeds has finished | – | **no verdict yet** | – | – | – | – |").unwrap();
+        }
     }
     out.push('\n');
     for j in &judged {
