@@ -112,3 +112,20 @@ fn the_readme_opens_with_the_generated_headline_of_the_report() {
     let first_screen: String = readme.lines().take(40).collect::<Vec<_>>().join("\n");
     assert!(first_screen.contains(generated.lines().next().unwrap()), "the headline is on the README's first screen");
 }
+
+#[test]
+fn the_readme_is_short_and_its_first_ablation_is_a_manifest_that_loads() {
+    let repo = crate::common::repo();
+    let readme = std::fs::read_to_string(repo.join("README.md")).unwrap();
+    assert!(readme.lines().count() <= 120, "README.md has {} lines; the rest belongs in docs/usage.md", readme.lines().count());
+    assert!(readme.contains("make smoke") && readme.contains("make test"), "the two commands");
+    let usage = std::fs::read_to_string(repo.join("docs/usage.md")).unwrap();
+    for section in ["## Environments", "## Running experiments", "## Benchmarks", "## Layout"] {
+        assert!(usage.contains(section), "docs/usage.md: {section}");
+    }
+    // The "first ablation" manifest, as printed, loads where the README says to save it.
+    let block = readme.split("```toml\n").nth(1).and_then(|rest| rest.split("\n```").next()).expect("a toml block");
+    let path = repo.join("experiments/ablations/my_lambda.toml");
+    let manifest = mcts_cem::experiment::Manifest::parse(&path, block).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(manifest.trials().unwrap().len(), 10, "two λ values × five seeds, as the README says");
+}
