@@ -12,8 +12,10 @@
 //!   when it lies wholly outside it, not resolved otherwise (an interval that merely contains 0).
 //!
 //! With one seed there is no interval, and no verdict ("not testable"). When every paired
-//! difference is equal (success rates over few seeds) the t interval has zero width; an exact
-//! sign test decides the sign instead, p = 2^(1 − n), significant only from 6 seeds.
+//! difference is equal (success rates over few seeds; equal to within float rounding, as
+//! 1.0 − 0.8 and 0.4 − 0.2 are) the t interval has no width worth reading; an exact sign test
+//! decides the sign instead, at the rule's level of 0.025 a side: p = 2^(−n) a side, significant
+//! only from 6 seeds.
 
 use serde::{Deserialize, Serialize};
 
@@ -199,16 +201,29 @@ impl Windows {
     }
 }
 
+/// Whether every paired difference behind `i` is the same number: a spread of float rounding
+/// alone (the same rational computed from different success-rate pairs, 1.0 − 0.8 and 0.4 − 0.2,
+/// leaves a standard deviation near 1e-17, never exactly 0).
+fn all_equal(i: &Interval) -> bool {
+    i.std <= 1e-12 * i.mean.abs().max(1.0)
+}
+
+/// The exact one-sided sign test's p when all `n` differences lie on one side: 2^(−n); the rule's
+/// level is 0.025 a side (a 95% interval's), so it decides from 6 seeds.
+fn sign_test_p(n: usize) -> f64 {
+    0.5f64.powi(n as i32)
+}
+
 /// The verdict of one relation on an interval; `margin` is M for [`Relation::Within`].
 fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, String) {
     if i.low.is_nan() {
         return (Verdict::NotTestable, "one paired seed gives no interval".into());
     }
-    // Every paired difference equal (a discrete figure, few seeds): the t interval has zero
-    // width and says nothing; the exact two-sided sign test stands in, p = 2^(1 − n) for n
-    // differences of one sign, significant from n = 6.
-    let degenerate = i.std == 0.0 && i.mean != 0.0;
-    let sign = if degenerate { (0.5f64.powi(i.n as i32 - 1) < 0.05).then_some(i.mean > 0.0) } else { i.sign() };
+    // Every paired difference equal (a discrete figure, few seeds): the t interval has no width
+    // worth reading; the exact sign test stands in, one-sided p = 2^(−n) for n differences of one
+    // sign, significant at 0.025 a side from n = 6.
+    let degenerate = all_equal(i) && i.mean.abs() > 1e-12;
+    let sign = if degenerate { (sign_test_p(i.n) <= 0.025).then_some(i.mean > 0.0) } else { i.sign() };
     let (v, why) = match (relation, sign) {
         (Relation::Better, Some(true)) | (Relation::Lower, Some(false)) => (Verdict::Supported, "the interval excludes 0 on the claimed side"),
         (Relation::Better, Some(false)) | (Relation::Lower, Some(true)) => (Verdict::Contradicted, "the interval excludes 0 on the other side"),
@@ -222,9 +237,9 @@ fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, Str
     };
     let mut why = why.to_string();
     if degenerate {
-        let p = 0.5f64.powi(i.n as i32 - 1);
-        why.push_str(&format!(" (all {} paired differences equal {:.2}, a zero-width t interval; sign test p = {p:.3})", i.n, i.mean));
-    } else if i.std == 0.0 {
+        let p = sign_test_p(i.n);
+        why.push_str(&format!(" (all {} paired differences equal {:.2}, a zero-width t interval; one-sided sign test p = {p:.3})", i.n, i.mean));
+    } else if all_equal(i) {
         why.push_str(&format!(" (all {} paired differences are 0)", i.n));
     }
     (v, why)
@@ -233,15 +248,15 @@ fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, Str
 /// Equivalence within ±M. The interval must lie within ±M (ends included) to support it, wholly
 /// beyond it to contradict it. When every paired difference is equal the zero-width interval says
 /// nothing of their spread; the exact sign test of each bound stands in (two one-sided tests: all
-/// n differences strictly inside ±M, p = 2^(−n) per side, significant from n = 5; all beyond one
-/// bound likewise). No margin (B's mean unknown) resolves nothing.
+/// n differences strictly inside ±M, p = 2^(−n) per side, significant at the rule's 0.025 a side
+/// from n = 6; all beyond one bound likewise). No margin (B's mean unknown) resolves nothing.
 fn judge_within(i: &Interval, margin: Option<f64>) -> (Verdict, String) {
     let Some(m) = margin.filter(|m| m.is_finite() && *m >= 0.0) else {
         return (Verdict::NotResolved, "no equivalence margin: B's mean is not known".into());
     };
-    if i.std == 0.0 {
-        let p = 0.5f64.powi(i.n as i32);
-        let significant = p < 0.05;
+    if all_equal(i) {
+        let p = sign_test_p(i.n);
+        let significant = p <= 0.025;
         let all = format!("all {} paired differences equal {:.2}, a zero-width t interval; sign test p = {p:.3} per bound", i.n, i.mean);
         return match (i.mean.abs() < m, i.mean.abs() > m, significant) {
             (true, _, true) => (Verdict::Supported, format!("every difference lies within ±{m:.2} ({all})")),
@@ -397,10 +412,12 @@ mod tests {
             ("within, wholly above M", Relation::Within(0.1), interval(11.0, 40.0), Some(10.0), Contradicted),
             ("within, wholly below −M", Relation::Within(0.1), interval(-40.0, -10.5), Some(10.0), Contradicted),
             ("within, touching M from outside", Relation::Within(0.1), interval(10.0, 20.0), Some(10.0), NotResolved),
-            ("within, equal inside ±M ×4 (p = 1/16 per bound)", Relation::Within(0.1), equal(1.0, 4), Some(10.0), NotResolved),
-            ("within, equal inside ±M ×5 (p = 1/32)", Relation::Within(0.1), equal(1.0, 5), Some(10.0), Supported),
-            ("within, all zero ×5", Relation::Within(0.1), equal(0.0, 5), Some(10.0), Supported),
-            ("within, equal beyond M ×5", Relation::Within(0.1), equal(12.0, 5), Some(10.0), Contradicted),
+            ("within, equal inside ±M ×5 (p = 1/32 per bound > 0.025)", Relation::Within(0.1), equal(1.0, 5), Some(10.0), NotResolved),
+            ("within, equal inside ±M ×6 (p = 1/64)", Relation::Within(0.1), equal(1.0, 6), Some(10.0), Supported),
+            ("within, all zero ×5", Relation::Within(0.1), equal(0.0, 5), Some(10.0), NotResolved),
+            ("within, all zero ×6", Relation::Within(0.1), equal(0.0, 6), Some(10.0), Supported),
+            ("within, equal beyond M ×5", Relation::Within(0.1), equal(12.0, 5), Some(10.0), NotResolved),
+            ("within, equal beyond M ×6", Relation::Within(0.1), equal(12.0, 6), Some(10.0), Contradicted),
             ("within, equal beyond M ×2", Relation::Within(0.1), equal(12.0, 2), Some(10.0), NotResolved),
             ("within, M = 0, all zero", Relation::Within(0.1), equal(0.0, 6), Some(0.0), NotResolved),
             ("within, M = 0, an interval", Relation::Within(0.1), interval(-0.5, 0.5), Some(0.0), NotResolved),
@@ -439,6 +456,18 @@ mod tests {
         assert_eq!(judge(Relation::Lower, &t_interval(&[0.2; 6]), None).0, Verdict::Contradicted);
         assert_eq!(judge(Relation::NoBetter, &t_interval(&[0.2; 2]), None).0, Verdict::Consistent);
         assert_eq!(judge(Relation::Better, &t_interval(&[0.0; 3]), None).0, Verdict::NotResolved);
+        // The statistics issue's case: five differences of 0.2 from different success-rate pairs
+        // (std 4.8e-17, not 0) are a tie too, and 5 seeds do not decide it.
+        let float_tie = [1.0 - 0.8, 0.4 - 0.2, 0.6 - 0.4, 1.0 - 0.8, 0.8 - 0.6];
+        assert!(t_interval(&float_tie).std > 0.0, "the case needs a spread of rounding alone");
+        assert_eq!(judge(Relation::Better, &t_interval(&float_tie), None).0, Verdict::NotResolved);
+        let mut six = float_tie.to_vec();
+        six.push(0.4 - 0.2);
+        assert_eq!(judge(Relation::Better, &t_interval(&six), None).0, Verdict::Supported);
+        // The tied equivalence follows the same level: 5 equal differences inside ±M do not show
+        // it (2^−5 = 0.031 > 0.025 a side), 6 do.
+        assert_eq!(judge_within(&t_interval(&[0.1; 5]), Some(1.0)).0, Verdict::NotResolved);
+        assert_eq!(judge_within(&t_interval(&[0.1; 6]), Some(1.0)).0, Verdict::Supported);
     }
 
     #[test]
