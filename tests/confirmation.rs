@@ -130,6 +130,8 @@ fn malformed_confirmations_and_claims_exit_2_naming_the_key() {
         ("unknown claim key", replace("alpha = 0.025", "alpha = 0.025\nmargn = 3.0"), "margn"),
         ("a claim's planner unknown", replace("b = \"random\"", "b = \"mcts-random\""), "mcts-random"),
         ("alpha out of range", replace("alpha = 0.025", "alpha = 0.9"), "alpha"),
+        ("another alpha than the family's", replace("alpha = 0.025", "alpha = 0.05"), "must be 0.025"),
+        ("one fresh seed", replace("seeds = [2, 3]", "seeds = [2]"), "two at least"),
         ("an equivalence without a margin", replace("hypothesis = \"greater\"", "hypothesis = \"equivalent\""), "margin"),
         ("a margin on a one-sided claim", replace("alpha = 0.025", "alpha = 0.025\nmargin = 2.0"), "margin"),
         ("an unknown metric", replace("metric = \"return\"", "metric = \"regret\""), "regret"),
@@ -137,6 +139,12 @@ fn malformed_confirmations_and_claims_exit_2_naming_the_key() {
         ("two claims, one id", format!("{CONFIRM}{}", &CONFIRM[claims_at..]), "id"),
     ];
     assert_each_refused(dir.path(), &cases);
+    // A manifest in a `confirm/` folder is a confirmation by its folder: without a base, refused too.
+    let folder = dir.path().join("confirm");
+    std::fs::create_dir_all(&folder).unwrap();
+    let out = run(&write_manifest(&folder, "no-base.toml", BASE), &dir.path().join("results"), &[], &[]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no-base.toml") && stderr(&out).contains("needs a `base`"), "{}", stderr(&out));
     // The well-formed one loads, its planners the base's.
     let ok = Manifest::load(&write_manifest(dir.path(), "ok.toml", CONFIRM)).unwrap();
     assert_eq!(ok.kind, ManifestKind::Confirmation);
@@ -278,7 +286,7 @@ fn a_confirmation_is_judged_on_its_fresh_seeds_with_its_pilot_beside_it_and_its_
     assert!(front.contains("Confirmations on fresh seeds"), "the headline names it");
 
     // Edited after its trials began: the report says it was not registered before, and judges nothing.
-    std::fs::write(&manifest, CONFIRM.replace("alpha = 0.025", "alpha = 0.25")).unwrap();
+    std::fs::write(&manifest, CONFIRM.replace("CEM ends above random actions", "CEM ends above random actions (edited)")).unwrap();
     analyze("confirm");
     let front = std::fs::read_to_string(report.join("README.md")).unwrap();
     assert!(front.contains("no verdict: not registered before its run (the manifest changed after its trials began"), "{front}");

@@ -215,35 +215,8 @@ mod tests {
 
     #[test]
     fn a_confirmation_draws_its_fresh_seeds_as_dots_and_its_pilot_as_crosses_after_every_run() {
-        use crate::analysis::confirmation::{ConfirmationRow, SeedsTest};
         let dir = tempfile::tempdir().unwrap();
-        let seeds = |d: &[f64], from: i64| SeedsTest {
-            difference: t_interval(d).into(),
-            p: Some(0.01),
-            p_exact: Some(0.03),
-            seeds: (from..from + d.len() as i64).collect(),
-            per_seed: d.to_vec(),
-        };
-        let row = ConfirmationRow {
-            id: "c".into(),
-            claim: "A beats B".into(),
-            env: "pendulum".into(),
-            hypothesis: "a − b > 0".into(),
-            a: "a".into(),
-            b: "b".into(),
-            bound: Some(0.0),
-            margin: None,
-            metric: "return".into(),
-            window: "last-20%".into(),
-            alpha: 0.025,
-            source: "here".into(),
-            expected_seeds: 3,
-            not_registered: None,
-            fresh: seeds(&[1.0, 2.0, 3.0], 5),
-            pilot: seeds(&[2.0, 4.0], 0),
-            pooled: t_interval(&[1.0, 2.0, 3.0, 2.0, 4.0]).into(),
-            combined_p: Some(0.001),
-        };
+        let row = crate::analysis::confirmation::example_row("c", 0.01, &[1.0, 2.0, 3.0], &[2.0, 4.0]);
         // In a folder of its own: the family is its one test (the repository's experiments/confirm/ registers others).
         let file = dir.path().join("confirm/c.toml").display().to_string();
         let confirm = Verdicts { confirmations: vec![row], ..verdicts(&file, Vec::new()) };
@@ -260,6 +233,7 @@ mod tests {
         assert!(svg.matches("<line").count() >= without.matches("<line").count() + 2 * 2, "two strokes per pilot cross");
         let (run_at, confirm_at) = (svg.find("A &gt; B").or(svg.find("A > B")).unwrap(), svg.find("return (last-20%)").unwrap_or_else(|| panic!("{svg}")));
         assert!(run_at < confirm_at, "the run's row first, the confirmation's after");
-        assert!(svg.contains("confirmed"), "its verdict written out");
+        assert!(svg.lines().any(|l| l.trim() == "confirmed"), "its verdict written out: {svg}");
+        assert!(!svg.contains("not confirmed"));
     }
 }

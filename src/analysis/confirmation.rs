@@ -52,6 +52,9 @@ pub struct ConfirmationRow {
     /// Why the test does not count as registered before its run; absent when it does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub not_registered: Option<String>,
+    /// The manifest's SHA-256 when its directory was analysed (the front page checks it again).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub manifest_sha256: Option<String>,
     pub fresh: SeedsTest,
     pub pilot: SeedsTest,
     /// Pilot and fresh seeds together: mean and 95% t interval (descriptive).
@@ -103,6 +106,21 @@ pub fn test_p(hypothesis: Hypothesis, differences: &[f64]) -> Option<f64> {
     p.is_finite().then_some(p)
 }
 
+/// Stouffer's combination of the pilot's and the fresh one-sided p, weights √(nᵢ/N); for an
+/// equivalence, each of its two one-sided tests combined, then the larger taken (descriptive).
+fn combined(hypothesis: Hypothesis, pilot: &[f64], fresh: &[f64]) -> Option<f64> {
+    let w = stouffer_weights(&[pilot.len(), fresh.len()]);
+    let side = |bound: f64, side: Side| -> Option<f64> {
+        let (p0, p1) = (one_sided_t(pilot, bound, side).p, one_sided_t(fresh, bound, side).p);
+        (p0.is_finite() && p1.is_finite()).then(|| stouffer(&[p0, p1], &w).1)
+    };
+    match hypothesis {
+        Hypothesis::Greater { bound } => side(bound, Side::Greater),
+        Hypothesis::Less { bound } => side(bound, Side::Less),
+        Hypothesis::Equivalent { margin } => Some(side(-margin, Side::Greater)?.max(side(margin, Side::Less)?)),
+    }
+}
+
 /// The sign-flip permutation p of `hypothesis` on `differences` (an equivalence: the larger of
 /// its two one-sided tests').
 pub fn exact_p(hypothesis: Hypothesis, differences: &[f64], key: &str) -> Option<f64> {
@@ -142,10 +160,7 @@ pub fn confirmation_rows(
     for claim in claims {
         let (fresh, pilot) = (seeds_test(claim, fresh)?, seeds_test(claim, pilot)?);
         let all: Vec<f64> = pilot.per_seed.iter().chain(&fresh.per_seed).copied().collect();
-        let combined_p = match (pilot.p, fresh.p) {
-            (Some(p0), Some(p1)) => Some(stouffer(&[p0, p1], &stouffer_weights(&[pilot.per_seed.len(), fresh.per_seed.len()])).1),
-            _ => None,
-        };
+        let combined_p = combined(claim.hypothesis, &pilot.per_seed, &fresh.per_seed);
         rows.push(ConfirmationRow {
             id: claim.id.clone(),
             claim: claim.text.clone(),
@@ -167,6 +182,7 @@ pub fn confirmation_rows(
             source: claim.source.clone(),
             expected_seeds,
             not_registered: not_registered.map(str::to_string),
+            manifest_sha256: None,
             pooled: t_interval(&all).into(),
             combined_p,
             fresh,
@@ -200,7 +216,10 @@ pub fn analyse(manifest_file: &str, results_dir: &std::path::Path, fresh: &super
     let pilot = super::load::load_paired(&results_dir.parent().unwrap_or(std::path::Path::new(".")).join(&base.name), base)?;
     let records: Vec<_> = fresh.provenance.iter().map(|p| p.registration.as_ref()).collect();
     let why = if records.is_empty() { None } else { not_registered_before(&manifest_sha256(path), &records) };
-    let rows = confirmation_rows(&manifest.claims, manifest.seeds.len(), &fresh.frame, &pilot.frame, why.as_deref())?;
+    let mut rows = confirmation_rows(&manifest.claims, manifest.seeds.len(), &fresh.frame, &pilot.frame, why.as_deref())?;
+    for row in &mut rows {
+        row.manifest_sha256 = Some(manifest_sha256(path));
+    }
     // The configuration: what the readings along its base chain set (`# THE READING`), then the
     // budget of the run at the chain's root.
     let mut set: Vec<String> = Vec::new();
@@ -214,4 +233,37 @@ pub fn analyse(manifest_file: &str, results_dir: &std::path::Path, fresh: &super
     let root = super::index::ReadingOf::new(&manifest, "").budget;
     let budget = if set.is_empty() { format!("`{}`, {root}", base.name) } else { format!("`{}`: {}; {root}", base.name, set.join(", ")) };
     Ok((rows, budget))
+}
+
+/// A complete row of `n` fresh seeds with fresh p `p` (tests of the analysis' pages and figures).
+#[cfg(test)]
+pub fn example_row(id: &str, p: f64, fresh: &[f64], pilot: &[f64]) -> ConfirmationRow {
+    let seeds = |d: &[f64], from: i64| SeedsTest {
+        difference: t_interval(d).into(),
+        p: Some(p),
+        p_exact: Some(p),
+        seeds: (from..from + d.len() as i64).collect(),
+        per_seed: d.to_vec(),
+    };
+    ConfirmationRow {
+        id: id.into(),
+        claim: "A beats B".into(),
+        env: "pendulum".into(),
+        hypothesis: "a − b > 0".into(),
+        a: "a".into(),
+        b: "b".into(),
+        bound: Some(0.0),
+        margin: None,
+        metric: "return".into(),
+        window: "last-20%".into(),
+        alpha: 0.025,
+        source: "here".into(),
+        expected_seeds: fresh.len(),
+        not_registered: None,
+        manifest_sha256: None,
+        fresh: seeds(fresh, 5),
+        pilot: seeds(pilot, 0),
+        pooled: t_interval(&[fresh, pilot].concat()).into(),
+        combined_p: Some(p),
+    }
 }

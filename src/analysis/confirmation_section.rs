@@ -24,6 +24,9 @@ pub struct Judged<'a> {
     /// give (Holm never adjusts a p by more than m), so a test whose m·p ≤ α is confirmed before
     /// the family is complete.
     pub bonferroni_p: Option<f64>,
+    /// Why it does not count as registered before its run, checked when its directory was
+    /// analysed and again now (its manifest's bytes against what its trials recorded).
+    pub not_registered: Option<String>,
     /// The tests registered for the family (Holm's m).
     pub family_size: usize,
     /// Whether every registered test has all its fresh seeds in: until then Holm's adjusted p is
@@ -61,6 +64,20 @@ pub fn registered(analysed: &[(String, Verdicts)]) -> Vec<(String, String)> {
     out
 }
 
+/// Why `row` (of the directory `v`) is not registered before its run: what its directory's
+/// analysis found, or, should the manifest have changed since, that (the front page is rebuilt from
+/// stored verdicts whenever any directory is analysed).
+fn still_registered(v: &Verdicts, row: &ConfirmationRow) -> Option<String> {
+    if let Some(why) = &row.not_registered {
+        return Some(why.clone());
+    }
+    let now = crate::experiment::manifest_sha256(std::path::Path::new(&v.manifest_file));
+    match &row.manifest_sha256 {
+        Some(then) if *then != now => Some("the manifest changed after its directory was analysed".into()),
+        _ => None,
+    }
+}
+
 /// Every registered test of the analysed confirmations, the family's Holm adjustment applied to
 /// their fresh p-values (a test that could not be computed, or is not registered, is left out),
 /// the family's size m at least the tests registered (`registered`).
@@ -71,8 +88,13 @@ pub fn family(analysed: &[(String, Verdicts)]) -> Vec<Judged<'_>> {
         .flat_map(|(name, v)| v.confirmations.iter().map(move |r| (name.as_str(), v, r)))
         .collect();
     let size = registered(analysed).len().max(rows.len());
-    let p: Vec<f64> = rows.iter().map(|(_, _, r)| if r.not_registered.is_some() { f64::NAN } else { r.fresh.p.unwrap_or(f64::NAN) }).collect();
-    let adjusted = holm(&p);
+    // A test that is not registered before its run (its manifest changed since, checked again
+    // here), or that could not be computed, stays in the family as a failure (p = 1), and so does
+    // every registered test not in yet: Holm's m is the family's size, never fewer.
+    let not_registered: Vec<Option<String>> = rows.iter().map(|(_, v, r)| still_registered(v, r)).collect();
+    let p: Vec<f64> = rows.iter().zip(&not_registered).map(|((_, _, r), why)| if why.is_some() { 1.0 } else { r.fresh.p.unwrap_or(1.0) }).collect();
+    let padded: Vec<f64> = p.iter().copied().chain(std::iter::repeat_n(1.0, size - rows.len())).collect();
+    let adjusted = holm(&padded);
     let family_complete = size == rows.len() && rows.iter().all(|(_, _, r)| r.complete());
     // Holm's step i (from 0, by ascending p) judges at α / (m − i); the tests not in yet are
     // taken to come after these (as the pilots planned: Pendulum's first).
@@ -80,15 +102,17 @@ pub fn family(analysed: &[(String, Verdicts)]) -> Vec<Judged<'_>> {
     let rank = |i: usize| p.iter().filter(|q| q.is_finite() && **q < p[i]).count();
     rows.into_iter()
         .zip(adjusted)
+        .zip(not_registered)
         .enumerate()
-        .map(|(i, ((dir, v, row), a))| Judged {
+        .map(|(i, (((dir, v, row), a), not_registered))| Judged {
             dir,
             manifest_file: &v.manifest_file,
             budget: &v.budget,
             row,
-            holm_p: a.is_finite().then_some(a),
+            holm_p: (row.fresh.p.is_some() && not_registered.is_none()).then_some(a),
             level: row.alpha / m.saturating_sub(rank(i)).max(1) as f64,
-            bonferroni_p: row.fresh.p.filter(|_| row.not_registered.is_none()).map(|p| (p * size as f64).min(1.0)),
+            bonferroni_p: row.fresh.p.filter(|_| not_registered.is_none()).map(|p| (p * size as f64).min(1.0)),
+            not_registered,
             family_size: size,
             family_complete,
         })
@@ -100,7 +124,7 @@ impl Judged<'_> {
     /// none yet; "interim" while the family is not complete.
     pub fn verdict(&self) -> String {
         let r = self.row;
-        if let Some(why) = &r.not_registered {
+        if let Some(why) = &self.not_registered {
             return format!("no verdict: not registered before its run ({why})");
         }
         if !r.complete() {
@@ -218,7 +242,8 @@ pub fn headline(out: &mut String, judged: &[Judged], claims: &[(&str, Vec<&str>)
     if alone.is_empty() {
         return;
     }
-    writeln!(out, "\nConfirmations on fresh seeds (registered before their runs; Holm across all {}; Confirmation, below):", judged.len()).unwrap();
+    writeln!(out, "\nConfirmations on fresh seeds (registered before their runs; Holm across all {} registered; Confirmation, below):", judged[0].family_size)
+        .unwrap();
     for j in alone {
         let r = j.row;
         writeln!(
@@ -232,5 +257,55 @@ pub fn headline(out: &mut String, judged: &[Judged], claims: &[(&str, Vec<&str>)
             r.fresh.difference.words(2, true)
         )
         .unwrap();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::confirmation::example_row;
+
+    fn manifest(name: &str, ids: &[&str]) -> String {
+        let claims: String = ids.iter().map(|id| format!("[[claims]]\nid = \"{id}\"\nregistered = \"before\"\n")).collect();
+        format!("name = \"{name}\"\nkind = \"confirmation\"\n{claims}")
+    }
+
+    fn confirmation(dir: &std::path::Path, name: &str, rows: Vec<ConfirmationRow>) -> (String, Verdicts) {
+        let file = dir.join(format!("{name}.toml")).display().to_string();
+        (name.to_string(), Verdicts { confirmations: rows, ..Verdicts::new(name, &file, None, Some(3), Vec::new(), &[], &[], None) })
+    }
+
+    #[test]
+    fn holm_runs_over_every_registered_test_and_interim_verdicts_need_m_p_at_most_alpha() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().join("confirm");
+        std::fs::create_dir_all(&folder).unwrap();
+        std::fs::write(folder.join("a.toml"), manifest("a", &["a1", "a2"])).unwrap();
+        std::fs::write(folder.join("b.toml"), manifest("b", &["b1"])).unwrap();
+        let d = [1.0, 2.0, 3.0];
+        let a = confirmation(&folder, "a", vec![example_row("a1", 0.001, &d, &d), example_row("a2", 0.02, &d, &d)]);
+        // Only a's tests in: m = 3 all the same, b1 listed as not started.
+        let only_a = vec![a.clone()];
+        let judged = family(&only_a);
+        assert_eq!(judged.iter().map(|j| j.family_size).collect::<Vec<_>>(), [3, 3]);
+        assert!(judged[0].verdict().starts_with("confirmed (m·p = 0.0030"), "{}", judged[0].verdict());
+        assert!(judged[1].verdict().starts_with("no verdict yet"), "3 × 0.02 > 0.025: {}", judged[1].verdict());
+        let mut page = String::new();
+        section(&mut page, &only_a);
+        assert!(page.contains("| `b1` (b) |") && page.contains("not started"), "{page}");
+        // The whole family in: Holm over 0.001, 0.02, 0.5 adjusts to 0.003, 0.04, 0.5.
+        let all = vec![a, confirmation(&folder, "b", vec![example_row("b1", 0.5, &d, &d)])];
+        let judged = family(&all);
+        let holm: Vec<f64> = judged.iter().map(|j| j.holm_p.unwrap()).collect();
+        for (got, want) in holm.iter().zip([0.003, 0.04, 0.5]) {
+            assert!((got - want).abs() < 1e-12, "{holm:?}");
+        }
+        assert_eq!(judged.iter().map(Judged::verdict).collect::<Vec<_>>(), ["confirmed", "not confirmed", "not confirmed"]);
+        // A test not registered before its run is judged nothing, and stays in m as a failure.
+        let mut late = all.clone();
+        late[0].1.confirmations[0].not_registered = Some("the manifest changed after its trials began".into());
+        let judged = family(&late);
+        assert!(judged[0].verdict().starts_with("no verdict: not registered before its run"), "{}", judged[0].verdict());
+        assert!((judged[1].holm_p.unwrap() - 0.06).abs() < 1e-12, "0.02 is now the smallest of three: 3 × 0.02");
     }
 }

@@ -102,6 +102,9 @@ pub enum SweepTarget {
     Model,
 }
 
+/// The one level of every confirmation's tests (one-sided; a family under Holm).
+pub const CONFIRMATION_ALPHA: f64 = 0.025;
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawManifest {
@@ -180,9 +183,11 @@ impl Manifest {
             })?,
         };
 
-        if let (ManifestKind::Confirmation, None, Some(at)) = (kind, &raw.base, &raw.kind) {
-            let why = "= \"confirmation\" needs a `base`: the manifest whose configuration it runs on fresh seeds (its seeds are the pilot)";
-            return Err(ctx.error(at.span().start, "", SettingError::new("kind", why)));
+        if kind == ManifestKind::Confirmation && raw.base.is_none() {
+            let at = raw.kind.as_ref().map_or(0, |k| k.span().start);
+            let why = "is \"confirmation\" (its `kind` key, or its folder `confirm/`), which needs a `base`: the manifest whose \
+                       configuration it runs on fresh seeds (its seeds are the pilot)";
+            return Err(ctx.error(at, "", SettingError::new("kind", why)));
         }
         let base = match &raw.base {
             None => None,
@@ -292,6 +297,18 @@ impl Manifest {
         }
         if self.claims.is_empty() {
             return Err(ctx.error(at, "", SettingError::new("claims", "is missing: a confirmation registers the tests it is judged by as [[claims]]")));
+        }
+        if self.seeds.len() < 2 {
+            let why = "lists one seed: a paired t test needs two at least (the sizes the pilot planned, e.g. 15)";
+            return Err(ctx.error(raw.seeds.as_ref().map_or(at, |s| s.span().start), "", SettingError::new("seeds", why)));
+        }
+        if let Some(claim) = self.claims.iter().find(|c| c.alpha != CONFIRMATION_ALPHA) {
+            let why = format!(
+                "= {} in a confirmation, whose tests are one family judged under Holm at one level: it must be {CONFIRMATION_ALPHA} \
+                 (one-sided, the level of the report's 95% intervals)",
+                claim.alpha
+            );
+            return Err(ctx.error_at_line(claim.line, &format!("claim \"{}\"", claim.id), SettingError::new("alpha", why)));
         }
         if let Some(claim) = self.claims.iter().find(|c| c.registered != super::claim_spec::Registered::Before) {
             let why = "must be \"before\": a confirmation's tests are fixed before its first trial";

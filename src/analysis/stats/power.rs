@@ -29,8 +29,10 @@ pub fn nct_cdf(t: f64, df: f64, delta: f64) -> f64 {
         let (p, q) = if lambda == 0.0 { (if j == 0.0 { 1.0 } else { 0.0 }, 0.0) } else { (p, q) };
         sum += p * beta_reg(j + 0.5, df / 2.0, x) + q * beta_reg(j + 1.0, df / 2.0, x);
         weight_left -= p;
-        // Past the Poisson weights' mode, what is left bounds every remaining term.
-        if j > lambda && weight_left < 1e-16 {
+        // Past the Poisson weights' mode the terms fall faster than geometrically: stop when what
+        // is left, or the term itself, is below 1e-17 (1 − Σp may never get there in floating
+        // point; the term does).
+        if j > lambda && (weight_left < 1e-17 || p < 1e-17) {
             break;
         }
     }
@@ -110,7 +112,6 @@ mod tests {
         assert!((power(mde, 5, 0.025) - 0.8).abs() < 1e-9);
         assert_eq!(seeds_needed(mde * 1.001, 0.025, 0.8), Some(5), "just above the 5-seed MDE, 5 seeds");
         assert_eq!(seeds_needed(mde * 0.999, 0.025, 0.8), Some(6), "just below it, 6");
-        assert_eq!(power(0.0, 10, 0.025).min(1.0), power(0.0, 10, 0.025));
         assert!((power(0.0, 10, 0.025) - 0.025).abs() < 1e-12, "no effect: the level");
     }
 }
