@@ -284,6 +284,15 @@ fn a_confirmation_is_judged_on_its_fresh_seeds_with_its_pilot_beside_it_and_its_
     assert!(front.contains("## Confirmation\n"), "{front}");
     assert!(front.contains("| `cem-beats-random` ([confirm](confirm/summary.md)) | cem − random > 0"), "{front}");
     assert!(front.contains("Confirmations on fresh seeds"), "the headline names it");
+    // The family is this folder's one registered test, all its seeds in: a final verdict, its
+    // word the Holm-adjusted p's (here m = 1, so the fresh p itself) against α.
+    let p = row["fresh"]["p"].as_f64();
+    let want = match p {
+        Some(p) if p <= 0.025 => "| **confirmed** |",
+        Some(_) => "| **not confirmed** |",
+        None => "| **not testable (fewer than two seeds, or no spread)** |",
+    };
+    assert!(front.contains(want), "fresh p {p:?}: {want}: {front}");
 
     // Edited after its trials began: the report says it was not registered before, and judges nothing.
     std::fs::write(&manifest, CONFIRM.replace("CEM ends above random actions", "CEM ends above random actions (edited)")).unwrap();
