@@ -195,10 +195,9 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
             j.manifest_file,
             std::path::Path::new("..").join(j.manifest_file).display(),
             test_words(&r.fresh),
-            if j.family_complete {
-                p_words(j.holm_p)
-            } else {
-                format!("≤ {} (m·p, m = {}: the family is not all in)", p_words(j.bonferroni_p), j.family_size)
+            match (j.family_complete, j.bonferroni_p) {
+                (false, Some(b)) => format!("≤ {} (m·p, m = {}: the family is not all in)", p_words(Some(b)), j.family_size),
+                _ => p_words(j.holm_p),
             },
             j.verdict(),
             power_at_pilot(r, r.expected_seeds, j.level).map_or("–".to_string(), |p| format!("{p:.2} at α = {:.5}", j.level)),
