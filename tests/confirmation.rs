@@ -164,6 +164,17 @@ fn commit_all(dir: &Path, message: &str) {
     git(dir, &["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", message]);
 }
 
+/// A scratch git repository holding the base and the confirmation, both committed (the
+/// confirmation registered before any trial): (the repository, the base's path, the confirmation's).
+fn registered_repository() -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    git(dir.path(), &["init", "-q"]);
+    let base = write_manifest(dir.path(), "base.toml", BASE);
+    let manifest = write_manifest(dir.path(), "confirm.toml", CONFIRM);
+    commit_all(dir.path(), "register the confirmation");
+    (dir, base, manifest)
+}
+
 fn registrations(results: &Path) -> Vec<Provenance> {
     ["random", "cem"]
         .iter()
@@ -174,12 +185,8 @@ fn registrations(results: &Path) -> Vec<Provenance> {
 
 #[test]
 fn a_trial_records_head_and_manifest_hash_at_its_start_and_the_check_reads_them() {
-    let dir = tempfile::tempdir().unwrap();
+    let (dir, _, manifest) = registered_repository();
     let repo = dir.path();
-    git(repo, &["init", "-q"]);
-    write_manifest(repo, "base.toml", BASE);
-    let manifest = write_manifest(repo, "confirm.toml", CONFIRM);
-    commit_all(repo, "register the confirmation");
     let results = repo.join("results");
     let out = run(&manifest, &results, &["--threads", "2"], &[]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
@@ -237,12 +244,8 @@ fn last_returns(dir: &Path, seeds: &[u64]) -> Vec<f64> {
 
 #[test]
 fn a_confirmation_is_judged_on_its_fresh_seeds_with_its_pilot_beside_it_and_its_trials_are_its_bases() {
-    let dir = tempfile::tempdir().unwrap();
+    let (dir, base, manifest) = registered_repository();
     let repo = dir.path();
-    git(repo, &["init", "-q"]);
-    let base = write_manifest(repo, "base.toml", BASE);
-    let manifest = write_manifest(repo, "confirm.toml", CONFIRM);
-    commit_all(repo, "register the confirmation");
     let results = repo.join("results");
     for m in [&base, &manifest] {
         let out = run(m, &results, &["--threads", "2"], &[]);
