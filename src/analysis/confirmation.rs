@@ -215,10 +215,11 @@ pub fn analyse(manifest_file: &str, results_dir: &std::path::Path, fresh: &super
     let base = manifest.base.as_deref().expect("a confirmation names its base (the parser requires it)");
     let pilot = super::load::load_paired(&results_dir.parent().unwrap_or(std::path::Path::new(".")).join(&base.name), base)?;
     let records: Vec<_> = fresh.provenance.iter().map(|p| p.registration.as_ref()).collect();
-    let why = if records.is_empty() { None } else { not_registered_before(&manifest_sha256(path), &records) };
+    let sha256 = manifest_sha256(path);
+    let why = if records.is_empty() { None } else { not_registered_before(&sha256, &records) };
     let mut rows = confirmation_rows(&manifest.claims, manifest.seeds.len(), &fresh.frame, &pilot.frame, why.as_deref())?;
     for row in &mut rows {
-        row.manifest_sha256 = Some(manifest_sha256(path));
+        row.manifest_sha256 = Some(sha256.clone());
     }
     // The configuration: what the readings along its base chain set (`# THE READING`), then the
     // budget of the run at the chain's root.
