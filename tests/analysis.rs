@@ -272,7 +272,10 @@ fn the_front_page_opens_with_the_claims_then_the_ablations_then_the_hand_written
     // A "paper" manifest whose planners carry the paper's labels (random actions, so it is quick).
     let planners = ["mcts-cem", "cem", "mcts-random"].map(|l| format!("[[planners]]\nkind = \"random\"\nlabel = \"{l}\"\n")).join("\n");
     let paper = SMALL.replace("name = \"small\"", "name = \"tiny-paper\"").replace("[[planners]]\nkind = \"random\"\nlabel = \"random\"\n", &planners);
-    let paper = paper.split("[[sweeps]]").next().unwrap().to_string();
+    // Its claim is data: the front page's rows come from the manifests' `[[claims]]` alone.
+    let claim = "[[claims]]\nid = \"pm\"\nclaim = \"MCTS-CEM beats MCTS-Random\"\na = \"mcts-cem\"\nb = \"mcts-random\"\nmetric = \"return\"\n\
+                 window = \"last-20%\"\nhypothesis = \"greater\"\nalpha = 0.025\nregistered = \"before\"\nsource = \"stated here\"\n";
+    let paper = paper.split("[[sweeps]]").next().unwrap().to_string() + "\n" + claim;
     let manifests = [write_manifest(&paper_dir, "tiny.toml", &paper), write_manifest(&ablations_dir, "small.toml", SMALL)];
     std::fs::write(dir.path().join("experiments/explanations.md"), "# Explanations\n\nWhy-marker: written by a person.\n").unwrap();
     let (results, report) = (dir.path().join("results"), dir.path().join("report"));
@@ -288,14 +291,11 @@ fn the_front_page_opens_with_the_claims_then_the_ablations_then_the_hand_written
     // The Pendulum row: the paired difference recomputed here from the CSVs.
     let pendulum = results.join("tiny-paper/pendulum");
     let d: Vec<f64> = [3, 7].iter().map(|&s| last_20(&pendulum, "mcts-cem", s, 3) - last_20(&pendulum, "mcts-random", s, 3)).collect();
-    let row = index.lines().find(|l| l.starts_with("| pendulum | mcts-cem > mcts-random |")).unwrap_or_else(|| panic!("{index}"));
+    let row = index.lines().find(|l| l.starts_with("| pendulum | `pm`: mcts-cem > mcts-random |")).unwrap_or_else(|| panic!("{index}"));
     assert!(row.contains(&format!("{:.2} [", (d[0] + d[1]) / 2.0)), "{row} vs {d:?}");
     assert!(row.contains("reduced") || row.contains("the paper's"), "{row}");
-    // Every environment of the paper has its rows, those without results "no results yet".
-    for env in ["sparse-mountain-car", "halfcheetah-run", "halfcheetah-flip"] {
-        let row = index.lines().find(|l| l.starts_with(&format!("| {env} |"))).unwrap_or_else(|| panic!("{env}: {index}"));
-        assert!(row.contains("no results yet"), "{row}");
-    }
+    // No other claim is invented: an environment no manifest states a claim about has no row.
+    assert!(!index.lines().any(|l| l.starts_with("| sparse-mountain-car |") || l.starts_with("| halfcheetah-")), "{index}");
     // The ablation's line: action repeat 2 − 1 (the sweep's first value), paired per seed.
     let small = results.join("small/pendulum");
     let d: Vec<f64> = [3, 7].iter().map(|&s| last_20(&small, "random__action_repeat-2", s, 3) - last_20(&small, "random__action_repeat-1", s, 3)).collect();

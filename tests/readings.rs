@@ -44,6 +44,19 @@ top_k = 3
 simulations = 6
 children = 2
 max_depth = 2
+
+[[claims]]
+id = "nb"
+claim = "MCTS-CEM is no better than CEM"
+a = "mcts-cem"
+b = "cem"
+metric = "return"
+window = "last-20%"
+hypothesis = "no-better"
+margin = 10.0
+alpha = 0.025
+registered = "before"
+source = "stated here"
 "#;
 
 /// `experiments/paper/base.toml` and a reading in `experiments/readings/` naming it from the root.
@@ -184,7 +197,8 @@ fn a_reading_is_analysed_with_its_bases_trials_and_shown_beside_the_run() {
     let cem = |v: &serde_json::Value| -> Vec<serde_json::Value> { v["seeds"].as_array().unwrap().iter().filter(|s| s["planner"] == "cem").cloned().collect() };
     assert_eq!(cem(&verdicts).len(), 2);
     assert_eq!(cem(&verdicts), cem(&base));
-    let no_better = |v: &serde_json::Value| v["claims"].as_array().unwrap().iter().find(|c| c["claim"] == "mcts-cem not significantly > cem").cloned().unwrap();
+    // The reading states no claim: it is judged on its base's, by id.
+    let no_better = |v: &serde_json::Value| v["claims"].as_array().unwrap().iter().find(|c| c["id"] == "nb").cloned().unwrap();
     let (mine, theirs) = (no_better(&verdicts), no_better(&base));
     assert_eq!(mine["difference"]["n"], 2, "paired over both seeds: {mine}");
     assert_ne!(mine["difference"], theirs["difference"], "9 simulations are not 6");
@@ -192,7 +206,7 @@ fn a_reading_is_analysed_with_its_bases_trials_and_shown_beside_the_run() {
     assert_eq!(windows, ["last half", "all planned"]);
     let front = std::fs::read_to_string(report.join("README.md")).unwrap();
     let table = front.split("### base and its readings").nth(1).expect("a readings table for the run");
-    let row = table.lines().find(|l| l.contains("mcts-cem not significantly > cem")).expect("the claim's row");
+    let row = table.lines().find(|l| l.contains("mcts-cem no better than cem (±10)")).expect("the claim's row");
     assert_eq!(row.matches("n = 2").count(), 2, "the run's cell and the reading's: {row}");
     let claims = front.split("## Readings").next().unwrap();
     assert!(!claims.contains("[r/pendulum.svg]"), "the claims table stays the run's own");

@@ -1,99 +1,58 @@
-//! The seed paper's claims (§5), per environment, and the verdict a results set gives each test
-//! of one, from the 95% interval of a paired difference A − B over seeds:
-//! - *A beats B* ([`Relation::Better`], or [`Relation::Lower`] for steps to the goal): supported
-//!   when the interval lies on the claimed side of zero, contradicted when it lies on the other,
-//!   not resolved when it contains zero;
-//! - *A brings no significant improvement over B* ([`Relation::NoBetter`], Pendulum's words): a
-//!   null claim, which no interval can *support*: it is [`Verdict::Consistent`] when the interval
-//!   does not lie above zero (it contains zero: no difference detected; or it lies below: A is
-//!   significantly worse), contradicted when it lies above;
-//! - *A ≈ B* ([`Relation::Within`], Flip's "nearly identical"), an equivalence test with a margin
-//!   M stated before the results: supported only when the interval lies within ±M, contradicted
-//!   when it lies wholly outside it, not resolved otherwise (an interval that merely contains 0).
+//! The claims a results set is judged on, and the verdict each gets.
 //!
-//! With one seed there is no interval, and no verdict ("not testable"). When every paired
-//! difference is equal (success rates over few seeds; equal to within float rounding, as
-//! 1.0 − 0.8 and 0.4 − 0.2 are) the t interval has no width worth reading; an exact sign test
-//! decides the sign instead, at the rule's level of 0.025 a side: p = 2^(−n) a side, significant
-//! only from 6 seeds.
+//! The claims are data: the `[[claims]]` of the manifest its trials ran from and of its bases (a
+//! reading keeps its base's claims; one of its own with the same `id` replaces the base's),
+//! each a hypothesis about the mean paired difference Δ = mean over seeds of (A − B) in one
+//! per-seed figure (`experiment/claim_spec.rs`). Every verdict rests on the per-seed paired
+//! differences alone, at the claim's one-sided level α (0.025 in every shipped manifest: the
+//! level of the report's 95% intervals):
+//! - `greater` (`less`) than a bound: **supported** when the one-sided test of Δ beyond the bound
+//!   rejects at α, **contradicted** when the test of the other side does, else **inconclusive**;
+//! - `equivalent` within ±M: **equivalent within ±M** when both one-sided tests (TOST) reject at
+//!   α each — the 95% interval inside ±M —, **contradicted** when Δ lies beyond M (or −M) at α,
+//!   else inconclusive;
+//! - `no-better` (a null claim, "no significant improvement"): **contradicted** when Δ > 0 at α,
+//!   **equivalent within ±M** when the TOST rejects, else **consistent** (no improvement detected,
+//!   which is not evidence of none).
+//!
+//! The tests are the paired t test's (`stats::one_sided_t`, `stats::tost`); the exact sign-flip
+//! permutation test's p stands beside them, and decides instead where the t model has nothing to
+//! say: every difference the same number (a success rate's differences are taken from counts, so
+//! ties are exact). A test is **not testable** with one paired seed, or at a ceiling (every
+//! episode of both planners in the window at the metric's bound), where no number of seeds
+//! decides it. An inconclusive row says what it rules out (Δ outside its 95% interval), the
+//! smallest effect the test detects with 80% power at its n, and the seeds the claim's δ needs.
+//!
+//! A directory's verdicts are unadjusted; the front page judges the runs' claims as one family
+//! under Holm ([`TestedClaim::family_verdict`]).
 
+use polars::prelude::DataFrame;
 use serde::{Deserialize, Serialize};
 
-use super::metrics::{paired, Comparison, PlannerRow, SeedMetrics, METRICS, RETURN_WINDOWS};
-use super::stats::{t_interval, Difference, Interval};
-use super::success::{SUCCESS_METRICS, SUCCESS_WINDOW};
+use super::metrics::{paired_window, PairedSeed};
+use super::stats::{minimum_detectable, one_sided_t, seeds_needed, sign_flip_p, t_interval, tost, Difference, Side};
+use crate::experiment::claim_spec::{ClaimSpec, Hypothesis, Metric, Registered, Window};
+use crate::experiment::Manifest;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Relation {
-    /// A's figure is higher.
-    Better,
-    /// A's figure is lower (steps to the goal).
-    Lower,
-    /// A's figure is not significantly higher.
-    NoBetter,
-    /// A's figure is within ±M of B's, M = this fraction of |B's mean|.
-    Within(f64),
-}
+/// The power every "seeds needed" and minimum detectable effect is computed at.
+pub const POWER: f64 = 0.8;
 
-pub struct Claim {
-    pub env: &'static str,
-    /// The paper's words (abridged), with the section.
-    pub text: &'static str,
-    /// (A, B, relation, the figure of merit compared).
-    pub tests: &'static [(&'static str, &'static str, Relation, &'static str)],
-}
-
-const LAST_20: &str = METRICS[1];
-const EARLY: &str = SUCCESS_METRICS[0];
-const LATE: &str = SUCCESS_METRICS[1];
-const LATE_STEPS: &str = SUCCESS_METRICS[2];
-
-/// Flip's equivalence margin, as a fraction of |CEM's mean last-20% return|: stated in
-/// `experiments/paper-2core/halfcheetah_flip.toml` before any result was in.
-pub const FLIP_MARGIN: f64 = 0.1;
-
-pub const CLAIMS: &[Claim] = &[
-    Claim {
-        env: "pendulum",
-        text: "“MCTS-CEM consistently outperforms MCTS-Random, [but] does not provide a significant improvement over CEM” (§5.1).",
-        tests: &[("mcts-cem", "mcts-random", Relation::Better, LAST_20), ("mcts-cem", "cem", Relation::NoBetter, LAST_20)],
-    },
-    Claim {
-        env: "sparse-mountain-car",
-        text: "“Initially, CEM outperforms MCTS-CEM, but as more episodes are played, MCTS-CEM improves significantly, ultimately achieving higher maximum rewards than both CEM and MCTS-Random” (§5.2).",
-        // Returns are 0 or 1 here, so the best return saturates: the claim is tested on success
-        // (early and late halves of the planned episodes) and on steps to the goal.
-        tests: &[
-            ("cem", "mcts-cem", Relation::Better, EARLY),
-            ("mcts-cem", "cem", Relation::Better, LATE),
-            ("mcts-cem", "mcts-random", Relation::Better, LATE),
-            ("mcts-cem", "cem", Relation::Lower, LATE_STEPS),
-        ],
-    },
-    Claim {
-        env: "halfcheetah-run",
-        text: "“MCTS-CEM consistently outperforms both the CEM Planner and MCTS-Random” (§5.3).",
-        tests: &[("mcts-cem", "cem", Relation::Better, LAST_20), ("mcts-cem", "mcts-random", Relation::Better, LAST_20)],
-    },
-    Claim {
-        env: "halfcheetah-flip",
-        text: "“MCTS-CEM and CEM exhibit nearly identical performance, with no significant advantage observed for the additional planning” (§5.4).",
-        tests: &[("mcts-cem", "cem", Relation::Within(FLIP_MARGIN), LAST_20)],
-    },
-];
-
-/// What a results set says of one test of a claim.
+/// What a results set says of one claim.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
-    /// A detected effect in the claimed direction, or an equivalence within a stated margin.
+    /// The one-sided test of the claimed side rejects at α.
     Supported,
-    /// A null claim ("no significant improvement") that the results do not contradict: no
-    /// difference detected, or one against A. Not support: an absence of evidence.
-    Consistent,
+    /// The test of the other side rejects at α (for an equivalence: Δ beyond the margin).
     Contradicted,
-    NotResolved,
-    /// One paired seed: no interval.
+    /// Both one-sided tests of an equivalence reject: the 95% interval lies inside ±M.
+    Equivalent,
+    /// A null claim ("no better") that the results do not contradict, nor show as an
+    /// equivalence: an absence of evidence, not support.
+    Consistent,
+    /// Neither side's test rejects: the row says which effects the data rule out.
+    Inconclusive,
+    /// One paired seed, or a ceiling: no number of seeds of this figure can decide it.
     NotTestable,
     /// No complete trials of both planners.
     NotRun,
@@ -103,36 +62,99 @@ impl Verdict {
     pub fn words(self) -> &'static str {
         match self {
             Verdict::Supported => "supported",
-            Verdict::Consistent => "consistent",
             Verdict::Contradicted => "contradicted",
-            Verdict::NotResolved => "not resolved",
-            Verdict::NotTestable => "not testable (one seed)",
+            Verdict::Equivalent => "equivalent within ±M",
+            Verdict::Consistent => "consistent",
+            Verdict::Inconclusive => "inconclusive",
+            Verdict::NotTestable => "not testable",
             Verdict::NotRun => "no results yet",
         }
     }
+
+    /// Every verdict, in the order the report counts them.
+    pub const ALL: [Verdict; 7] =
+        [Verdict::Supported, Verdict::Equivalent, Verdict::Consistent, Verdict::Inconclusive, Verdict::Contradicted, Verdict::NotTestable, Verdict::NotRun];
 }
 
-/// One test of a claim and its verdict: what `report/README.md`'s claims table shows, kept in
-/// each analysed directory's `verdicts.json`.
+/// The tests behind a verdict: one-sided p of the claimed side and of the other, in the t model
+/// and in the exact sign-flip permutation test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Tests {
+    /// The claimed side's p (an equivalence: TOST's, the larger of its two).
+    pub p_for: Option<f64>,
+    /// The other side's (an equivalence: Δ beyond M or beyond −M, the smaller; a "no better"
+    /// claim: Δ > 0).
+    pub p_against: Option<f64>,
+    pub exact_for: Option<f64>,
+    pub exact_against: Option<f64>,
+    /// Whether the t model decided; `false` where every difference is the same number and the
+    /// exact test did.
+    pub t_model: bool,
+}
+
+impl Tests {
+    /// The p that decided each side.
+    fn deciding(&self) -> (Option<f64>, Option<f64>) {
+        if self.t_model {
+            (self.p_for, self.p_against)
+        } else {
+            (self.exact_for, self.exact_against)
+        }
+    }
+
+    /// The row's p in its family: the smaller of its two sides' (each side tested at α, so Holm
+    /// on it controls a wrong verdict either way).
+    pub fn family_p(&self) -> Option<f64> {
+        let (f, a) = self.deciding();
+        Some(f?.min(a?))
+    }
+}
+
+/// One claim and its verdict: what `report/README.md`'s claims table shows, kept in each
+/// analysed directory's `verdicts.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TestedClaim {
+    /// The claim's `id` (unique within its manifest and bases).
+    pub id: String,
     pub env: String,
-    /// "mcts-cem > cem", "mcts-cem ≈ cem (±M)", …
+    /// "mcts-cem > cem", "mcts-cem ≈ cem (±4.19)", … ([`ClaimSpec::relation`]).
     pub claim: String,
+    /// The claim in words, with where it comes from.
+    pub text: String,
+    /// "last-20% mean return", … ([`ClaimSpec::metric_words`]).
     pub metric: String,
     pub verdict: Verdict,
-    /// Why, in words ("the interval lies above 0").
+    /// Why, in words, with what the data rule out.
     pub reason: String,
-    /// The paired difference A − B (absent when not run).
+    /// The paired difference A − B with its 95% t interval (absent when not run).
     pub difference: Option<Difference>,
-    /// The equivalence margin M, where the claim has one.
+    /// An equivalence's (or a "no better" claim's) margin M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin: Option<f64>,
+    /// A one-sided claim's bound (0 for most).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bound: Option<f64>,
+    pub alpha: f64,
+    /// The smallest effect of interest, where the claim states one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta: Option<f64>,
+    pub registered: Registered,
+    /// Where the claim's numbers came from.
+    pub source: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tests: Option<Tests>,
+    /// The smallest |Δ − bound| the one-sided t test detects with 80% power at this n and
+    /// spread, in the metric's units (directional claims).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub minimum_detectable: Option<f64>,
+    /// Seeds for 80% power at δ with this spread (directional claims with a δ).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds_at_delta: Option<usize>,
     /// The same paired difference over other windows of planned episodes: shown beside the
-    /// verdict, never used for it (the rule stays as pre-stated).
+    /// verdict, never used for it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub windows: Vec<WindowDifference>,
-    /// Every paired seed's difference A − B, what the interval summarises (the claims figure
-    /// draws each as a dot).
+    /// Every paired seed's difference A − B (the claims figure draws each as a dot).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub per_seed: Vec<SeedDifference>,
 }
@@ -156,6 +178,49 @@ impl TestedClaim {
             self.verdict.words()
         }
     }
+
+    /// The verdict within a family whose Holm-adjusted p for this row is `adjusted`: the
+    /// unadjusted verdict where the adjusted p still reaches α, else what no rejection gives
+    /// (inconclusive; consistent for a "no better" claim). Rows with no test keep theirs.
+    pub fn family_verdict(&self, adjusted: Option<f64>) -> Verdict {
+        match (self.verdict, adjusted) {
+            (Verdict::Supported | Verdict::Contradicted | Verdict::Equivalent, Some(p)) if p > self.alpha => {
+                if self.claim.contains(" no better than ") {
+                    Verdict::Consistent
+                } else {
+                    Verdict::Inconclusive
+                }
+            }
+            (v, _) => v,
+        }
+    }
+}
+
+/// A test row with `claim` as its relation and id, `verdict`, and `per_seed` differences (tests of
+/// the pages and figures built from rows).
+#[cfg(test)]
+pub fn example(env: &str, claim: &str, verdict: Verdict, per_seed: &[f64], margin: Option<f64>) -> TestedClaim {
+    TestedClaim {
+        id: claim.into(),
+        env: env.into(),
+        claim: claim.into(),
+        text: "the paper's words".into(),
+        metric: "last-20% mean return".into(),
+        verdict,
+        reason: String::new(),
+        difference: (!per_seed.is_empty()).then(|| t_interval(per_seed).into()),
+        margin,
+        bound: None,
+        alpha: 0.025,
+        delta: None,
+        registered: Registered::Before,
+        source: "stated".into(),
+        tests: None,
+        minimum_detectable: None,
+        seeds_at_delta: None,
+        windows: Vec::new(),
+        per_seed: per_seed.iter().enumerate().map(|(seed, &difference)| SeedDifference { seed: seed as i64, difference }).collect(),
+    }
 }
 
 /// One seed's paired difference A − B.
@@ -172,156 +237,191 @@ pub struct WindowDifference {
     pub difference: Difference,
 }
 
-/// Every trial's figures over the other windows: returns ([`super::metrics::window_metrics`])
-/// and Sparse Mountain Car's success ([`super::success::window_success`]).
-#[derive(Default)]
-pub struct Windows {
-    pub returns: Vec<SeedMetrics>,
-    pub success: Vec<SeedMetrics>,
-}
-
-impl Windows {
-    /// A − B in `env` of `metric` over each other window that has paired seeds.
-    fn differences(&self, env: &str, a: &str, b: &str, metric: &str) -> Vec<WindowDifference> {
-        let sets: Vec<(&str, &[SeedMetrics], usize)> = if metric == LAST_20 {
-            RETURN_WINDOWS.iter().enumerate().map(|(k, w)| (*w, self.returns.as_slice(), k)).collect()
-        } else if metric == EARLY || metric == LATE {
-            vec![(SUCCESS_WINDOW, self.success.as_slice(), 0)]
-        } else if metric == LATE_STEPS {
-            vec![(SUCCESS_WINDOW, self.success.as_slice(), 1)]
-        } else {
-            Vec::new()
-        };
-        sets.into_iter()
-            .filter_map(|(window, set, k)| {
-                let d = paired(set, env, a, b, k);
-                (!d.is_empty()).then(|| WindowDifference { window: window.into(), difference: t_interval(&d).into() })
-            })
-            .collect()
-    }
-}
-
-/// Whether every paired difference behind `i` is the same number: a spread of float rounding
-/// alone (the same rational computed from different success-rate pairs, 1.0 − 0.8 and 0.4 − 0.2,
-/// leaves a standard deviation near 1e-17, never exactly 0).
-fn all_equal(i: &Interval) -> bool {
-    i.std <= 1e-12 * i.mean.abs().max(1.0)
-}
-
-/// The exact one-sided sign test's p when all `n` differences lie on one side: 2^(−n); the rule's
-/// level is 0.025 a side (a 95% interval's), so it decides from 6 seeds.
-fn sign_test_p(n: usize) -> f64 {
-    0.5f64.powi(n as i32)
-}
-
-/// The verdict of one relation on an interval; `margin` is M for [`Relation::Within`].
-fn judge(relation: Relation, i: &Interval, margin: Option<f64>) -> (Verdict, String) {
-    if i.low.is_nan() {
-        return (Verdict::NotTestable, "one paired seed gives no interval".into());
-    }
-    // Every paired difference equal (a discrete figure, few seeds): the t interval has no width
-    // worth reading; the exact sign test stands in, one-sided p = 2^(−n) for n differences of one
-    // sign, significant at 0.025 a side from n = 6.
-    let degenerate = all_equal(i) && i.mean.abs() > 1e-12;
-    let sign = if degenerate { (sign_test_p(i.n) <= 0.025).then_some(i.mean > 0.0) } else { i.sign() };
-    let (v, why) = match (relation, sign) {
-        (Relation::Better, Some(true)) | (Relation::Lower, Some(false)) => (Verdict::Supported, "the interval excludes 0 on the claimed side"),
-        (Relation::Better, Some(false)) | (Relation::Lower, Some(true)) => (Verdict::Contradicted, "the interval excludes 0 on the other side"),
-        (Relation::Better | Relation::Lower, None) if degenerate => (Verdict::NotResolved, "the sign test is not significant"),
-        (Relation::Better | Relation::Lower, None) => (Verdict::NotResolved, "the interval contains 0"),
-        (Relation::NoBetter, Some(true)) => (Verdict::Contradicted, "the interval lies above 0: a significant improvement"),
-        (Relation::NoBetter, Some(false)) => (Verdict::Consistent, "the interval lies below 0: A is significantly worse"),
-        (Relation::NoBetter, None) if degenerate => (Verdict::Consistent, "the sign test is not significant: no difference detected"),
-        (Relation::NoBetter, None) => (Verdict::Consistent, "the interval contains 0: no difference detected"),
-        (Relation::Within(_), _) => return judge_within(i, margin),
-    };
-    let mut why = why.to_string();
-    if degenerate {
-        let p = sign_test_p(i.n);
-        why.push_str(&format!(" (all {} paired differences equal {:.2}, a zero-width t interval; one-sided sign test p = {p:.3})", i.n, i.mean));
-    } else if all_equal(i) {
-        why.push_str(&format!(" (all {} paired differences are 0)", i.n));
-    }
-    (v, why)
-}
-
-/// Equivalence within ±M. The interval must lie within ±M (ends included) to support it, wholly
-/// beyond it to contradict it. When every paired difference is equal the zero-width interval says
-/// nothing of their spread; the exact sign test of each bound stands in (two one-sided tests: all
-/// n differences strictly inside ±M, p = 2^(−n) per side, significant at the rule's 0.025 a side
-/// from n = 6; all beyond one bound likewise). No margin (B's mean unknown) resolves nothing.
-fn judge_within(i: &Interval, margin: Option<f64>) -> (Verdict, String) {
-    let Some(m) = margin.filter(|m| m.is_finite() && *m >= 0.0) else {
-        return (Verdict::NotResolved, "no equivalence margin: B's mean is not known".into());
-    };
-    if all_equal(i) {
-        let p = sign_test_p(i.n);
-        let significant = p <= 0.025;
-        let all = format!("all {} paired differences equal {:.2}, a zero-width t interval; sign test p = {p:.3} per bound", i.n, i.mean);
-        return match (i.mean.abs() < m, i.mean.abs() > m, significant) {
-            (true, _, true) => (Verdict::Supported, format!("every difference lies within ±{m:.2} ({all})")),
-            (_, true, true) => (Verdict::Contradicted, format!("every difference lies beyond ±{m:.2} ({all})")),
-            _ => (Verdict::NotResolved, format!("the sign test against ±{m:.2} is not significant ({all})")),
-        };
-    }
-    if i.low >= -m && i.high <= m {
-        (Verdict::Supported, format!("the interval lies within ±{m:.2}"))
-    } else if i.low > m || i.high < -m {
-        (Verdict::Contradicted, format!("the interval lies wholly outside ±{m:.2}"))
-    } else {
-        (Verdict::NotResolved, format!("the interval reaches beyond ±{m:.2}"))
-    }
-}
-
-/// Every test of every claim about `envs`, judged on `comparisons` (paired differences) and
-/// `rows` (per planner means, for margins); each shown over the other `windows` too.
-pub fn tested_claims(envs: &[&str], comparisons: &[Comparison], rows: &[PlannerRow], windows: &Windows) -> Vec<TestedClaim> {
-    let mut out = Vec::new();
-    for claim in CLAIMS.iter().filter(|c| envs.contains(&c.env)) {
-        for &(a, b, relation, metric) in claim.tests {
-            let margin = match relation {
-                Relation::Within(fraction) => {
-                    rows.iter().find(|r| r.env == claim.env && r.planner == b && r.metric == metric).map(|r| fraction * r.interval.mean.abs())
-                }
-                _ => None,
-            };
-            let text = match relation {
-                Relation::Better => format!("{a} > {b}"),
-                Relation::Lower => format!("{a} < {b}"),
-                Relation::NoBetter => format!("{a} not significantly > {b}"),
-                Relation::Within(fraction) => format!("{a} ≈ {b} (within ±M, M = {:.0}% of the magnitude of {b}'s mean)", fraction * 100.0),
-            };
-            let found = comparisons.iter().find(|c| c.env == claim.env && c.a == a && c.b == b && c.metric == metric);
-            let windows = windows.differences(claim.env, a, b, metric);
-            let tested = match found {
-                None => TestedClaim {
-                    env: claim.env.into(),
-                    claim: text,
-                    metric: metric.into(),
-                    verdict: Verdict::NotRun,
-                    reason: "no complete trials of both planners".into(),
-                    difference: None,
-                    margin,
-                    windows,
-                    per_seed: Vec::new(),
-                },
-                Some(c) => {
-                    let (verdict, reason) = judge(relation, &c.interval, margin);
-                    TestedClaim {
-                        env: claim.env.into(),
-                        claim: text,
-                        metric: metric.into(),
-                        verdict,
-                        reason,
-                        difference: Some(c.interval.into()),
-                        margin,
-                        windows,
-                        per_seed: c.per_seed.iter().map(|&(seed, difference)| SeedDifference { seed, difference }).collect(),
-                    }
-                }
-            };
-            out.push(tested);
+/// The claims a results set of `manifest` is judged on: its own, then each base's whose id it
+/// has not stated, nearest base first.
+pub fn claims_of(manifest: &Manifest) -> Vec<ClaimSpec> {
+    let mut out: Vec<ClaimSpec> = Vec::new();
+    for m in std::iter::once(manifest).chain(manifest.bases()) {
+        for c in &m.claims {
+            if !out.iter().any(|o| o.id == c.id) {
+                out.push(c.clone());
+            }
         }
+    }
+    out
+}
+
+/// The other windows a claim is shown over beside its verdict: a return's last half and all
+/// planned episodes, a success rate's or steps' all planned episodes; never its own.
+fn other_windows(claim: &ClaimSpec) -> Vec<(Window, &'static str)> {
+    let all = match claim.metric {
+        Metric::Return => vec![(Window::LastHalf, "last half"), (Window::AllPlanned, "all planned")],
+        Metric::Success | Metric::Steps => vec![(Window::AllPlanned, "all planned")],
+    };
+    all.into_iter().filter(|(w, _)| *w != claim.window).collect()
+}
+
+/// Every claim of `claims` judged on the trials of `frame`.
+pub fn tested_claims(claims: &[ClaimSpec], frame: &DataFrame) -> anyhow::Result<Vec<TestedClaim>> {
+    let mut out = Vec::new();
+    for claim in claims {
+        let pairs = paired_window(frame, &claim.env, &claim.a, &claim.b, claim.metric, claim.window)?;
+        let mut windows = Vec::new();
+        for (window, name) in other_windows(claim) {
+            let d: Vec<f64> = paired_window(frame, &claim.env, &claim.a, &claim.b, claim.metric, window)?.iter().map(|p| p.difference).collect();
+            if !d.is_empty() {
+                windows.push(WindowDifference { window: name.into(), difference: t_interval(&d).into() });
+            }
+        }
+        let mut tested = judge(claim, &pairs);
+        tested.windows = windows;
+        out.push(tested);
+    }
+    Ok(out)
+}
+
+/// `x` in the report's words: 3 significant figures, scientific below 1e-3.
+pub fn p_words(p: f64) -> String {
+    if p < 1e-3 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.3}")
+    }
+}
+
+/// The verdict of `claim` on its paired seeds.
+pub fn judge(claim: &ClaimSpec, pairs: &[PairedSeed]) -> TestedClaim {
+    let d: Vec<f64> = pairs.iter().map(|p| p.difference).collect();
+    let (bound, margin) = match claim.hypothesis {
+        Hypothesis::Greater { bound } | Hypothesis::Less { bound } => (Some(bound), None),
+        Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin } => (None, Some(margin)),
+    };
+    let mut t = TestedClaim {
+        id: claim.id.clone(),
+        env: claim.env.clone(),
+        claim: claim.relation(),
+        text: claim.text.clone(),
+        metric: claim.metric_words(),
+        verdict: Verdict::NotRun,
+        reason: "no complete trials of both planners".into(),
+        difference: (!d.is_empty()).then(|| t_interval(&d).into()),
+        margin,
+        bound,
+        alpha: claim.alpha,
+        delta: claim.delta,
+        registered: claim.registered,
+        source: claim.source.clone(),
+        tests: None,
+        minimum_detectable: None,
+        seeds_at_delta: None,
+        windows: Vec::new(),
+        per_seed: pairs.iter().map(|p| SeedDifference { seed: p.seed, difference: p.difference }).collect(),
+    };
+    match d.len() {
+        0 => return t,
+        1 => {
+            (t.verdict, t.reason) = (Verdict::NotTestable, "one paired seed gives no interval".into());
+            return t;
+        }
+        _ => {}
+    }
+    if claim.metric == Metric::Success {
+        let at = |v: f64| pairs.iter().all(|p| p.a == v && p.b == v);
+        let ceiling = if at(1.0) {
+            Some("every episode of both planners in the window reached the goal (a ceiling)")
+        } else if at(0.0) {
+            Some("no episode of either planner in the window reached the goal (a floor)")
+        } else {
+            None
+        };
+        if let Some(why) = ceiling {
+            (t.verdict, t.reason) = (Verdict::NotTestable, format!("{why}: no number of seeds of this figure decides it"));
+            return t;
+        }
+    }
+    let i = t_interval(&d);
+    let t_model = i.std > 0.0;
+    let key = format!("claim {} {}", claim.env, claim.id);
+    let exact = |bound: f64, side: Side| sign_flip_p(&d, bound, side, &key);
+    let tp = |bound: f64, side: Side| Some(one_sided_t(&d, bound, side).p).filter(|p| p.is_finite());
+    let tests = match claim.hypothesis {
+        Hypothesis::Greater { bound } => Tests {
+            p_for: tp(bound, Side::Greater),
+            p_against: tp(bound, Side::Less),
+            exact_for: exact(bound, Side::Greater),
+            exact_against: exact(bound, Side::Less),
+            t_model,
+        },
+        Hypothesis::Less { bound } => Tests {
+            p_for: tp(bound, Side::Less),
+            p_against: tp(bound, Side::Greater),
+            exact_for: exact(bound, Side::Less),
+            exact_against: exact(bound, Side::Greater),
+            t_model,
+        },
+        Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin } => {
+            let tost_p = Some(tost(&d, margin).p).filter(|p| p.is_finite());
+            let exact_tost = exact(-margin, Side::Greater).zip(exact(margin, Side::Less)).map(|(l, u)| l.max(u));
+            let (p_against, exact_against) = if matches!(claim.hypothesis, Hypothesis::NoBetter { .. }) {
+                (tp(0.0, Side::Greater), exact(0.0, Side::Greater))
+            } else {
+                let min = |x: Option<f64>, y: Option<f64>| x.zip(y).map(|(x, y)| x.min(y));
+                (min(tp(margin, Side::Greater), tp(-margin, Side::Less)), min(exact(margin, Side::Greater), exact(-margin, Side::Less)))
+            };
+            Tests { p_for: tost_p, p_against, exact_for: exact_tost, exact_against, t_model }
+        }
+    };
+    let (p_for, p_against) = tests.deciding();
+    let rejects = |p: Option<f64>| p.is_some_and(|p| p <= claim.alpha);
+    let verdict = match (claim.hypothesis, rejects(p_for), rejects(p_against)) {
+        (_, _, true) => Verdict::Contradicted,
+        (Hypothesis::Greater { .. } | Hypothesis::Less { .. }, true, _) => Verdict::Supported,
+        (Hypothesis::Equivalent { .. } | Hypothesis::NoBetter { .. }, true, _) => Verdict::Equivalent,
+        (Hypothesis::NoBetter { .. }, false, false) => Verdict::Consistent,
+        _ => Verdict::Inconclusive,
+    };
+    if t_model && matches!(claim.hypothesis, Hypothesis::Greater { .. } | Hypothesis::Less { .. }) {
+        t.minimum_detectable = Some(minimum_detectable(d.len(), claim.alpha, POWER) * i.std);
+        t.seeds_at_delta = claim.delta.and_then(|delta| seeds_needed(delta / i.std, claim.alpha, POWER));
+    }
+    t.verdict = verdict;
+    t.reason = reason(&t, &tests, &i);
+    t.tests = Some(tests);
+    t
+}
+
+/// Why the verdict, in words: the deciding test, and for a row that decides nothing what the
+/// data rule out and what more seeds would take.
+fn reason(t: &TestedClaim, tests: &Tests, i: &super::stats::Interval) -> String {
+    let (p_for, p_against) = tests.deciding();
+    let p = |p: Option<f64>| p.map_or("–".into(), p_words);
+    let model =
+        if tests.t_model { "t test".to_string() } else { format!("all {} paired differences equal {:.2}: no t model; exact sign-flip test", i.n, i.mean) };
+    let alpha = t.alpha;
+    let decided = match t.verdict {
+        Verdict::Supported => format!("the claimed side's one-sided p = {} ≤ α = {alpha} ({model})", p(p_for)),
+        Verdict::Equivalent => format!("both one-sided tests against ±{} reject, p = {} ≤ α = {alpha} ({model})", t.margin.unwrap_or(f64::NAN), p(p_for)),
+        Verdict::Contradicted => format!("the other side's one-sided p = {} ≤ α = {alpha} ({model})", p(p_against)),
+        Verdict::Consistent | Verdict::Inconclusive => {
+            format!("neither side's one-sided test reaches α = {alpha}: p = {} for, {} against ({model})", p(p_for), p(p_against))
+        }
+        Verdict::NotTestable | Verdict::NotRun => return t.reason.clone(),
+    };
+    if !matches!(t.verdict, Verdict::Consistent | Verdict::Inconclusive) || !tests.t_model {
+        return decided;
+    }
+    let mut out = format!("{decided}; a difference outside [{:.2}, {:.2}] is ruled out", i.low, i.high);
+    if let Some(m) = t.margin {
+        let shown = i.low.abs().max(i.high.abs());
+        out.push_str(&format!(" (these data show equivalence only within ±{shown:.2}, not ±{m})"));
+    }
+    if let Some(mde) = t.minimum_detectable {
+        out.push_str(&format!("; at n = {} the test detects |Δ − bound| ≥ {mde:.2} with 80% power", i.n));
+    }
+    match (t.delta, t.seeds_at_delta) {
+        (Some(delta), Some(n)) => out.push_str(&format!("; δ = {delta} needs {n} seeds")),
+        (Some(delta), None) if t.minimum_detectable.is_some() => out.push_str(&format!("; δ = {delta} needs more than 100,000 seeds")),
+        _ => {}
     }
     out
 }
@@ -339,26 +439,48 @@ pub fn window_words(t: &TestedClaim) -> String {
     t.windows.iter().map(|w| format!("{}: {}", w.window, w.difference.words(2, false))).collect::<Vec<_>>().join("; ")
 }
 
-/// Markdown paragraphs, one per claim with tests in `tested`, of a run whose manifest asks for
-/// `expected` seeds (a test pairing fewer is marked, and judged only once they are all in).
+/// "for: t 0.020, exact 0.062": the one-sided p of the side the verdict rests on (the claimed side,
+/// or the other for a contradiction), in the t model and in the exact test.
+pub fn p_cell(t: &TestedClaim) -> String {
+    let Some(tests) = t.tests else { return "–".into() };
+    let p = |p: Option<f64>| p.map_or("–".into(), p_words);
+    let (side, tp, ep) =
+        if t.verdict == Verdict::Contradicted { ("against", tests.p_against, tests.exact_against) } else { ("for", tests.p_for, tests.exact_for) };
+    if tests.t_model {
+        format!("{side}: t {}, exact {}", p(tp), p(ep))
+    } else {
+        format!("{side}: exact {} (no t model)", p(ep))
+    }
+}
+
+/// "test fixed before the run" or "… after the results": when the claim's test (hypothesis,
+/// metric, window, bound or margin) was fixed; its `source` says the same of δ.
+pub fn registered_words(t: &TestedClaim) -> &'static str {
+    match t.registered {
+        Registered::Before => "test fixed before the run",
+        Registered::After => "test fixed after the results",
+    }
+}
+
+/// Markdown, one line per claim in `tested`, of a run whose manifest asks for `expected` seeds
+/// (a test pairing fewer is marked, and judged only once they are all in). Unadjusted: the front
+/// page judges the runs' claims as a family.
 pub fn claims_markdown(tested: &[TestedClaim], expected: Option<usize>) -> String {
     let mut out = String::new();
-    for claim in CLAIMS.iter().filter(|c| tested.iter().any(|t| t.env == c.env)) {
-        out.push_str(&format!("**{}.** The paper: {}\n\n", claim.env, claim.text));
-        for t in tested.iter().filter(|t| t.env == claim.env) {
-            let margin = t.margin.map_or(String::new(), |m| format!(", M = {m:.2}"));
-            let so_far = t.so_far(expected).map_or(String::new(), |s| format!(" ({s})"));
-            out.push_str(&format!(
-                "- {} ({}): **{}**{so_far}: {}{margin}; {}: {}.\n",
-                t.claim,
-                t.metric,
-                t.verdict_words(expected),
-                t.reason,
-                "difference, 95% CI",
-                difference_words(t)
-            ));
-        }
-        out.push('\n');
+    for t in tested {
+        let so_far = t.so_far(expected).map_or(String::new(), |s| format!(" ({s})"));
+        out.push_str(&format!(
+            "- `{}` {} ({}): **{}**{so_far} (unadjusted): {}; difference, 95% CI: {}. {}. Its numbers ({}): {}.\n",
+            t.id,
+            t.claim,
+            t.metric,
+            t.verdict_words(expected),
+            t.reason,
+            difference_words(t),
+            t.text,
+            registered_words(t),
+            t.source
+        ));
     }
     out
 }
@@ -366,131 +488,114 @@ pub fn claims_markdown(tested: &[TestedClaim], expected: Option<usize>) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::stats::t_interval;
+    use crate::experiment::claim_spec::Window;
 
-    fn interval(low: f64, high: f64) -> Interval {
-        Interval { n: 5, mean: (low + high) / 2.0, std: 1.0, low, high }
-    }
-
-    /// Every relation against every kind of interval, each cell's intended verdict written first
-    /// (from the rules in the module comment), then checked against `judge`.
-    #[test]
-    fn every_relation_against_every_kind_of_interval() {
-        use Verdict::*;
-        let (above, below, straddle) = (interval(0.5, 3.0), interval(-3.0, -0.5), interval(-0.5, 3.0));
-        let equal = |d: f64, n: usize| t_interval(&vec![d; n]);
-        let one = t_interval(&[1.0]);
-        let cases: Vec<(&str, Relation, Interval, Option<f64>, Verdict)> = vec![
-            ("better, above 0", Relation::Better, above, None, Supported),
-            ("better, below 0", Relation::Better, below, None, Contradicted),
-            ("better, straddling 0", Relation::Better, straddle, None, NotResolved),
-            ("better, equal positive ×5 (p = 1/16)", Relation::Better, equal(0.2, 5), None, NotResolved),
-            ("better, equal positive ×6 (p = 1/32)", Relation::Better, equal(0.2, 6), None, Supported),
-            ("better, equal negative ×6", Relation::Better, equal(-0.2, 6), None, Contradicted),
-            ("better, equal negative ×5", Relation::Better, equal(-0.2, 5), None, NotResolved),
-            ("better, all zero", Relation::Better, equal(0.0, 5), None, NotResolved),
-            ("better, one seed", Relation::Better, one, None, NotTestable),
-            ("lower, above 0", Relation::Lower, above, None, Contradicted),
-            ("lower, below 0", Relation::Lower, below, None, Supported),
-            ("lower, straddling 0", Relation::Lower, straddle, None, NotResolved),
-            ("lower, equal negative ×6", Relation::Lower, equal(-3.0, 6), None, Supported),
-            ("lower, equal positive ×6", Relation::Lower, equal(3.0, 6), None, Contradicted),
-            ("lower, equal negative ×5", Relation::Lower, equal(-3.0, 5), None, NotResolved),
-            ("lower, one seed", Relation::Lower, one, None, NotTestable),
-            ("no better, above 0", Relation::NoBetter, above, None, Contradicted),
-            ("no better, below 0", Relation::NoBetter, below, None, Consistent),
-            ("no better, straddling 0", Relation::NoBetter, straddle, None, Consistent),
-            ("no better, equal positive ×5 (not significant)", Relation::NoBetter, equal(0.2, 5), None, Consistent),
-            ("no better, equal positive ×6 (significant)", Relation::NoBetter, equal(0.2, 6), None, Contradicted),
-            ("no better, equal negative ×6", Relation::NoBetter, equal(-0.2, 6), None, Consistent),
-            ("no better, all zero", Relation::NoBetter, equal(0.0, 4), None, Consistent),
-            ("no better, one seed", Relation::NoBetter, one, None, NotTestable),
-            ("within, inside ±M", Relation::Within(0.1), interval(-9.0, 9.5), Some(10.0), Supported),
-            ("within, exactly ±M", Relation::Within(0.1), interval(-10.0, 10.0), Some(10.0), Supported),
-            ("within, straddling M", Relation::Within(0.1), interval(-5.0, 12.0), Some(10.0), NotResolved),
-            ("within, containing 0 but wider than ±M", Relation::Within(0.1), interval(-30.0, 25.0), Some(10.0), NotResolved),
-            ("within, wholly above M", Relation::Within(0.1), interval(11.0, 40.0), Some(10.0), Contradicted),
-            ("within, wholly below −M", Relation::Within(0.1), interval(-40.0, -10.5), Some(10.0), Contradicted),
-            ("within, touching M from outside", Relation::Within(0.1), interval(10.0, 20.0), Some(10.0), NotResolved),
-            ("within, equal inside ±M ×5 (p = 1/32 per bound > 0.025)", Relation::Within(0.1), equal(1.0, 5), Some(10.0), NotResolved),
-            ("within, equal inside ±M ×6 (p = 1/64)", Relation::Within(0.1), equal(1.0, 6), Some(10.0), Supported),
-            ("within, all zero ×5", Relation::Within(0.1), equal(0.0, 5), Some(10.0), NotResolved),
-            ("within, all zero ×6", Relation::Within(0.1), equal(0.0, 6), Some(10.0), Supported),
-            ("within, equal beyond M ×5", Relation::Within(0.1), equal(12.0, 5), Some(10.0), NotResolved),
-            ("within, equal beyond M ×6", Relation::Within(0.1), equal(12.0, 6), Some(10.0), Contradicted),
-            ("within, equal beyond M ×2", Relation::Within(0.1), equal(12.0, 2), Some(10.0), NotResolved),
-            ("within, M = 0, all zero", Relation::Within(0.1), equal(0.0, 6), Some(0.0), NotResolved),
-            ("within, M = 0, an interval", Relation::Within(0.1), interval(-0.5, 0.5), Some(0.0), NotResolved),
-            ("within, no margin", Relation::Within(0.1), interval(-1.0, 1.0), None, NotResolved),
-            ("within, one seed", Relation::Within(0.1), one, Some(10.0), NotTestable),
-        ];
-        for (what, relation, i, margin, intended) in cases {
-            let (verdict, why) = judge(relation, &i, margin);
-            assert_eq!(verdict, intended, "{what}: {why}");
-            assert!(!why.contains("NaN"), "{what}: {why}");
+    fn claim(hypothesis: Hypothesis, metric: Metric) -> ClaimSpec {
+        ClaimSpec {
+            id: "c".into(),
+            text: "A beats B".into(),
+            env: "e".into(),
+            a: "a".into(),
+            b: "b".into(),
+            metric,
+            window: Window::Last20,
+            hypothesis,
+            delta: Some(1.0),
+            alpha: 0.025,
+            registered: Registered::Before,
+            source: "here".into(),
+            line: 1,
         }
     }
 
+    fn pairs(d: &[f64]) -> Vec<PairedSeed> {
+        d.iter().enumerate().map(|(s, &d)| PairedSeed { seed: s as i64, a: d, b: 0.0, difference: d }).collect()
+    }
+
+    fn verdict(h: Hypothesis, d: &[f64]) -> Verdict {
+        judge(&claim(h, Metric::Return), &pairs(d)).verdict
+    }
+
+    /// Every hypothesis against every kind of sample, each cell's intended verdict written first
+    /// (from the rules in the module comment), then checked against `judge`.
     #[test]
-    fn equivalence_needs_the_whole_interval_inside_the_margin() {
-        let within = |l, h| judge(Relation::Within(0.1), &interval(l, h), Some(10.0)).0;
-        assert_eq!(within(-9.0, 9.5), Verdict::Supported);
-        // Contains 0, but reaches beyond M: only "not resolved".
-        assert_eq!(within(-30.0, 25.0), Verdict::NotResolved);
-        assert_eq!(within(-5.0, 12.0), Verdict::NotResolved);
-        assert_eq!(within(11.0, 40.0), Verdict::Contradicted);
-        assert_eq!(within(-40.0, -10.5), Verdict::Contradicted);
+    fn every_hypothesis_against_every_kind_of_sample() {
+        use Verdict::*;
+        let (g, l) = (Hypothesis::Greater { bound: 0.0 }, Hypothesis::Less { bound: 0.0 });
+        let (eq, nb) = (Hypothesis::Equivalent { margin: 10.0 }, Hypothesis::NoBetter { margin: 10.0 });
+        let above = [2.0, 3.0, 2.5, 3.5, 2.8];
+        let below: Vec<f64> = above.iter().map(|v| -v).collect();
+        let straddle = [-2.0, 3.0, 1.0, -1.5, 0.5];
+        let small = [0.4, -0.3, 0.2, -0.1, 0.1];
+        let far = [30.0, 32.0, 28.0, 31.0, 29.0];
+        let cases: Vec<(&str, Hypothesis, Vec<f64>, Verdict)> = vec![
+            ("greater, above 0", g, above.to_vec(), Supported),
+            ("greater, below 0", g, below.clone(), Contradicted),
+            ("greater, straddling 0", g, straddle.to_vec(), Inconclusive),
+            ("greater, bound above the data", Hypothesis::Greater { bound: 5.0 }, above.to_vec(), Contradicted),
+            ("less, below 0", l, below.clone(), Supported),
+            ("less, above 0", l, above.to_vec(), Contradicted),
+            ("equal positive ×5 (exact p = 1/32 > 0.025)", g, vec![0.2; 5], Inconclusive),
+            ("equal positive ×6 (exact p = 1/64)", g, vec![0.2; 6], Supported),
+            ("equal negative ×6", g, vec![-0.2; 6], Contradicted),
+            ("all zero", g, vec![0.0; 6], Inconclusive),
+            ("one seed", g, vec![1.0], NotTestable),
+            ("equivalent, small differences", eq, small.to_vec(), Equivalent),
+            ("equivalent, far beyond M", eq, far.to_vec(), Contradicted),
+            ("equivalent, straddling M", eq, vec![5.0, 15.0, 2.0, 20.0, 8.0], Inconclusive),
+            ("equivalent, equal inside ×5", eq, vec![1.0; 5], Inconclusive),
+            ("equivalent, equal inside ×6", eq, vec![1.0; 6], Equivalent),
+            ("no better, small differences", nb, small.to_vec(), Equivalent),
+            ("no better, above 0", nb, above.to_vec(), Contradicted),
+            ("no better, straddling and wide", nb, vec![-30.0, 25.0, 5.0, -12.0, 20.0], Consistent),
+            ("no better, far below −M", nb, far.iter().map(|v| -v).collect(), Consistent),
+        ];
+        for (what, h, d, intended) in cases {
+            let t = judge(&claim(h, Metric::Return), &pairs(&d));
+            assert_eq!(t.verdict, intended, "{what}: {}", t.reason);
+            assert!(!t.reason.contains("NaN"), "{what}: {}", t.reason);
+        }
+        assert_eq!(verdict(g, &[]), NotRun);
     }
 
     #[test]
-    fn better_and_no_better_read_the_sign_of_the_interval() {
-        assert_eq!(judge(Relation::Better, &interval(0.5, 3.0), None).0, Verdict::Supported);
-        assert_eq!(judge(Relation::Better, &interval(-0.5, 3.0), None).0, Verdict::NotResolved);
-        assert_eq!(judge(Relation::Lower, &interval(0.5, 3.0), None).0, Verdict::Contradicted);
-        assert_eq!(judge(Relation::NoBetter, &interval(-0.5, 3.0), None).0, Verdict::Consistent);
-        assert_eq!(judge(Relation::NoBetter, &interval(0.5, 3.0), None).0, Verdict::Contradicted);
-        assert_eq!(judge(Relation::Better, &t_interval(&[1.0]), None).0, Verdict::NotTestable);
-        // Equal differences: a sign test, p = 2^(1 − n): 5 seeds are not enough, 6 are.
-        assert_eq!(judge(Relation::Better, &t_interval(&[0.2; 5]), None).0, Verdict::NotResolved);
-        assert_eq!(judge(Relation::Better, &t_interval(&[0.2; 6]), None).0, Verdict::Supported);
-        assert_eq!(judge(Relation::Lower, &t_interval(&[0.2; 6]), None).0, Verdict::Contradicted);
-        assert_eq!(judge(Relation::NoBetter, &t_interval(&[0.2; 2]), None).0, Verdict::Consistent);
-        assert_eq!(judge(Relation::Better, &t_interval(&[0.0; 3]), None).0, Verdict::NotResolved);
-        // The statistics issue's case: five differences of 0.2 from different success-rate pairs
-        // (std 4.8e-17, not 0) are a tie too, and 5 seeds do not decide it.
-        let float_tie = [1.0 - 0.8, 0.4 - 0.2, 0.6 - 0.4, 1.0 - 0.8, 0.8 - 0.6];
-        assert!(t_interval(&float_tie).std > 0.0, "the case needs a spread of rounding alone");
-        assert_eq!(judge(Relation::Better, &t_interval(&float_tie), None).0, Verdict::NotResolved);
-        let mut six = float_tie.to_vec();
-        six.push(0.4 - 0.2);
-        assert_eq!(judge(Relation::Better, &t_interval(&six), None).0, Verdict::Supported);
-        // The tied equivalence follows the same level: 5 equal differences inside ±M do not show
-        // it (2^−5 = 0.031 > 0.025 a side), 6 do.
-        assert_eq!(judge_within(&t_interval(&[0.1; 5]), Some(1.0)).0, Verdict::NotResolved);
-        assert_eq!(judge_within(&t_interval(&[0.1; 6]), Some(1.0)).0, Verdict::Supported);
+    fn an_inconclusive_row_says_what_it_rules_out_and_what_seeds_would_take() {
+        let t = judge(&claim(Hypothesis::Greater { bound: 0.0 }, Metric::Return), &pairs(&[-2.0, 3.0, 1.0, -1.5, 0.5]));
+        let d = t.difference.unwrap();
+        assert!(t.reason.contains(&format!("outside [{:.2}, {:.2}] is ruled out", d.ci_low.unwrap(), d.ci_high.unwrap())), "{}", t.reason);
+        // MDE at n = 5, α = 0.025, 80% power: 1.68 SD (statsmodels TTestPower).
+        let sd = t_interval(&[-2.0, 3.0, 1.0, -1.5, 0.5]).std;
+        assert!((t.minimum_detectable.unwrap() / sd - 1.68).abs() < 0.01, "{:?}", t.minimum_detectable);
+        assert!(t.seeds_at_delta.unwrap() > 5 && t.reason.contains("δ = 1 needs"), "{}", t.reason);
     }
 
     #[test]
-    fn the_flip_margin_is_a_tenth_of_cems_mean_and_missing_pairs_are_not_run() {
-        let rows = vec![PlannerRow { env: "halfcheetah-flip".into(), planner: "cem".into(), metric: LAST_20, interval: t_interval(&[-40.0, -60.0]) }];
-        let diffs = [1.0, -2.0, 2.5, 0.5, -1.0];
-        let comparisons = vec![Comparison {
-            env: "halfcheetah-flip".into(),
-            a: "mcts-cem".into(),
-            b: "cem".into(),
-            metric: LAST_20,
-            interval: t_interval(&diffs),
-            method: "",
-            per_seed: diffs.iter().enumerate().map(|(s, d)| (s as i64, *d)).collect(),
-        }];
-        let t = tested_claims(&["halfcheetah-flip", "halfcheetah-run"], &comparisons, &rows, &Windows::default());
-        assert_eq!(t[0].env, "halfcheetah-run");
-        assert_eq!((t[0].verdict, t[1].verdict), (Verdict::NotRun, Verdict::NotRun));
-        let flip = &t[2];
-        assert_eq!(flip.margin, Some(5.0));
-        // mean 0.2, s = 1.79, t(0.975, 4) · s / √5 = 2.22: [−2.02, 2.42] ⊂ [−5, 5].
-        assert_eq!(flip.verdict, Verdict::Supported, "{flip:?}");
-        let d = flip.difference.unwrap();
-        assert!(d.ci_high.unwrap() < 5.0 && d.ci_low.unwrap() > -5.0 && d.n == 5, "{d:?}");
+    fn success_rates_tie_exactly_and_a_ceiling_is_not_testable() {
+        // Five differences of one episode in five from different pairs: equal numbers, so the
+        // exact test decides, and at n = 5 it cannot (2⁻⁵ > 0.025).
+        let rates = [(1.0, 0.8), (0.4, 0.2), (0.6, 0.4), (1.0, 0.8), (0.8, 0.6)];
+        let p: Vec<PairedSeed> = rates
+            .iter()
+            .enumerate()
+            .map(|(s, &(a, b))| PairedSeed { seed: s as i64, a, b, difference: ((a * 5.0f64).round() - (b * 5.0f64).round()) / 5.0 })
+            .collect();
+        let t = judge(&claim(Hypothesis::Greater { bound: 0.0 }, Metric::Success), &p);
+        assert_eq!(t.verdict, Verdict::Inconclusive, "{}", t.reason);
+        assert!(!t.tests.unwrap().t_model && t.reason.contains("exact sign-flip"), "{}", t.reason);
+        let ceiling: Vec<PairedSeed> = (0..5).map(|s| PairedSeed { seed: s, a: 1.0, b: 1.0, difference: 0.0 }).collect();
+        let t = judge(&claim(Hypothesis::Greater { bound: 0.0 }, Metric::Success), &ceiling);
+        assert_eq!(t.verdict, Verdict::NotTestable);
+        assert!(t.reason.contains("a ceiling"), "{}", t.reason);
+    }
+
+    #[test]
+    fn holm_turns_an_unadjusted_verdict_into_what_no_rejection_gives() {
+        let t = judge(&claim(Hypothesis::Greater { bound: 0.0 }, Metric::Return), &pairs(&[2.0, 3.0, 2.5, 3.5, 2.8]));
+        assert_eq!(t.family_verdict(Some(0.01)), Verdict::Supported);
+        assert_eq!(t.family_verdict(Some(0.03)), Verdict::Inconclusive);
+        let nb = judge(&claim(Hypothesis::NoBetter { margin: 10.0 }, Metric::Return), &pairs(&[0.4, -0.3, 0.2, -0.1, 0.1]));
+        assert_eq!(nb.verdict, Verdict::Equivalent);
+        assert_eq!(nb.family_verdict(Some(0.5)), Verdict::Consistent);
+        assert_eq!(nb.tests.unwrap().family_p(), nb.tests.unwrap().p_for.zip(nb.tests.unwrap().p_against).map(|(f, a)| f.min(a)));
     }
 }

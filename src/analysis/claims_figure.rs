@@ -8,7 +8,7 @@
 use plotters::style::RGBColor;
 use std::path::Path;
 
-use super::claims::{TestedClaim, Verdict, CLAIMS};
+use super::claims::{TestedClaim, Verdict};
 use super::forest::{write_forest, ForestRow};
 use super::index::{ManifestKind, Verdicts};
 
@@ -16,10 +16,10 @@ use super::index::{ManifestKind, Verdicts};
 /// vermillion, the rest grey; the verdict is also written out beside each row.
 fn colour(v: Verdict) -> RGBColor {
     match v {
-        Verdict::Supported => RGBColor(0, 158, 115),
+        Verdict::Supported | Verdict::Equivalent => RGBColor(0, 158, 115),
         Verdict::Consistent => RGBColor(0, 114, 178),
         Verdict::Contradicted => RGBColor(213, 94, 0),
-        Verdict::NotResolved => RGBColor(90, 90, 90),
+        Verdict::Inconclusive => RGBColor(90, 90, 90),
         Verdict::NotTestable | Verdict::NotRun => RGBColor(170, 170, 170),
     }
 }
@@ -46,7 +46,7 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
             _ => (0, "paper's budget".to_string()),
         };
         for t in &v.claims {
-            let env = CLAIMS.iter().position(|c| c.env == t.env).unwrap_or(CLAIMS.len());
+            let env = super::index::env_rank(&t.env);
             let so_far = v.so_far(t);
             let verdict = (v.verdict_words(t), colour(if so_far.is_some() { Verdict::NotRun } else { t.verdict }));
             let budget = so_far.map_or(budget.clone(), |so_far| format!("{budget} · {so_far}"));
@@ -68,7 +68,7 @@ fn confirmation_rows(analysed: &[(String, Verdicts)]) -> Vec<ForestRow> {
             let verdict = j.verdict();
             let colour = match verdict.split([':', '(']).next().unwrap_or_default().trim() {
                 "confirmed" => colour(Verdict::Supported),
-                "not confirmed" => colour(Verdict::NotResolved),
+                "not confirmed" => colour(Verdict::Inconclusive),
                 _ => colour(Verdict::NotRun),
             };
             ForestRow {
@@ -122,25 +122,13 @@ pub fn write_claims_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyh
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::claims::SeedDifference;
-    use crate::analysis::stats::t_interval;
 
     fn verdicts(kind_file: &str, claims: Vec<TestedClaim>) -> Verdicts {
         Verdicts::new("m", kind_file, None, Some(5), claims, &[], &[], None)
     }
 
     fn claim(env: &str, text: &str, verdict: Verdict, d: &[f64], margin: Option<f64>) -> TestedClaim {
-        TestedClaim {
-            env: env.into(),
-            claim: text.into(),
-            metric: "last-20% mean return".into(),
-            verdict,
-            reason: String::new(),
-            difference: Some(t_interval(d).into()),
-            margin,
-            windows: Vec::new(),
-            per_seed: d.iter().enumerate().map(|(seed, &difference)| SeedDifference { seed: seed as i64, difference }).collect(),
-        }
+        crate::analysis::claims::example(env, text, verdict, d, margin)
     }
 
     #[test]
@@ -169,7 +157,7 @@ mod tests {
                     bases: vec!["flip".into()],
                     ..verdicts(
                         "experiments/readings/flip-sims.toml",
-                        vec![claim("halfcheetah-flip", "B ≈ A", Verdict::NotResolved, &[1.0, -9.0, 3.0, 2.0, 0.0], Some(4.2))],
+                        vec![claim("halfcheetah-flip", "B ≈ A", Verdict::Inconclusive, &[1.0, -9.0, 3.0, 2.0, 0.0], Some(4.2))],
                     )
                 },
             ),

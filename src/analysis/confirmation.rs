@@ -8,9 +8,9 @@
 use polars::prelude::DataFrame;
 use serde::{Deserialize, Serialize};
 
-use super::metrics::window_of;
+use super::metrics::paired_window;
 use super::stats::{one_sided_t, sign_flip_p, stouffer, stouffer_weights, t_interval, tost, Difference, Side};
-use crate::experiment::claim_spec::{ClaimSpec, Hypothesis, Metric};
+use crate::experiment::claim_spec::{ClaimSpec, Hypothesis};
 
 /// One set of seeds' paired differences A − B and the registered test on them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,27 +70,11 @@ impl ConfirmationRow {
     }
 }
 
-/// The column of `seed-<k>.csv` a metric reads.
-fn column(metric: Metric) -> &'static str {
-    match metric {
-        Metric::Return => "return",
-        Metric::Success => "reached_goal",
-        Metric::Steps => "steps",
-    }
-}
-
 /// `claim`'s paired differences on the trials of `frame`, by seed, and the registered test.
 fn seeds_test(claim: &ClaimSpec, frame: &DataFrame) -> anyhow::Result<SeedsTest> {
-    let figures = window_of(frame, column(claim.metric), claim.window)?;
-    let of = |planner: &str| -> Vec<&super::metrics::SeedMetrics> { figures.iter().filter(|m| m.env == claim.env && m.planner == planner).collect() };
-    let (a_trials, b_trials) = (of(&claim.a), of(&claim.b));
-    let (mut seeds, mut per_seed) = (Vec::new(), Vec::new());
-    for a in a_trials {
-        if let Some(b) = b_trials.iter().find(|b| b.seed == a.seed) {
-            seeds.push(a.seed);
-            per_seed.push(a.values[0] - b.values[0]);
-        }
-    }
+    let pairs = paired_window(frame, &claim.env, &claim.a, &claim.b, claim.metric, claim.window)?;
+    let seeds: Vec<i64> = pairs.iter().map(|p| p.seed).collect();
+    let per_seed: Vec<f64> = pairs.iter().map(|p| p.difference).collect();
     let p = test_p(claim.hypothesis, &per_seed);
     let p_exact = exact_p(claim.hypothesis, &per_seed, &claim.id);
     Ok(SeedsTest { difference: t_interval(&per_seed).into(), p, p_exact, seeds, per_seed })
@@ -101,7 +85,7 @@ pub fn test_p(hypothesis: Hypothesis, differences: &[f64]) -> Option<f64> {
     let p = match hypothesis {
         Hypothesis::Greater { bound } => one_sided_t(differences, bound, Side::Greater).p,
         Hypothesis::Less { bound } => one_sided_t(differences, bound, Side::Less).p,
-        Hypothesis::Equivalent { margin } => tost(differences, margin).p,
+        Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin } => tost(differences, margin).p,
     };
     p.is_finite().then_some(p)
 }
@@ -117,7 +101,7 @@ fn combined(hypothesis: Hypothesis, pilot: &[f64], fresh: &[f64]) -> Option<f64>
     match hypothesis {
         Hypothesis::Greater { bound } => side(bound, Side::Greater),
         Hypothesis::Less { bound } => side(bound, Side::Less),
-        Hypothesis::Equivalent { margin } => Some(side(-margin, Side::Greater)?.max(side(margin, Side::Less)?)),
+        Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin } => Some(side(-margin, Side::Greater)?.max(side(margin, Side::Less)?)),
     }
 }
 
@@ -127,7 +111,7 @@ pub fn exact_p(hypothesis: Hypothesis, differences: &[f64], key: &str) -> Option
     match hypothesis {
         Hypothesis::Greater { bound } => sign_flip_p(differences, bound, Side::Greater, key),
         Hypothesis::Less { bound } => sign_flip_p(differences, bound, Side::Less, key),
-        Hypothesis::Equivalent { margin } => {
+        Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin } => {
             Some(sign_flip_p(differences, -margin, Side::Greater, key)?.max(sign_flip_p(differences, margin, Side::Less, key)?))
         }
     }
@@ -170,10 +154,10 @@ pub fn confirmation_rows(
             b: claim.b.clone(),
             bound: match claim.hypothesis {
                 Hypothesis::Greater { bound } | Hypothesis::Less { bound } => Some(bound),
-                Hypothesis::Equivalent { .. } => None,
+                Hypothesis::Equivalent { .. } | Hypothesis::NoBetter { .. } => None,
             },
             margin: match claim.hypothesis {
-                Hypothesis::Equivalent { margin } => Some(margin),
+                Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin } => Some(margin),
                 _ => None,
             },
             metric: serde_plain(claim.metric),

@@ -1,7 +1,7 @@
 //! `report/README.md`, the report's front page, regenerated on every analysis from what each
 //! analysed directory left in its `verdicts.json`: first the headline (the verdicts per claim,
-//! and which of them the complete readings change), then the paper's claims, one row per test,
-//! for all four environments (those with no complete trials say so); then the readings tables;
+//! family-wise, and which of them the complete readings change), then the runs' claims, one row
+//! per test, judged as one family under Holm; then the readings tables;
 //! then one line per ablation with its finding, and one per baselines directory with its pairs
 //! (no claim judged); then the hand-written explanations, included from `experiments/explanations.md` (a
 //! committed source file, never edited into the output); then each directory's figures, a run
@@ -13,7 +13,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use super::ablation::VariantComparison;
-use super::claims::{difference_words, tested_claims, window_words, TestedClaim, Verdict, CLAIMS, PENDING};
+use super::claims::{difference_words, p_cell, p_words, registered_words, window_words, TestedClaim, Verdict, PENDING};
 use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
 
@@ -251,31 +251,69 @@ fn read_verdicts(dir: &Path) -> Option<Verdicts> {
     serde_json::from_str(&std::fs::read_to_string(dir.join(VERDICTS)).ok()?).ok()
 }
 
-/// The headline: how many tests of the paper's claims each verdict has, and per claimed relation
-/// (`mcts-cem > cem`, …) what became of it on each environment that claims it, from the runs'
-/// own claim rows only (never the readings'), at the budgets that produced them.
+/// The seed paper's order of its environments (§5.1–5.4): the report's order, whatever the
+/// build's registry holds.
+const PAPER_ENVS: [&str; 4] = ["pendulum", "sparse-mountain-car", "halfcheetah-run", "halfcheetah-flip"];
+
+/// Where `env` comes in the paper's order of environments, any other after them.
+pub(super) fn env_rank(env: &str) -> usize {
+    PAPER_ENVS.iter().position(|n| *n == env).unwrap_or(PAPER_ENVS.len())
+}
+
+/// One test of the runs' claims as the front page judges it: within the family of every run's
+/// claim tests (readings, confirmations and other kinds apart), under Holm.
+pub struct FamilyRow<'a> {
+    pub dir: &'a str,
+    pub verdicts: &'a Verdicts,
+    pub test: &'a TestedClaim,
+    /// Its Holm-adjusted p (none for a test with no p: not run, not testable).
+    pub adjusted: Option<f64>,
+    /// The verdict after Holm's adjustment, or "no verdict yet" while its run is under way.
+    pub words: &'static str,
+    pub verdict: Verdict,
+}
+
+/// The runs' claim tests (directories of the paper's and reduced budgets), in the paper's order of
+/// environments, one family under Holm: m counts every test with a p, and a test whose run is
+/// under way counts as p = 1 until it is complete.
+pub fn runs_family(analysed: &[(String, Verdicts)]) -> Vec<FamilyRow<'_>> {
+    let mut rows: Vec<(&str, &Verdicts, &TestedClaim)> = analysed
+        .iter()
+        .filter(|(_, v)| v.kind.tests_claims() && v.kind != ManifestKind::Reading)
+        .flat_map(|(n, v)| v.claims.iter().map(move |t| (n.as_str(), v, t)))
+        .collect();
+    rows.sort_by_key(|(_, _, t)| env_rank(&t.env)); // stable: each directory's tests in order
+    let p: Vec<Option<f64>> = rows.iter().map(|(_, v, t)| t.tests.and_then(|x| x.family_p()).map(|p| if v.so_far(t).is_some() { 1.0 } else { p })).collect();
+    let tested: Vec<f64> = p.iter().flatten().copied().collect();
+    let mut adjusted = super::stats::holm(&tested).into_iter();
+    rows.into_iter()
+        .zip(p)
+        .map(|((dir, v, t), p)| {
+            let adjusted = p.and_then(|_| adjusted.next());
+            let verdict = t.family_verdict(adjusted);
+            let words = if v.so_far(t).is_some() { PENDING } else { verdict.words() };
+            FamilyRow { dir, verdicts: v, test: t, adjusted, words, verdict }
+        })
+        .collect()
+}
+
+/// The headline: per claimed relation (`mcts-cem > cem`, …) what became of it on each environment
+/// that claims it, family-wise (Holm over the runs' own claim tests, never the readings'), at the
+/// budgets that produced them; then the confirmations and the readings.
 fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize) {
-    let mut rows: Vec<(&Verdicts, &TestedClaim)> =
-        analysed.iter().filter(|(_, v)| v.kind != ManifestKind::Reading).flat_map(|(_, v)| v.claims.iter().map(move |t| (v, t))).collect();
-    // In the paper's order of environments (a stable sort keeps each one's tests in order).
-    rows.sort_by_key(|(_, t)| CLAIMS.iter().position(|c| c.env == t.env));
-    let planned: usize = CLAIMS.iter().map(|c| c.tests.len()).sum();
+    let rows = runs_family(analysed);
     out.push_str("\n## What the replication found\n\n");
     if rows.is_empty() {
-        writeln!(out, "No claim tested yet: none of the paper's {planned} claim tests has results here.").unwrap();
+        writeln!(out, "No claim tested yet: no run of the paper's claims has results here.").unwrap();
         super::confirmation_section::headline(out, &super::confirmation_section::family(analysed), &[]);
         return;
     }
-    // A test of a run under way has no verdict yet: counted apart, never as its verdict so far.
-    let count = |x: Verdict| rows.iter().filter(|(v, t)| v.so_far(t).is_none() && t.verdict == x).count();
-    let pending = rows.iter().filter(|(v, t)| v.so_far(t).is_some()).count();
-    let reduced = rows.iter().filter(|(v, t)| v.kind == ManifestKind::Reduced && t.verdict != Verdict::NotRun).count();
+    let count = |x: Verdict| rows.iter().filter(|r| r.words == x.words()).count();
+    let pending = rows.iter().filter(|r| r.words == PENDING).count();
+    let reduced = rows.iter().filter(|r| r.verdicts.kind == ManifestKind::Reduced && r.verdict != Verdict::NotRun).count();
     let tested = rows.len() - count(Verdict::NotRun);
-    let mut counts: Vec<String> = [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable]
-        .into_iter()
-        .filter(|v| count(*v) > 0)
-        .map(|v| format!("{} {}", count(v), v.words()))
-        .collect();
+    let m = rows.iter().filter(|r| r.adjusted.is_some()).count();
+    let mut counts: Vec<String> = Verdict::ALL[..6].iter().filter(|v| count(**v) > 0).map(|v| format!("{} {}", count(*v), v.words())).collect();
     if count(Verdict::NotRun) > 0 {
         counts.push(format!("{} with no results yet", count(Verdict::NotRun)));
     }
@@ -287,54 +325,73 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
         r if r == tested => "all at reduced budgets".to_string(),
         r => format!("{r} of them at reduced budgets"),
     };
+    let alpha = rows.first().map_or(0.025, |r| r.test.alpha);
     writeln!(
         out,
-        "{tested} test{} of the paper's §5 claims ({budgets}): {}. *Supported*: an effect detected in the claimed \
-         direction, or an equivalence within its stated margin; *consistent*: a claim of no improvement that the \
-         results do not contradict (no difference detected is not evidence of none); *not resolved*: the interval \
-         contains 0 (or reaches beyond the margin).\n",
+        "{tested} test{} of the paper's §5 claims ({budgets}), judged as **one family**: Holm's step-down adjustment over the {m} \
+         with a p, each at α = {alpha} one-sided a side: {}. *Supported* / *contradicted*: the one-sided test of the claimed \
+         (other) side rejects after Holm; *equivalent within ±M*: both one-sided tests against the stated margin reject; \
+         *consistent*: a claim of no improvement that nothing contradicts (not evidence of none); *inconclusive*: neither \
+         side rejects — each such row in the claims table says which differences its data rule out and the seeds its δ \
+         needs; *not testable*: one seed, or a ceiling no number of seeds moves.\n",
         if tested == 1 { "" } else { "s" },
         counts.join(", ")
     )
     .unwrap();
+    // The exact test's smallest p at n seeds is 2⁻ⁿ: a decided row whose exact p misses α rests on
+    // the t model alone, and the reader is told.
+    let decided: Vec<&FamilyRow> = rows.iter().filter(|r| matches!(r.verdict, Verdict::Supported | Verdict::Contradicted | Verdict::Equivalent)).collect();
+    let t_alone = decided
+        .iter()
+        .filter(|r| {
+            let (t, tests) = (r.test, r.test.tests);
+            let exact = tests.and_then(|x| if r.verdict == Verdict::Contradicted { x.exact_against } else { x.exact_for });
+            exact.is_some_and(|p| p > t.alpha)
+        })
+        .count();
+    if t_alone > 0 {
+        writeln!(
+            out,
+            "{t_alone} of the {} decided test{} rest{} on the t model alone: the exact sign-flip permutation test, which assumes no \
+             distribution, does not reach α there (its smallest p with n seeds is 2⁻ⁿ, 0.031 at n = 5).\n",
+            decided.len(),
+            if decided.len() == 1 { "" } else { "s" },
+            if t_alone == 1 { "s" } else { "" }
+        )
+        .unwrap();
+    }
     let mut claims: Vec<&str> = Vec::new();
-    for (_, t) in &rows {
-        if !claims.contains(&t.claim.as_str()) {
-            claims.push(&t.claim);
+    for r in &rows {
+        if !claims.contains(&r.test.claim.as_str()) {
+            claims.push(&r.test.claim);
         }
     }
     let confirmations = super::confirmation_section::family(analysed);
     let mut lines: Vec<(&str, Vec<&str>)> = Vec::new();
     for claim in claims {
-        let on: Vec<&(&Verdicts, &TestedClaim)> = rows.iter().filter(|(_, t)| t.claim == claim).collect();
-        let envs: Vec<&str> = on.iter().map(|(_, t)| t.env.as_str()).collect();
-        let mut verdicts: Vec<&str> = on.iter().map(|(v, t)| v.verdict_words(t)).collect();
-        verdicts.dedup();
-        let place = |(v, t): &&(&Verdicts, &TestedClaim)| {
+        let on: Vec<&FamilyRow> = rows.iter().filter(|r| r.test.claim == claim).collect();
+        let envs: Vec<&str> = on.iter().map(|r| r.test.env.as_str()).collect();
+        let place = |r: &&FamilyRow| {
+            let t = r.test;
             let metric = if t.metric == METRICS[1] { String::new() } else { format!(", {}", t.metric) };
-            let budget = if v.kind == ManifestKind::Reduced { ", reduced budget" } else { "" };
-            format!("{}{metric}{budget}", t.env)
-        };
-        let said = if verdicts.len() == 1 {
-            let all = match on.len() {
-                1 => format!("on {}", place(&on[0])),
-                2 => format!("on both ({})", on.iter().map(place).collect::<Vec<_>>().join("; ")),
-                n => format!("on all {n} ({})", on.iter().map(place).collect::<Vec<_>>().join("; ")),
+            let budget = if r.verdicts.kind == ManifestKind::Reduced { ", reduced budget" } else { "" };
+            let d = t.difference.map_or(String::new(), |d| format!(": {}", d.words(2, true)));
+            let rule_out = match (r.verdict, t.difference.and_then(|d| d.ci_low.zip(d.ci_high))) {
+                (Verdict::Inconclusive | Verdict::Consistent, Some((l, h))) => format!(", a difference outside [{l:.2}, {h:.2}] ruled out"),
+                _ => String::new(),
             };
-            format!("**{}** {all}", verdicts[0])
-        } else {
-            let mut parts = Vec::new();
-            let order = [Verdict::Supported, Verdict::Consistent, Verdict::NotResolved, Verdict::Contradicted, Verdict::NotTestable, Verdict::NotRun];
-            for words in order.map(Verdict::words).into_iter().chain([PENDING]) {
-                let these: Vec<String> = on.iter().filter(|(v, t)| v.verdict_words(t) == words).map(place).collect();
-                if !these.is_empty() {
-                    parts.push(format!("**{words}** on {}", these.join("; ")));
-                }
-            }
-            parts.join(", ")
+            let unadjusted = if r.verdict != t.verdict && r.words != PENDING { format!(", {} before Holm", t.verdict.words()) } else { String::new() };
+            format!("{}{metric}{budget}{d}{rule_out}{unadjusted}", t.env)
         };
+        let mut parts = Vec::new();
+        for words in Verdict::ALL.map(Verdict::words).into_iter().chain([PENDING]) {
+            let these: Vec<String> = on.iter().filter(|r| r.words == words).map(place).collect();
+            if !these.is_empty() {
+                parts.push(format!("**{words}** on {}", these.join("; ")));
+            }
+        }
         let confirmed = super::confirmation_section::beside_claim(&confirmations, claim, &envs);
-        writeln!(out, "- `{claim}`: {said}.{confirmed}").unwrap();
+        writeln!(out, "- `{claim}`: {}.{confirmed}", parts.join(" — ")).unwrap();
         lines.push((claim, envs));
     }
     super::confirmation_section::headline(out, &confirmations, &lines);
@@ -376,7 +433,7 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)], no_repor
         let Some((base_name, base)) = base_of(r) else { continue };
         let on = if base.kind == ManifestKind::Reading { format!(" (on `{}`)", base.own_name(base_name)) } else { String::new() };
         for t in &r.claims {
-            let same = |b: &&TestedClaim| (&b.env, &b.claim, &b.metric) == (&t.env, &t.claim, &t.metric) && b.verdict != Verdict::NotRun;
+            let same = |b: &&TestedClaim| (&b.env, &b.id) == (&t.env, &t.id) && b.verdict != Verdict::NotRun;
             let Some(b) = base.claims.iter().find(same) else { continue };
             tests += 1;
             if b.verdict != t.verdict {
@@ -386,8 +443,8 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)], no_repor
     }
     let said = match changed.len() {
         0 => "every verdict holds".to_string(),
-        1 => format!("one changes verdict: {}", changed[0]),
-        k => format!("{k} change verdict: {}", changed.join("; ")),
+        1 => format!("one changes its unadjusted verdict: {}", changed[0]),
+        k => format!("{k} change their unadjusted verdicts: {}", changed.join("; ")),
     };
     writeln!(out, "\n{head} {} complete{under_way}; of their {tests} claim tests {said}.", complete.len()).unwrap();
 }
@@ -418,8 +475,9 @@ fn incomplete_marker(v: &Verdicts) -> Option<String> {
     (!parts.is_empty()).then(|| format!("**Incomplete:** {}.", parts.join("; ")))
 }
 
-/// The claims table: one row per test of each claim, per directory that tested it; every
-/// environment the paper makes a claim about appears, "no results yet" where no directory has it.
+/// The claims table: one row per test of the runs' claims, family-wise (Holm), each with its
+/// one-sided p in the t model and the exact test, what it rules out, and when its numbers were
+/// fixed; then each claim in the paper's words.
 fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool) {
     out.push_str("\n## The paper's claims\n\n");
     if figure {
@@ -431,53 +489,51 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool)
         )
         .unwrap();
     }
-    out.push_str(
-        "One row per test of a claim (`analysis/claims.rs` says how each relation is judged). \
-         The difference is A − B in the named metric, A the planner on the claim's left (so the `cem > mcts-cem` row \
-         is CEM − MCTS-CEM, and a positive difference in `mcts-cem < cem`'s steps means MCTS-CEM is slower), over \
-         paired seeds (planners meet the same initial states), with its 95% t interval. *Other windows* shows the same paired difference over other spans of the planned \
-         episodes (the last half and all of them; for Sparse Mountain Car's success and steps all of them): shown for \
-         how much the verdict leans on its window, never used for it (the rule stays as pre-stated). Readings of \
-         the paper's open choices are in the next section; this table is the runs' own.\n\n",
-    );
-    out.push_str("| environment | the paper's claim, as tested | metric | verdict | A − B: mean [95% CI] | other windows (not judged) | budget | figure |\n");
-    out.push_str("|---|---|---|---|---|---|---|---|\n");
-    for claim in CLAIMS {
-        let mut rows: Vec<(&str, &Verdicts, &TestedClaim)> = Vec::new();
-        for (name, v) in analysed.iter().filter(|(_, v)| v.kind != ManifestKind::Reading) {
-            rows.extend(v.claims.iter().filter(|t| t.env == claim.env).map(|t| (name.as_str(), v, t)));
+    let rows = runs_family(analysed);
+    let m = rows.iter().filter(|r| r.adjusted.is_some()).count();
+    writeln!(
+        out,
+        "One row per test of a claim, as its manifest's `[[claims]]` state it (`analysis/claims.rs` says how each hypothesis \
+         is judged). The difference is A − B in the named metric over paired seeds (planners meet the same initial states), \
+         with its 95% t interval; A is the planner on the claim's left (so `cem > mcts-cem` is CEM − MCTS-CEM, and a \
+         positive difference in steps means A is slower). *p* is the one-sided p of the side the verdict rests on, in the t \
+         model and in the exact sign-flip permutation test (which decides where every difference is equal); *Holm* its \
+         adjustment within the family of these {m} tests, the verdict the adjusted one. *Other windows* shows the same \
+         difference over other spans of the planned episodes, never used for the verdict. Readings are in their own \
+         section; this table is the runs' own.\n"
+    )
+    .unwrap();
+    out.push_str("| environment | claim, as tested | metric | verdict (family-wise) | A − B: mean [95% CI] | p (one-sided) | Holm p | other windows (not judged) | registered | budget | figure |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in &rows {
+        let (t, v, name) = (r.test, r.verdicts, r.dir);
+        let mut budget = format!("{} ([{}]({}))", v.budget, v.manifest_file, Path::new("..").join(&v.manifest_file).display());
+        if let Some(so_far) = v.so_far(t) {
+            budget.push_str(&format!("; **{so_far}**"));
         }
-        if rows.is_empty() {
-            for t in tested_claims(&[claim.env], &[], &[], &Default::default()) {
-                writeln!(out, "| {} | {} | {} | {} | – | – | – | – |", t.env, t.claim, t.metric, t.verdict.words()).unwrap();
-            }
-            continue;
-        }
-        for (name, v, t) in rows {
-            let margin = t.margin.map_or(String::new(), |m| format!(" (M = {m:.2})"));
-            let mut budget = format!("{} ([{}]({}))", v.budget, v.manifest_file, Path::new("..").join(&v.manifest_file).display());
-            if let Some(so_far) = v.so_far(t) {
-                budget.push_str(&format!("; **{so_far}**"));
-            }
-            writeln!(
-                out,
-                "| {} | {}{margin} | {} | **{}**: {} | {} | {} | {budget} | [{name}/{}.svg]({name}/{}.svg) |",
-                t.env,
-                t.claim,
-                t.metric,
-                v.verdict_words(t),
-                t.reason,
-                difference_words(t),
-                window_words(t),
-                t.env,
-                t.env
-            )
-            .unwrap();
-        }
+        let before_holm = if r.verdict != t.verdict && r.words != PENDING { format!(" ({} before Holm)", t.verdict.words()) } else { String::new() };
+        writeln!(
+            out,
+            "| {} | `{}`: {} | {} | **{}**{before_holm}: {} | {} | {} | {} | {} | {} | {budget} | [{name}/{}.svg]({name}/{}.svg) |",
+            t.env,
+            t.id,
+            t.claim,
+            t.metric,
+            r.words,
+            t.reason,
+            difference_words(t),
+            p_cell(t),
+            r.adjusted.map_or("–".into(), p_words),
+            window_words(t),
+            registered_words(t),
+            t.env,
+            t.env
+        )
+        .unwrap();
     }
     out.push('\n');
-    for claim in CLAIMS {
-        writeln!(out, "- **{}**: {}", claim.env, claim.text).unwrap();
+    for r in &rows {
+        writeln!(out, "- `{}` ({}): {}. Its numbers ({}): {}.", r.test.id, r.test.env, r.test.text, registered_words(r.test), r.test.source).unwrap();
     }
 }
 
@@ -497,7 +553,7 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
          (`experiments/readings/`; each manifest's header says what it changes, why, and what it predicted before \
          the run). A reading runs only the planners it changes and is paired per seed with its base's trials of the \
          others (the same resets, seed episodes and model streams). One table per run, its own verdicts first; a \
-         cell is the verdict and A − B, mean [95% CI] (n). The claims table above stays the runs' own.\n",
+         cell is the verdict — unadjusted: readings are read one by one, not as a family — and A − B, mean [95% CI] (n). The claims table above stays the runs' own.\n",
     );
     let mut roots: Vec<&str> = readings.iter().filter_map(|(_, v)| v.bases.last().map(String::as_str)).collect();
     roots.sort();
@@ -517,7 +573,7 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
         for t in rows {
             let cells: Vec<String> = columns
                 .iter()
-                .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.claim == t.claim && c.metric == t.metric) {
+                .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.id == t.id) {
                     Some(c) if c.difference.is_some() => {
                         let so_far = v.so_far(c).map_or(String::new(), |s| format!("; **{s}**"));
                         format!("**{}**: {}{so_far}", v.verdict_words(c), difference_words(c))
@@ -717,9 +773,9 @@ pub fn report_index(report: &Path, analysed: &[(String, Verdicts)], no_report: u
     // baselines, each in the paper's order of environments (`KIND_ORDER`).
     let verdicts_of = |d: &std::path::PathBuf| analysed.iter().find(|(n, _)| *n == d.file_name().unwrap_or_default().to_string_lossy()).map(|(_, v)| v);
     let order = |d: &std::path::PathBuf| {
-        let Some(v) = verdicts_of(d) else { return (KIND_ORDER.len(), CLAIMS.len()) };
+        let Some(v) = verdicts_of(d) else { return (KIND_ORDER.len(), usize::MAX) };
         let kind = KIND_ORDER.iter().position(|k| *k == v.kind);
-        let env = v.seeds.first().and_then(|s| CLAIMS.iter().position(|c| c.env == s.env)).unwrap_or(CLAIMS.len());
+        let env = v.seeds.first().map_or(usize::MAX, |s| env_rank(&s.env));
         (kind.unwrap_or(KIND_ORDER.len()), env)
     };
     let mut dirs = dirs;
@@ -773,7 +829,7 @@ fn figure_kind(file: &str) -> &'static str {
         "running-max"
     } else if stem.ends_with("-trajectory") {
         "trajectory"
-    } else if super::claims::CLAIMS.iter().any(|c| c.env == stem) || !stem.contains('-') || crate::env::EnvConfig::names().contains(&stem) {
+    } else if !stem.contains('-') || crate::env::EnvConfig::names().contains(&stem) {
         "return"
     } else {
         "column"
@@ -848,17 +904,9 @@ mod tests {
 
     /// A test of `claim` on Flip with `n` paired seeds.
     fn flip_test(claim: &str, verdict: Verdict, n: usize) -> TestedClaim {
-        TestedClaim {
-            env: "halfcheetah-flip".into(),
-            claim: claim.into(),
-            metric: "last-20% mean return".into(),
-            verdict,
-            reason: String::new(),
-            difference: Some(Difference { n, mean: 1.0, ci_low: Some(0.0), ci_high: Some(2.0) }),
-            margin: None,
-            windows: Vec::new(),
-            per_seed: Vec::new(),
-        }
+        let mut t = super::super::claims::example("halfcheetah-flip", claim, verdict, &[], None);
+        t.difference = Some(Difference { n, mean: 1.0, ci_low: Some(0.0), ci_high: Some(2.0) });
+        t
     }
 
     /// An analysed directory of 5 expected seeds; a reading's bases nearest first.
@@ -875,7 +923,7 @@ mod tests {
             "flip-2core-sims100",
             "experiments/readings/flip-2core-sims100.toml",
             &["flip-2core"],
-            vec![flip_test("a ≈ b", Verdict::NotResolved, 5)],
+            vec![flip_test("a ≈ b", Verdict::Inconclusive, 5)],
         );
         // "clip" sorts before "sims100" by name, but reads sims100's trials.
         let clip = analysed_dir(
@@ -905,10 +953,10 @@ mod tests {
             vec![flip_test("a ≈ b", Verdict::Contradicted, 5), flip_test("a > c", Verdict::Supported, 5)],
         );
         let sims = |n| {
-            let claims = vec![flip_test("a ≈ b", Verdict::NotResolved, n), flip_test("a > c", Verdict::Supported, n)];
+            let claims = vec![flip_test("a ≈ b", Verdict::Inconclusive, n), flip_test("a > c", Verdict::Supported, n)];
             analysed_dir("flip-2core-sims100", "experiments/readings/flip-2core-sims100.toml", &["flip-2core"], claims)
         };
-        // A reading of the reading: clipping keeps sims100's "not resolved", and is not credited
+        // A reading of the reading: clipping keeps sims100's "inconclusive", and is not credited
         // with the change sims100 made.
         let clip = |verdict| {
             analysed_dir(
@@ -918,11 +966,11 @@ mod tests {
                 vec![flip_test("a ≈ b", verdict, 5)],
             )
         };
-        let out = headline(&[run.clone(), sims(5), clip(Verdict::NotResolved)]);
-        assert!(out.contains("2 complete; of their 3 claim tests one changes verdict"), "{out}");
-        assert!(out.contains("`a ≈ b` on halfcheetah-flip, reading `sims100`: contradicted → **not resolved**"), "{out}");
+        let out = headline(&[run.clone(), sims(5), clip(Verdict::Inconclusive)]);
+        assert!(out.contains("2 complete; of their 3 claim tests one changes its unadjusted verdict"), "{out}");
+        assert!(out.contains("`a ≈ b` on halfcheetah-flip, reading `sims100`: contradicted → **inconclusive**"), "{out}");
         let out = headline(&[run.clone(), sims(5), clip(Verdict::Supported)]);
-        assert!(out.contains("reading `clip` (on `sims100`): not resolved → **supported**"), "{out}");
+        assert!(out.contains("reading `clip` (on `sims100`): inconclusive → **supported**"), "{out}");
         // Under way: counted, never read.
         let out = headline(&[
             run.clone(),
@@ -935,7 +983,7 @@ mod tests {
             ),
         ]);
         assert!(
-            out.contains("1 complete (1 more under way or stopped; not read until complete); of their 2 claim tests one changes verdict")
+            out.contains("1 complete (1 more under way or stopped; not read until complete); of their 2 claim tests one changes its unadjusted verdict")
                 && !out.contains("clip"),
             "{out}"
         );
@@ -976,14 +1024,19 @@ mod tests {
         let run = (name, Verdicts { kind: ManifestKind::Reduced, ..partial });
         let mut out = String::new();
         headline(&mut out, std::slice::from_ref(&run), 0);
-        assert!(out.contains("2 tests of the paper's §5 claims (all at reduced budgets): 1 supported, 1 with no verdict yet (its run under way)."), "{out}");
-        assert!(out.contains("- `a ≈ b`: **no verdict yet** on halfcheetah-flip, reduced budget.") && !out.contains("contradicted"), "{out}");
+        assert!(out.contains("2 tests of the paper's §5 claims (all at reduced budgets), judged as **one family**"), "{out}");
+        assert!(out.contains(": 1 supported, 1 with no verdict yet (its run under way)."), "{out}");
+        assert!(
+            out.contains("- `a ≈ b`: **no verdict yet** on halfcheetah-flip, reduced budget: +1.00 [0.00, 2.00] (n = 3).")
+                && !out.contains("contradicted before"),
+            "{out}"
+        );
         // A complete reading of it waits for its base.
         let sims = analysed_dir(
             "flip-2core-sims100",
             "experiments/readings/flip-2core-sims100.toml",
             &["flip-2core"],
-            vec![flip_test("a ≈ b", Verdict::NotResolved, 5)],
+            vec![flip_test("a ≈ b", Verdict::Inconclusive, 5)],
         );
         let mut out = String::new();
         readings_headline(&mut out, &[run, sims], 0);
@@ -992,8 +1045,8 @@ mod tests {
 
     #[test]
     fn a_section_is_marked_incomplete_by_the_trials_its_summary_left_out_or_by_its_seeds_so_far() {
-        let done = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::NotResolved, 5)]);
-        let partial = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::NotResolved, 2)]);
+        let done = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::Inconclusive, 5)]);
+        let partial = analysed_dir("r", "experiments/readings/r.toml", &["b"], vec![flip_test("a ≈ b", Verdict::Inconclusive, 2)]);
         let left_out = |v: &Verdicts, n: usize| Verdicts { left_out: n, ..v.clone() };
         assert_eq!(incomplete_marker(&done.1), None);
         let between_trials = incomplete_marker(&partial.1).unwrap();
@@ -1019,10 +1072,10 @@ mod tests {
     #[test]
     fn a_test_of_a_run_under_way_says_how_many_of_its_seeds_it_pairs_so_far() {
         let (_, v) = analysed_dir("r", "experiments/readings/r.toml", &[], Vec::new());
-        assert_eq!(v.so_far(&flip_test("a", Verdict::NotResolved, 2)).as_deref(), Some("2 of 5 seeds so far"));
-        assert_eq!(v.so_far(&flip_test("a", Verdict::NotResolved, 5)), None, "complete: no marker");
+        assert_eq!(v.so_far(&flip_test("a", Verdict::Inconclusive, 2)).as_deref(), Some("2 of 5 seeds so far"));
+        assert_eq!(v.so_far(&flip_test("a", Verdict::Inconclusive, 5)), None, "complete: no marker");
         let unknown = Verdicts { expected_seeds: None, ..v };
-        assert_eq!(unknown.so_far(&flip_test("a", Verdict::NotResolved, 2)), None, "a manifest not readable here: nothing claimed");
+        assert_eq!(unknown.so_far(&flip_test("a", Verdict::Inconclusive, 2)), None, "a manifest not readable here: nothing claimed");
     }
 
     #[test]

@@ -9,6 +9,7 @@ use polars::prelude::{DataFrame, PolarsResult, SortMultipleOptions};
 
 use super::curves::{floats, ints, planned_only, strings};
 use super::stats::{pooled_bootstrap, t_interval, Interval};
+use crate::experiment::claim_spec::{Metric, Window};
 
 /// One trial's figures of merit.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,26 +41,54 @@ pub fn seed_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
     })
 }
 
-/// The windows a return claim is also shown over, beside its verdict (never judged: the rule
-/// stays the last 20%), in the order of [`window_metrics`]' values.
-pub const RETURN_WINDOWS: [&str; 2] = ["last half", "all planned"];
-
-/// Every trial's mean return over its last ⌈P/2⌉ planned episodes and over all P of them.
-pub fn window_metrics(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
-    per_trial(results, |r| {
-        let half = &r[r.len() - r.len().div_ceil(2)..];
-        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-        [mean(half), mean(r), f64::NAN]
+/// Every trial's mean of `column` over the planned episodes `window` picks (a registered claim's
+/// per-seed figure, in `values[0]`; the window's number of episodes in `values[1]`), sorted as
+/// [`seed_metrics`].
+pub fn window_of(results: &DataFrame, column: &str, window: Window) -> PolarsResult<Vec<SeedMetrics>> {
+    per_trial_of(results, column, |r| {
+        let w = &r[window.range(r.len())];
+        [w.iter().sum::<f64>() / w.len() as f64, w.len() as f64, f64::NAN]
     })
 }
 
-/// Every trial's mean of `column` over the planned episodes `window` picks (a registered claim's
-/// per-seed figure, in `values[0]`), sorted as [`seed_metrics`].
-pub fn window_of(results: &DataFrame, column: &str, window: crate::experiment::claim_spec::Window) -> PolarsResult<Vec<SeedMetrics>> {
-    per_trial_of(results, column, |r| {
-        let w = &r[window.range(r.len())];
-        [w.iter().sum::<f64>() / w.len() as f64, f64::NAN, f64::NAN]
-    })
+/// One seed's figures of a claim's two planners over its window, and their difference A − B.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairedSeed {
+    pub seed: i64,
+    pub a: f64,
+    pub b: f64,
+    pub difference: f64,
+}
+
+/// The column of `seed-<k>.csv` a claim's metric reads.
+pub fn metric_column(metric: Metric) -> &'static str {
+    match metric {
+        Metric::Return => "return",
+        Metric::Success => "reached_goal",
+        Metric::Steps => "steps",
+    }
+}
+
+/// `a`'s and `b`'s figure of `metric` over `window` on every seed both ran in `env`, in `a`'s seed
+/// order. A success rate's difference is taken from the two trials' counts of successes,
+/// (kₐ − k_b) / w over the window's w episodes, so equal differences are equal numbers (1.0 − 0.8
+/// and 0.4 − 0.2 are both 1/5, not two floats apart).
+pub fn paired_window(results: &DataFrame, env: &str, a: &str, b: &str, metric: Metric, window: Window) -> PolarsResult<Vec<PairedSeed>> {
+    let figures = window_of(results, metric_column(metric), window)?;
+    let mut out = Vec::new();
+    for fa in figures.iter().filter(|m| m.env == env && m.planner == a) {
+        let Some(fb) = figures.iter().find(|m| m.env == env && m.planner == b && m.seed == fa.seed) else { continue };
+        let (va, vb) = (fa.values[0], fb.values[0]);
+        let difference = match metric {
+            Metric::Success => {
+                let w = fa.values[1];
+                ((va * w).round() - (vb * w).round()) / w
+            }
+            _ => va - vb,
+        };
+        out.push(PairedSeed { seed: fa.seed, a: va, b: vb, difference });
+    }
+    Ok(out)
 }
 
 /// The compute beside the returns, a planner row of its own: member-forward model evaluations
@@ -144,12 +173,7 @@ pub const PAIRED_T: &str = "paired difference per seed, 95% t interval";
 pub const POOLED: &str =
     "range-normalised paired differences, environments pooled: 95% percentile bootstrap, 10,000 resamples stratified by environment, fixed seed";
 
-/// Paired differences of `a` − `b` in `env`, metric `k`, over their common seeds.
-pub(super) fn paired(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<f64> {
-    paired_seeds(metrics, env, a, b, k).into_iter().map(|(_, d)| d).collect()
-}
-
-/// [`paired`] with each difference's seed.
+/// Paired differences of `a` − `b` in `env`, metric `k`, over their common seeds, each with its seed.
 pub(super) fn paired_seeds(metrics: &[SeedMetrics], env: &str, a: &str, b: &str, k: usize) -> Vec<(i64, f64)> {
     let in_env = |p: &str, m: &SeedMetrics| m.env == env && m.planner == p;
     metrics
@@ -265,9 +289,9 @@ mod tests {
         assert_eq!(final_return, 0.0, "the last planned episode");
         assert_eq!(last_20, 3.0, "(6 + 0) / 2");
         assert_eq!(best, 9.0, "the best planned episode, not the seed episode's 1000");
-        let w = &window_metrics(&trials("cem", &[(0, &returns)])).unwrap()[0];
-        assert_eq!(RETURN_WINDOWS, ["last half", "all planned"]);
-        assert_eq!((w.values[0], w.values[1]), ((2.0 + 8.0 + 5.0 + 6.0 + 0.0) / 5.0, 45.0 / 10.0));
+        let window = |w: Window| window_of(&trials("cem", &[(0, &returns)]), "return", w).unwrap()[0].values;
+        assert_eq!(window(Window::LastHalf)[..2], [(2.0 + 8.0 + 5.0 + 6.0 + 0.0) / 5.0, 5.0], "last half, over its 5 episodes");
+        assert_eq!(window(Window::AllPlanned)[..2], [45.0 / 10.0, 10.0]);
     }
 
     #[test]
@@ -275,7 +299,7 @@ mod tests {
         let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v, v, v] };
         // mcts-cem has seeds 2, 0, 1 (in that order); cem has 0, 1, 3: seeds 0 and 1 pair.
         let metrics = vec![m("mcts-cem", 2, 100.0), m("mcts-cem", 0, 5.0), m("mcts-cem", 1, 7.0), m("cem", 0, 1.0), m("cem", 1, 2.0), m("cem", 3, -50.0)];
-        assert_eq!(paired(&metrics, "pendulum", "mcts-cem", "cem", 1), [4.0, 5.0]);
+        assert_eq!(paired_seeds(&metrics, "pendulum", "mcts-cem", "cem", 1), [(0, 4.0), (1, 5.0)]);
         let c = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == METRICS[1]).unwrap();
         assert_eq!((c.interval.n, c.interval.mean), (2, 4.5));
         assert!(comparisons(&metrics).iter().all(|c| c.b != "mcts-random"), "no pair without MCTS-Random trials");

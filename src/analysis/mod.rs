@@ -205,11 +205,23 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         ablations_figure::write_group_figure(&path, group, &ablations)?;
         written.push(path);
     }
-    let claims = if index::ManifestKind::of(manifest_file).tests_claims() {
-        let mut envs: Vec<&str> = rows.iter().map(|r| r.env.as_str()).collect();
-        envs.dedup();
-        let windows = claims::Windows { returns: metrics::window_metrics(&results.frame)?, success: success::window_success(&results.frame)? };
-        claims::tested_claims(&envs, &comparisons, &rows, &windows)
+    // The claims are the manifest's data (and its bases'): a manifest that tests claims must load.
+    let claims = if kind.tests_claims() {
+        let loaded;
+        let manifest = match &reading {
+            Some(m) => m,
+            None => {
+                loaded = crate::experiment::Manifest::load(Path::new(manifest_file)).map_err(|e| {
+                    InputError::new(format!(
+                        "{}: its claims are read from the manifest its trials ran from, which must load: {}",
+                        results_dir.display(),
+                        e.message
+                    ))
+                })?;
+                &loaded
+            }
+        };
+        claims::tested_claims(&claims::claims_of(manifest), &results.frame)?
     } else {
         Vec::new()
     };

@@ -60,15 +60,6 @@ pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::See
     })
 }
 
-/// The window the success and steps claims are also shown over, beside their verdicts (never
-/// judged).
-pub const SUCCESS_WINDOW: &str = "all planned";
-
-/// Per Sparse Mountain Car trial over all its planned episodes: [success rate, mean raw steps, NaN].
-pub fn window_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
-    per_trial(results, |rows| [rate(rows), mean_steps(rows), f64::NAN])
-}
-
 /// A planned episode: (episode, reached the goal, raw steps).
 type Row = (i64, f64, f64);
 
@@ -141,9 +132,11 @@ mod tests {
         assert_eq!(SUCCESS_METRICS, ["early success rate", "late success rate", "late mean steps (500 when missed)"]);
         assert_eq!(of("cem", 0), [2.0 / 3.0, 0.5, 400.0]);
         assert_eq!(of("mcts-cem", 0), [0.0, 1.0, 60.0]);
-        let all = window_success(&frame).unwrap();
-        let cem0 = all.iter().find(|m| m.planner == "cem" && m.seed == 0).unwrap().values;
-        assert_eq!((cem0[0], cem0[1]), (3.0 / 5.0, 1600.0 / 5.0), "over all planned episodes");
+        let all = |column: &str| {
+            let w = super::super::metrics::window_of(&frame, column, crate::experiment::claim_spec::Window::AllPlanned).unwrap();
+            w.iter().find(|m| m.planner == "cem" && m.seed == 0).unwrap().values[0]
+        };
+        assert_eq!((all("reached_goal"), all("steps")), (3.0 / 5.0, 1600.0 / 5.0), "over all planned episodes");
         // The pairs: mcts-cem − cem on every figure, and cem − mcts-cem on the early one only.
         let c = super::super::metrics::success_comparisons(&seeds);
         let find = |a: &str, b: &str, metric: &str| c.iter().find(|x| x.a == a && x.b == b && x.metric == metric).map(|x| x.interval);

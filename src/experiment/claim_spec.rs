@@ -70,6 +70,10 @@ pub enum Hypothesis {
     Less { bound: f64 },
     /// |Δ| < `margin`: two one-sided tests, each at the claim's α.
     Equivalent { margin: f64 },
+    /// "A brings no significant improvement over B" (Pendulum's words): a null claim, contradicted
+    /// by Δ > 0 (one-sided), shown as an equivalence within ±`margin` (TOST), and otherwise
+    /// *consistent* — no result can support a null claim but the equivalence.
+    NoBetter { margin: f64 },
 }
 
 /// Whether a claim's numbers were fixed before the results it is judged on, or after them.
@@ -130,7 +134,7 @@ struct RawClaim {
 }
 
 /// The hypotheses a claim may state.
-pub const HYPOTHESES: [&str; 3] = ["greater", "less", "equivalent"];
+pub const HYPOTHESES: [&str; 4] = ["greater", "less", "equivalent", "no-better"];
 
 impl ClaimSpec {
     /// Parse one `[[claims]]` table. `envs`: the manifest's environments; `labels`: the planners
@@ -153,7 +157,7 @@ impl ClaimSpec {
                     Hypothesis::Less { bound }
                 }
             }
-            "equivalent" => {
+            "equivalent" | "no-better" => {
                 if raw.bound.is_some() {
                     return Err(SettingError::new("bound", "belongs to \"greater\" and \"less\" claims; an equivalence is tested against ±`margin`"));
                 }
@@ -161,7 +165,11 @@ impl ClaimSpec {
                 if finite("margin", margin)? <= 0.0 {
                     return Err(SettingError::new("margin", format!("= {margin} must be greater than 0")));
                 }
-                Hypothesis::Equivalent { margin }
+                if raw.hypothesis == "equivalent" {
+                    Hypothesis::Equivalent { margin }
+                } else {
+                    Hypothesis::NoBetter { margin }
+                }
             }
             other => return Err(SettingError::unknown_variant("hypothesis", other, &HYPOTHESES)),
         };
@@ -222,7 +230,40 @@ impl ClaimSpec {
             Hypothesis::Greater { bound } => format!("{d} > {bound}"),
             Hypothesis::Less { bound } => format!("{d} < {bound}"),
             Hypothesis::Equivalent { margin } => format!("{d} within ±{margin}"),
+            Hypothesis::NoBetter { margin } => format!("{d} not > 0 (equivalent within ±{margin})"),
         }
+    }
+
+    /// The claim as a relation between the planners, the way a reader states it: "mcts-cem >
+    /// cem", "mcts-cem < cem" (a lower figure, such as steps to the goal), "mcts-cem ≈ cem (±4.19)",
+    /// "mcts-cem no better than cem (±12.6)"; a non-zero bound is written in.
+    pub fn relation(&self) -> String {
+        let (a, b) = (&self.a, &self.b);
+        let by = |bound: f64| if bound == 0.0 { String::new() } else { format!(" by {bound:+}") };
+        match self.hypothesis {
+            Hypothesis::Greater { bound } => format!("{a} > {b}{}", by(bound)),
+            Hypothesis::Less { bound } => format!("{a} < {b}{}", by(bound)),
+            Hypothesis::Equivalent { margin } => format!("{a} ≈ {b} (±{margin})"),
+            Hypothesis::NoBetter { margin } => format!("{a} no better than {b} (±{margin})"),
+        }
+    }
+
+    /// "last-20% mean return", "early success rate", "late mean steps": the per-seed figure.
+    pub fn metric_words(&self) -> String {
+        let window = match self.window {
+            Window::Last20 => "last-20%",
+            Window::LastHalf => "last-half",
+            Window::AllPlanned => "all-planned",
+            Window::Final => "final",
+            Window::EarlyHalf => "early",
+            Window::LateHalf => "late",
+        };
+        let metric = match self.metric {
+            Metric::Return => "mean return",
+            Metric::Success => "success rate",
+            Metric::Steps => "mean steps (the episode's length when missed)",
+        };
+        format!("{window} {metric}")
     }
 }
 
@@ -246,8 +287,11 @@ mod tests {
         assert_eq!(parse("hypothesis = \"greater\"").unwrap().hypothesis, Hypothesis::Greater { bound: 0.0 });
         assert_eq!(parse("hypothesis = \"less\"\nbound = -4.19").unwrap().hypothesis, Hypothesis::Less { bound: -4.19 });
         assert_eq!(parse("hypothesis = \"equivalent\"\nmargin = 12.6").unwrap().hypothesis, Hypothesis::Equivalent { margin: 12.6 });
+        assert_eq!(parse("hypothesis = \"no-better\"\nmargin = 12.6").unwrap().hypothesis, Hypothesis::NoBetter { margin: 12.6 });
         let key = |extra: &str| parse(extra).unwrap_err().key;
         assert_eq!(key("hypothesis = \"equivalent\""), "margin");
+        assert_eq!(key("hypothesis = \"no-better\""), "margin");
+        assert_eq!(key("hypothesis = \"no-better\"\nbound = 0.0\nmargin = 1.0"), "bound");
         assert_eq!(key("hypothesis = \"equivalent\"\nmargin = 0.0"), "margin");
         assert_eq!(key("hypothesis = \"equivalent\"\nmargin = 1.0\nbound = 1.0"), "bound");
         assert_eq!(key("hypothesis = \"greater\"\nmargin = 1.0"), "margin");

@@ -310,6 +310,10 @@ impl Manifest {
             );
             return Err(ctx.error_at_line(claim.line, &format!("claim \"{}\"", claim.id), SettingError::new("alpha", why)));
         }
+        if let Some(claim) = self.claims.iter().find(|c| matches!(c.hypothesis, super::claim_spec::Hypothesis::NoBetter { .. })) {
+            let why = "= \"no-better\" is a null claim, which fresh seeds cannot confirm: register its equivalence                        (`hypothesis = \"equivalent\"` with the same margin)";
+            return Err(ctx.error_at_line(claim.line, &format!("claim \"{}\"", claim.id), SettingError::new("hypothesis", why)));
+        }
         if let Some(claim) = self.claims.iter().find(|c| c.registered != super::claim_spec::Registered::Before) {
             let why = "must be \"before\": a confirmation's tests are fixed before its first trial";
             return Err(ctx.error_at_line(claim.line, &format!("claim \"{}\"", claim.id), SettingError::new("registered", why)));
