@@ -207,7 +207,15 @@ fn a_reading_is_analysed_with_its_bases_trials_and_shown_beside_the_run() {
     let front = std::fs::read_to_string(report.join("README.md")).unwrap();
     let table = front.split("### base and its readings").nth(1).expect("a readings table for the run");
     let row = table.lines().find(|l| l.contains("mcts-cem no better than cem (±10)")).expect("the claim's row");
-    assert_eq!(row.matches("n = 2").count(), 2, "the run's cell and the reading's: {row}");
+    // The reading's cell carries its change against the base: its gap minus the base's, per seed.
+    let by_seed = |c: &serde_json::Value| -> Vec<(i64, f64)> {
+        c["per_seed"].as_array().unwrap().iter().map(|s| (s["seed"].as_i64().unwrap(), s["difference"].as_f64().unwrap())).collect()
+    };
+    let (m, t) = (by_seed(&mine), by_seed(&theirs));
+    let changes: Vec<f64> = m.iter().map(|(seed, d)| d - t.iter().find(|(s, _)| s == seed).unwrap().1).collect();
+    let mean = changes.iter().sum::<f64>() / changes.len() as f64;
+    assert!(row.contains(&format!("change vs `base`: {}{mean:.2} [", if mean > 0.0 { "+" } else { "" })), "{mean} in {row}");
+    assert_eq!(row.matches("n = 2").count(), 3, "the run's cell, the reading's and its change: {row}");
     let claims = front.split("## Readings").next().unwrap();
     assert!(!claims.contains("[r/pendulum.svg]"), "the claims table stays the run's own");
 }

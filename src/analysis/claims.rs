@@ -426,6 +426,15 @@ fn reason(t: &TestedClaim, tests: &Tests, i: &super::stats::Interval) -> String 
     out
 }
 
+/// A reading's test against its base's of the same claim, as a change: the difference of the two
+/// gaps, (A − B under the reading) − (A − B under the base), paired per seed, with its 95% t
+/// interval (a verdict flipping between two wide intervals is not evidence that the reading
+/// matters; this is). `None` when no seed is in both.
+pub fn difference_in_differences(reading: &TestedClaim, base: &TestedClaim) -> Option<Difference> {
+    let d: Vec<f64> = reading.per_seed.iter().filter_map(|r| base.per_seed.iter().find(|b| b.seed == r.seed).map(|b| r.difference - b.difference)).collect();
+    (!d.is_empty()).then(|| t_interval(&d).into())
+}
+
 /// "mean [low, high] (n = …)", or "–" when not run.
 pub fn difference_words(t: &TestedClaim) -> String {
     t.difference.map_or("–".into(), |d| d.words(2, false))
@@ -586,6 +595,20 @@ mod tests {
         let t = judge(&claim(Hypothesis::Greater { bound: 0.0 }, Metric::Success), &ceiling);
         assert_eq!(t.verdict, Verdict::NotTestable);
         assert!(t.reason.contains("a ceiling"), "{}", t.reason);
+    }
+
+    #[test]
+    fn a_readings_change_is_its_gap_minus_its_bases_paired_per_seed() {
+        let mut reading = example("e", "a > b", Verdict::Inconclusive, &[5.0, 1.0, 4.0], None);
+        reading.per_seed[2].seed = 7; // seed 7: not in the base
+        let base = example("e", "a > b", Verdict::Supported, &[2.0, 3.0, 9.0], None);
+        let d = difference_in_differences(&reading, &base).unwrap();
+        // Seeds 0 and 1 pair: 5 − 2 and 1 − 3.
+        assert_eq!((d.n, d.mean), (2, 0.5));
+        let i = t_interval(&[3.0, -2.0]);
+        assert_eq!((d.ci_low, d.ci_high), (Some(i.low), Some(i.high)));
+        reading.per_seed.truncate(0);
+        assert_eq!(difference_in_differences(&reading, &base), None);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use super::ablation::VariantComparison;
-use super::claims::{difference_words, p_cell, p_words, registered_words, window_words, TestedClaim, Verdict, PENDING};
+use super::claims::{difference_in_differences, difference_words, p_cell, p_words, registered_words, window_words, TestedClaim, Verdict, PENDING};
 use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
 use super::stats::{t_interval, Difference};
 
@@ -437,7 +437,15 @@ fn readings_headline(out: &mut String, analysed: &[(String, Verdicts)], no_repor
             let Some(b) = base.claims.iter().find(same) else { continue };
             tests += 1;
             if b.verdict != t.verdict {
-                changed.push(format!("`{}` on {}, reading `{}`{on}: {} → **{}**", t.claim, t.env, r.own_name(name), b.verdict.words(), t.verdict.words()));
+                let change = difference_in_differences(t, b).map_or(String::new(), |d| format!(" (the change itself: {})", d.words(2, true)));
+                changed.push(format!(
+                    "`{}` on {}, reading `{}`{on}: {} → **{}**{change}",
+                    t.claim,
+                    t.env,
+                    r.own_name(name),
+                    b.verdict.words(),
+                    t.verdict.words()
+                ));
             }
         }
     }
@@ -553,7 +561,7 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
          (`experiments/readings/`; each manifest's header says what it changes, why, and what it predicted before \
          the run). A reading runs only the planners it changes and is paired per seed with its base's trials of the \
          others (the same resets, seed episodes and model streams). One table per run, its own verdicts first; a \
-         cell is the verdict — unadjusted: readings are read one by one, not as a family — and A − B, mean [95% CI] (n). The claims table above stays the runs' own.\n",
+         cell is the verdict — unadjusted: readings are read one by one, not as a family — and A − B, mean [95% CI] (n), then, for a reading, its **change** against its nearest base: the reading's gap minus the base's, paired per seed, mean [95% CI] (n) — a verdict that flips between two wide intervals is no evidence the reading matters; an interval of the change that excludes 0 is. The claims table above stays the runs' own.\n",
     );
     let mut roots: Vec<&str> = readings.iter().filter_map(|(_, v)| v.bases.last().map(String::as_str)).collect();
     roots.sort();
@@ -576,7 +584,15 @@ fn readings_tables(out: &mut String, analysed: &[(String, Verdicts)]) {
                 .map(|(_, v)| match v.claims.iter().find(|c| c.env == t.env && c.id == t.id) {
                     Some(c) if c.difference.is_some() => {
                         let so_far = v.so_far(c).map_or(String::new(), |s| format!("; **{s}**"));
-                        format!("**{}**: {}{so_far}", v.verdict_words(c), difference_words(c))
+                        // A reading's change against its nearest base: the difference of the gaps.
+                        let base = v.bases.first().and_then(|b| analysed.iter().find(|(n, _)| n == b));
+                        let change = base
+                            .and_then(|(b, bv)| {
+                                let x = bv.claims.iter().find(|x| x.env == c.env && x.id == c.id)?;
+                                Some(format!("; change vs `{}`: {}", bv.own_name(b), difference_in_differences(c, x)?.words(2, true)))
+                            })
+                            .unwrap_or_default();
+                        format!("**{}**: {}{so_far}{change}", v.verdict_words(c), difference_words(c))
                     }
                     Some(c) => c.verdict.words().to_string(),
                     None => "–".into(),
