@@ -150,6 +150,10 @@ pub struct TestedClaim {
     /// Seeds for 80% power at δ with this spread (directional claims with a δ).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seeds_at_delta: Option<usize>,
+    /// Seeds for 80% power at the observed |mean − bound| with this spread: descriptive, the
+    /// estimate being the data's own (directional claims).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds_at_observed: Option<usize>,
     /// The same paired difference over other windows of planned episodes: shown beside the
     /// verdict, never used for it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -218,6 +222,7 @@ pub fn example(env: &str, claim: &str, verdict: Verdict, per_seed: &[f64], margi
         tests: None,
         minimum_detectable: None,
         seeds_at_delta: None,
+        seeds_at_observed: None,
         windows: Vec::new(),
         per_seed: per_seed.iter().enumerate().map(|(seed, &difference)| SeedDifference { seed: seed as i64, difference }).collect(),
     }
@@ -314,6 +319,7 @@ pub fn judge(claim: &ClaimSpec, pairs: &[PairedSeed]) -> TestedClaim {
         tests: None,
         minimum_detectable: None,
         seeds_at_delta: None,
+        seeds_at_observed: None,
         windows: Vec::new(),
         per_seed: pairs.iter().map(|p| SeedDifference { seed: p.seed, difference: p.difference }).collect(),
     };
@@ -383,6 +389,8 @@ pub fn judge(claim: &ClaimSpec, pairs: &[PairedSeed]) -> TestedClaim {
     if t_model && matches!(claim.hypothesis, Hypothesis::Greater { .. } | Hypothesis::Less { .. }) {
         t.minimum_detectable = Some(minimum_detectable(d.len(), claim.alpha, POWER) * i.std);
         t.seeds_at_delta = claim.delta.and_then(|delta| seeds_needed(delta / i.std, claim.alpha, POWER));
+        let bound = bound.unwrap_or(0.0);
+        t.seeds_at_observed = seeds_needed((i.mean - bound).abs() / i.std, claim.alpha, POWER);
     }
     t.verdict = verdict;
     t.reason = reason(&t, &tests, &i);
@@ -422,6 +430,13 @@ fn reason(t: &TestedClaim, tests: &Tests, i: &super::stats::Interval) -> String 
         (Some(delta), Some(n)) => out.push_str(&format!("; δ = {delta} needs {n} seeds")),
         (Some(delta), None) if t.minimum_detectable.is_some() => out.push_str(&format!("; δ = {delta} needs more than 100,000 seeds")),
         _ => {}
+    }
+    if t.minimum_detectable.is_some() {
+        let d = (i.mean - t.bound.unwrap_or(0.0)).abs();
+        match t.seeds_at_observed {
+            Some(n) => out.push_str(&format!("; the observed {d:.2} would need {n} (descriptive)")),
+            None => out.push_str(&format!("; the observed {d:.2} would need more than 100,000 (descriptive)")),
+        }
     }
     out
 }
@@ -576,6 +591,8 @@ mod tests {
         let sd = t_interval(&[-2.0, 3.0, 1.0, -1.5, 0.5]).std;
         assert!((t.minimum_detectable.unwrap() / sd - 1.68).abs() < 0.01, "{:?}", t.minimum_detectable);
         assert!(t.seeds_at_delta.unwrap() > 5 && t.reason.contains("δ = 1 needs"), "{}", t.reason);
+        // At the observed mean 0.2 with SD 2.06 (d ≈ 0.1), far more seeds than at δ = 1.
+        assert!(t.seeds_at_observed.unwrap() > t.seeds_at_delta.unwrap() && t.reason.contains("(descriptive)"), "{}", t.reason);
     }
 
     #[test]
