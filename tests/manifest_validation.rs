@@ -49,6 +49,11 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
         ("unknown reward source", replace("batch_size = 16", "batch_size = 16\nreward = \"oracle\""), "reward"),
         ("sweep naming an undeclared planner", replace("values = [1, 2]", "values = [1, 2]\nplanners = [\"cem\"]"), "cem"),
         ("sweep with no values", replace("values = [1, 2]", "values = []"), "values"),
+        (
+            "a planner's key without its prefix gets the prefix suggested",
+            replace("key = \"env.action_repeat\"", "key = \"tree.simulations\""),
+            "(a planner's setting is `planner.tree.simulations`)",
+        ),
         ("invalid TOML", replace("planned_episodes = 3", "planned_episodes = = 3"), "invalid TOML: "),
         ("NaN where a size belongs", replace("planned_episodes = 3", "planned_episodes = nan"), "planned_episodes"),
         ("NaN learning rate", replace("batch_size = 16", "batch_size = 16\nlearning_rate = nan"), "learning_rate"),

@@ -591,7 +591,13 @@ impl Ctx<'_> {
             let err = |e: SettingError| self.error_at_line(line, &what, e);
             let parts: Vec<&str> = sweep.key.split('.').collect();
             if parts.len() < 2 || !matches!(parts[0], "planner" | "env" | "model") || parts.iter().any(|p| p.is_empty()) {
-                return Err(err(SettingError::new("key", "must be `planner.<key>`, `env.<key>` or `model.<key>`")));
+                // `tree.simulations` is almost always `planner.tree.simulations` misspelt.
+                let hint = if parts.iter().all(|p| !p.is_empty()) && !matches!(parts[0], "planner" | "env" | "model") {
+                    format!(" (a planner's setting is `planner.{}`)", sweep.key)
+                } else {
+                    String::new()
+                };
+                return Err(err(SettingError::new("key", format!("must be `planner.<key>`, `env.<key>` or `model.<key>`{hint}"))));
             }
             if parts[0] == "model" && !has_model {
                 return Err(err(SettingError::new("key", "sweeps a `model.` key, but the manifest has no [model] table")));
