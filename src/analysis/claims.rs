@@ -119,6 +119,9 @@ pub struct TestedClaim {
     pub env: String,
     /// "mcts-cem > cem", "mcts-cem ≈ cem (±4.19)", … ([`ClaimSpec::relation`]).
     pub claim: String,
+    /// The planners compared, by label: the difference is A − B.
+    pub a: String,
+    pub b: String,
     /// The claim in words, with where it comes from.
     pub text: String,
     /// "last-20% mean return", … ([`ClaimSpec::metric_words`]).
@@ -141,6 +144,12 @@ pub struct TestedClaim {
     pub registered: Registered,
     /// Where the claim's numbers came from.
     pub source: String,
+    /// Whether the report opens with it (the manifest's `headline`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub headline: bool,
+    /// B's mean figure over the paired seeds: the scale the headline states A − B in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_mean: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tests: Option<Tests>,
     /// The smallest |Δ − bound| the one-sided t test detects with 80% power at this n and
@@ -208,6 +217,8 @@ pub fn example(env: &str, claim: &str, verdict: Verdict, per_seed: &[f64], margi
         id: claim.into(),
         env: env.into(),
         claim: claim.into(),
+        a: "a".into(),
+        b: "b".into(),
         text: "the paper's words".into(),
         metric: "last-20% mean return".into(),
         verdict,
@@ -219,6 +230,8 @@ pub fn example(env: &str, claim: &str, verdict: Verdict, per_seed: &[f64], margi
         delta: None,
         registered: Registered::Before,
         source: "stated".into(),
+        headline: false,
+        b_mean: None,
         tests: None,
         minimum_detectable: None,
         seeds_at_delta: None,
@@ -305,6 +318,8 @@ pub fn judge(claim: &ClaimSpec, pairs: &[PairedSeed]) -> TestedClaim {
         id: claim.id.clone(),
         env: claim.env.clone(),
         claim: claim.relation(),
+        a: claim.a.clone(),
+        b: claim.b.clone(),
         text: claim.text.clone(),
         metric: claim.metric_words(),
         verdict: Verdict::NotRun,
@@ -316,6 +331,8 @@ pub fn judge(claim: &ClaimSpec, pairs: &[PairedSeed]) -> TestedClaim {
         delta: claim.delta,
         registered: claim.registered,
         source: claim.source.clone(),
+        headline: claim.headline,
+        b_mean: (!pairs.is_empty()).then(|| pairs.iter().map(|p| p.b).sum::<f64>() / pairs.len() as f64),
         tests: None,
         minimum_detectable: None,
         seeds_at_delta: None,
@@ -528,6 +545,7 @@ mod tests {
             alpha: 0.025,
             registered: Registered::Before,
             source: "here".into(),
+            headline: false,
             line: 1,
         }
     }

@@ -297,6 +297,44 @@ pub fn runs_family(analysed: &[(String, Verdicts)]) -> Vec<FamilyRow<'_>> {
         .collect()
 }
 
+/// The reader's question first: for each pair of planners a manifest's claims mark `headline`
+/// ("does A beat B?"), per environment A − B with its 95% interval and family-wise verdict, one
+/// sign convention (positive favours A), a return also as a percentage of B's mean (taken as
+/// fixed: the interval is A − B's, rescaled).
+fn question(out: &mut String, rows: &[FamilyRow], confirmations: &[super::confirmation_section::Judged]) {
+    let marked: Vec<&FamilyRow> = rows.iter().filter(|r| r.test.headline).collect();
+    let mut pairs: Vec<(&str, &str)> = marked.iter().map(|r| (r.test.a.as_str(), r.test.b.as_str())).collect();
+    pairs.dedup();
+    for (a, b) in pairs {
+        writeln!(
+            out,
+            "**Does {a} beat {b}?** Per task, {a} − {b} (positive favours {a}), with its 95% interval and its verdict in the \
+             family of the runs' claim tests below; a return also in percent of {b}'s mean return over the same episodes:\n"
+        )
+        .unwrap();
+        for r in marked.iter().filter(|r| (r.test.a.as_str(), r.test.b.as_str()) == (a, b)) {
+            let t = r.test;
+            let budget = if r.verdicts.kind == ManifestKind::Reduced { " (reduced budget)" } else { "" };
+            let Some(d) = t.difference else {
+                writeln!(out, "- {}{budget}: no results yet.", t.env).unwrap();
+                continue;
+            };
+            let percent = match (t.metric.ends_with("return"), t.b_mean.filter(|m| m.abs() > 0.0), d.ci_low.zip(d.ci_high)) {
+                (true, Some(m), Some((l, h))) => {
+                    let pc = |v: f64| 100.0 * v / m.abs();
+                    format!("{:+.1}% [{:.1}%, {:.1}%] of {b}'s {:.2}: ", pc(d.mean), pc(l), pc(h), m)
+                }
+                _ => String::new(),
+            };
+            let before = if r.verdict != t.verdict && r.words != PENDING { format!(" ({} before Holm)", t.verdict.words()) } else { String::new() };
+            let margin = t.margin.filter(|_| r.verdict == Verdict::Equivalent).map_or(String::new(), |m| format!(" (M = {m})"));
+            let confirmed = super::confirmation_section::beside_claim(confirmations, &t.claim, &[t.env.as_str()]);
+            writeln!(out, "- {}{budget}, {}: {percent}{}: **{}**{margin}{before}.{confirmed}", t.env, t.metric, d.words(2, true), r.words).unwrap();
+        }
+        out.push('\n');
+    }
+}
+
 /// The headline: per claimed relation (`mcts-cem > cem`, …) what became of it on each environment
 /// that claims it, family-wise (Holm over the runs' own claim tests, never the readings'), at the
 /// budgets that produced them; then the confirmations and the readings.
@@ -308,6 +346,7 @@ fn headline(out: &mut String, analysed: &[(String, Verdicts)], no_report: usize)
         super::confirmation_section::headline(out, &super::confirmation_section::family(analysed), &[]);
         return;
     }
+    question(out, &rows, &super::confirmation_section::family(analysed));
     let count = |x: Verdict| rows.iter().filter(|r| r.words == x.words()).count();
     let pending = rows.iter().filter(|r| r.words == PENDING).count();
     let reduced = rows.iter().filter(|r| r.verdicts.kind == ManifestKind::Reduced && r.verdict != Verdict::NotRun).count();
@@ -1027,6 +1066,28 @@ mod tests {
         let mut out = String::new();
         readings_headline(&mut out, &[run], 1);
         assert!(out.contains("none complete yet (1 more under way or stopped; not read until complete)."), "{out}");
+    }
+
+    #[test]
+    fn the_headline_opens_with_the_readers_question_in_percent_of_bs_mean() {
+        let mut t = super::super::claims::example("halfcheetah-run", "mcts-cem > cem", Verdict::Inconclusive, &[-10.0, 20.0, 5.0], None);
+        (t.a, t.b, t.headline, t.b_mean) = ("mcts-cem".into(), "cem".into(), true, Some(-50.0));
+        let other = super::super::claims::example("halfcheetah-run", "mcts-cem > mcts-random", Verdict::Supported, &[1.0, 2.0, 3.0], None);
+        let (name, v) = analysed_dir("run-2core", "experiments/paper-2core/run.toml", &[], vec![other, t.clone()]);
+        let run = (name, Verdicts { kind: ManifestKind::Reduced, expected_seeds: Some(3), ..v });
+        let mut out = String::new();
+        headline(&mut out, std::slice::from_ref(&run), 0);
+        let opening = out.split("\n\n").nth(1).unwrap();
+        assert!(opening.starts_with("**Does mcts-cem beat cem?**"), "the question comes first: {out}");
+        // mean 5 on |−50|: +10%, the interval's ends rescaled the same way.
+        let d = t.difference.unwrap();
+        let line = format!(
+            "- halfcheetah-run (reduced budget), last-20% mean return: +10.0% [{:.1}%, {:.1}%] of cem's -50.00: +5.00 [",
+            100.0 * d.ci_low.unwrap() / 50.0,
+            100.0 * d.ci_high.unwrap() / 50.0
+        );
+        assert!(out.contains(&line), "{line} in {out}");
+        assert!(!out.contains("Does mcts-cem beat mcts-random"), "only the claims marked `headline`: {out}");
     }
 
     #[test]

@@ -106,6 +106,9 @@ pub struct ClaimSpec {
     pub registered: Registered,
     /// Where the numbers (bound, margin, δ) came from.
     pub source: String,
+    /// Whether the report opens with this claim: the reader's question ("does A beat B?"),
+    /// answered per environment before anything else.
+    pub headline: bool,
     /// The manifest line of the entry.
     pub line: usize,
 }
@@ -131,6 +134,8 @@ struct RawClaim {
     alpha: f64,
     registered: Registered,
     source: String,
+    #[serde(default)]
+    headline: bool,
 }
 
 /// The hypotheses a claim may state.
@@ -219,6 +224,7 @@ impl ClaimSpec {
             alpha: raw.alpha,
             registered: raw.registered,
             source: raw.source,
+            headline: raw.headline,
             line,
         })
     }
