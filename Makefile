@@ -122,6 +122,7 @@ fixtures: $(VENV)/.installed
 	$(VENV)/bin/python tests/fixtures/icem/make_fixture.py tests/fixtures/icem/decisions.json
 	$(VENV)/bin/python tests/fixtures/mppi/make_fixture.py tests/fixtures/mppi/decisions.json
 	$(VENV)/bin/python tests/fixtures/stats/make_fixture.py tests/fixtures/stats/cases.json
+	$(VENV)/bin/python tests/fixtures/cross_task/make_fixture.py tests/fixtures/cross_task/cases.json
 
 ## mujoco: the MuJoCo 3.17.0 library, headers and half_cheetah.xml under .cache/mujoco
 mujoco: $(MUJOCO)/.installed

@@ -1,57 +1,102 @@
-//! A cross-task summary, secondary to the per-task verdicts: the interquartile mean (IQM) of
-//! per-task normalised scores with stratified-bootstrap intervals, and the probability of
-//! improvement per planner pair over paired seeds — after Agarwal et al. 2021, "Deep
-//! Reinforcement Learning at the Edge of the Statistical Precipice" (rliable), with two
+//! A cross-task summary, secondary to the per-task verdicts and **descriptive**: the
+//! interquartile mean (IQM) of per-task normalised scores with stratified-bootstrap intervals, and
+//! the probability of improvement per planner pair over paired seeds — after Agarwal et al. 2021,
+//! "Deep Reinforcement Learning at the Edge of the Statistical Precipice" (rliable), with three
 //! differences: the bootstrap draws come from our own ChaCha stream (`analysis-bootstrap`), so the
-//! report is rewritten byte for byte, and the probability of improvement pairs the seeds (every
+//! report is rewritten byte for byte; the probability of improvement pairs the seeds (every
 //! planner of a task meets the same seeds' initial states and seed episodes; rliable compares all
-//! runs with all).
+//! runs with all); and the normaliser is resampled with the scores.
 //!
 //! A task is one environment at one budget (the paper's, or reduced). A trial's score is
 //! (its last-20% mean return − the task's mean seed-episode return) / (CEM's mean last-20% return
-//! − that): 0 is what random actions gain, 1 what CEM gains on average.
+//! − that): 0 is what random actions gain, 1 what CEM gains on average. CEM's mean comes from the
+//! same trials, so every bootstrap replicate resamples a task's seeds — all planners of a seed
+//! together — and recomputes it. A task where CEM does not beat random actions has no scale (its
+//! scores would change sign) and is left out, named. P(A > B) is read from the paired returns
+//! themselves (the normalisation is increasing, so it cannot move it); where every pair agrees, the
+//! bootstrap has nothing to resample and the exact Clopper–Pearson interval of k in n replaces it.
 
-use rand::RngExt;
 use std::fmt::Write;
 
 use super::index::{ManifestKind, Verdicts};
+use super::stats::{clopper_pearson, stratified_bootstrap};
 
 /// The planners the summary compares, in the report's order.
 const PLANNERS: [&str; 3] = ["cem", "mcts-random", "mcts-cem"];
-/// Bootstrap resamples per interval.
-const RESAMPLES: usize = 2000;
+/// The reference whose mean gain over random actions is a task's scale.
+const REFERENCE: &str = PLANNERS[0];
 
-/// One task's normalised scores: per planner, (seed, score).
+/// One seed of a task: its last-20% mean return per planner of [`PLANNERS`] (NaN: not run).
+type SeedRow = [f64; 3];
+
+/// One task: its seeds (every planner of a seed side by side) and its random-action baseline.
 struct Task {
-    scores: Vec<(&'static str, Vec<(i64, f64)>)>,
+    name: String,
+    baseline: f64,
+    seeds: Vec<SeedRow>,
 }
 
-impl Task {
-    fn of(&self, planner: &str) -> &[(i64, f64)] {
-        self.scores.iter().find(|(p, _)| *p == planner).map_or(&[], |(_, s)| s)
-    }
+/// A planner's index in [`PLANNERS`].
+fn index(planner: &str) -> usize {
+    PLANNERS.iter().position(|p| *p == planner).expect("one of PLANNERS")
 }
 
-/// The tasks of one budget kind (paper or reduced), from every analysed directory of that kind.
-fn tasks(analysed: &[(String, Verdicts)], kind: ManifestKind) -> Vec<Task> {
-    let mut out = Vec::new();
-    for (_, v) in analysed.iter().filter(|(_, v)| v.kind == kind) {
+/// The scale of `seeds`: the reference's mean gain over `baseline` (NaN without the reference).
+fn scale(seeds: &[SeedRow], baseline: f64) -> f64 {
+    let r: Vec<f64> = seeds.iter().map(|s| s[index(REFERENCE)]).filter(|v| !v.is_nan()).collect();
+    r.iter().sum::<f64>() / r.len() as f64 - baseline
+}
+
+/// The tasks of one budget kind (paper or reduced), from every analysed directory of that kind,
+/// and the names of those left out because their reference does not beat random actions.
+fn tasks(analysed: &[(String, Verdicts)], kind: ManifestKind) -> (Vec<Task>, Vec<String>) {
+    let (mut out, mut left_out) = (Vec::new(), Vec::new());
+    for (name, v) in analysed.iter().filter(|(_, v)| v.kind == kind) {
         for baseline in &v.seed_episode_mean {
             let env = baseline.env.as_str();
-            let last_20 = |planner: &str| v.seeds.iter().filter(|s| s.env == env && s.planner == planner).map(|s| (s.seed, s.last_20)).collect::<Vec<_>>();
-            let cem = last_20("cem");
-            if cem.is_empty() {
+            let mut seeds: Vec<i64> = v.seeds.iter().filter(|s| s.env == env).map(|s| s.seed).collect();
+            seeds.sort();
+            seeds.dedup();
+            let rows: Vec<SeedRow> = seeds
+                .iter()
+                .map(|&seed| PLANNERS.map(|p| v.seeds.iter().find(|s| s.env == env && s.planner == p && s.seed == seed).map_or(f64::NAN, |s| s.last_20)))
+                .filter(|row| !row[0].is_nan())
+                .collect();
+            if rows.is_empty() {
                 continue;
             }
-            let scale = cem.iter().map(|(_, r)| r).sum::<f64>() / cem.len() as f64 - baseline.mean;
-            if scale.abs() < 1e-9 {
-                continue;
+            let task = Task { name: format!("{env} ({name})"), baseline: baseline.mean, seeds: rows };
+            if scale(&task.seeds, task.baseline) > 1e-9 {
+                out.push(task);
+            } else {
+                left_out.push(task.name);
             }
-            let scores = PLANNERS.iter().map(|&p| (p, last_20(p).into_iter().map(|(s, r)| (s, (r - baseline.mean) / scale)).collect())).collect();
-            out.push(Task { scores });
         }
     }
-    out
+    (out, left_out)
+}
+
+/// The pooled IQM of `planner`'s normalised scores over `tasks` (each task's scale from the same
+/// seeds); NaN when a task's reference does not beat random actions on them.
+fn pooled_iqm(tasks: &[(f64, Vec<SeedRow>)], planner: usize) -> f64 {
+    let mut scores = Vec::new();
+    for (baseline, seeds) in tasks {
+        let s = scale(seeds, *baseline);
+        if s.is_nan() || s <= 0.0 {
+            return f64::NAN;
+        }
+        scores.extend(seeds.iter().map(|row| row[planner]).filter(|v| !v.is_nan()).map(|r| (r - baseline) / s));
+    }
+    interquartile_mean(&scores)
+}
+
+/// The pooled IQM of `planner`'s scores over `tasks` with its 95% stratified-bootstrap interval,
+/// every replicate resampling each task's seeds (all planners of a seed together) and recomputing
+/// the task's scale from them: (IQM, low, high).
+fn iqm_interval(tasks: &[Task], planner: usize, rng: &mut rand_chacha::ChaCha8Rng) -> (f64, f64, f64) {
+    let strata: Vec<Vec<SeedRow>> = tasks.iter().map(|t| t.seeds.clone()).collect();
+    let with = |s: &[Vec<SeedRow>]| -> Vec<(f64, Vec<SeedRow>)> { tasks.iter().map(|t| t.baseline).zip(s.iter().cloned()).collect() };
+    stratified_bootstrap(&strata, |s| pooled_iqm(&with(s), planner), rng)
 }
 
 /// The mean of the middle half: `trim_mean(x, 0.25)` (a quarter of the values cut from each end,
@@ -85,64 +130,72 @@ pub fn probability_of_improvement(tasks: &[Vec<(f64, f64)>]) -> f64 {
     tasks.iter().map(per_task).sum::<f64>() / tasks.len() as f64
 }
 
-/// A statistic with its 95% percentile interval over `RESAMPLES` stratified-bootstrap
-/// resamples: within each task (stratum), its items drawn with replacement.
-fn bootstrap<T: Clone>(strata: &[Vec<T>], statistic: impl Fn(&[Vec<T>]) -> f64, rng: &mut rand_chacha::ChaCha8Rng) -> (f64, f64, f64) {
-    let point = statistic(strata);
-    let mut draws: Vec<f64> = (0..RESAMPLES)
-        .map(|_| {
-            let resampled: Vec<Vec<T>> = strata.iter().map(|s| (0..s.len()).map(|_| s[rng.random_range(0..s.len())].clone()).collect()).collect();
-            statistic(&resampled)
-        })
-        .collect();
-    draws.sort_by(f64::total_cmp);
-    let at = |q: f64| draws[((q * (RESAMPLES - 1) as f64).round() as usize).min(RESAMPLES - 1)];
-    (point, at(0.025), at(0.975))
-}
-
 /// The summary's section of `report/README.md`, or nothing when no task has scores.
 pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
     let budgets = [(ManifestKind::Paper, "paper"), (ManifestKind::Reduced, "reduced")];
-    let with_tasks: Vec<(&str, Vec<Task>)> = budgets.iter().map(|&(k, name)| (name, tasks(analysed, k))).filter(|(_, t)| !t.is_empty()).collect();
+    let with_tasks: Vec<(&str, Vec<Task>, Vec<String>)> =
+        budgets.iter().map(|&(k, name)| (name, tasks(analysed, k))).map(|(n, (t, l))| (n, t, l)).filter(|(_, t, l)| !t.is_empty() || !l.is_empty()).collect();
     if with_tasks.is_empty() {
         return;
     }
     out.push_str(
-        "\n## Cross-task summary (secondary)\n\nThe verdicts above are the paired per-task tests; this pools the tasks (an environment at one \
-         budget) as rliable does. A trial's score is (its last-20% mean return − the task's mean seed-episode return) / (CEM's mean \
-         last-20% return − that): 0 is what random actions reach, 1 CEM's average. IQM: the mean of the middle half of all scores, \
-         95% stratified-bootstrap interval (seeds resampled within each task, 2,000 resamples from the ChaCha stream \
-         `analysis-bootstrap`). P(A > B): per task the share of paired seeds on which A's score beats B's (ties ½), averaged over tasks, \
-         with the same bootstrap over paired seeds.\n\n",
+        "\n## Cross-task summary (secondary, descriptive)\n\nThe verdicts above are the paired per-task tests; this pools the tasks (an \
+         environment at one budget) as rliable does, and decides nothing: with two tasks of 5 seeds a budget it is a description. A \
+         trial's score is (its last-20% mean return − the task's mean seed-episode return) / (CEM's mean last-20% return − that): \
+         0 is what random actions reach, 1 CEM's average; a task where CEM does not beat random actions is left out, named. \
+         Sparse Mountain Car's returns are 0 or 1 a step past the goal, so its scores take few values (a seed of all successes \
+         scores 1/(CEM's success rate)). IQM: the mean of the middle half of all scores, 95% stratified-bootstrap interval \
+         (10,000 replicates from the ChaCha stream `analysis-bootstrap`, each resampling every task's seeds — all planners of a \
+         seed together — and recomputing CEM's mean, the scale, from them). P(A > B): per task the share of paired seeds on \
+         which A's return beats B's (ties ½), averaged over tasks, with the same bootstrap over paired seeds; where every pair \
+         agrees, the exact Clopper–Pearson interval of k in n instead (a bootstrap of identical pairs has no width).\n\n",
     );
     out.push_str("| budget | tasks | planner | scores | IQM [95% CI] |\n|---|---:|---|---:|---:|\n");
     let mut pairs_table = String::from("\n| budget | A | B | paired seeds | P(A > B) [95% CI] |\n|---|---|---|---:|---:|\n");
-    for (budget, tasks) in &with_tasks {
+    let mut left = Vec::new();
+    for (budget, tasks, left_out) in &with_tasks {
+        left.extend(left_out.iter().map(|t| format!("{t}, {budget} budget")));
+        if tasks.is_empty() {
+            continue;
+        }
         let mut rng = crate::rng::stream(&["analysis-bootstrap", budget]);
         for planner in PLANNERS {
-            let strata: Vec<Vec<f64>> = tasks.iter().map(|t| t.of(planner).iter().map(|&(_, s)| s).collect::<Vec<f64>>()).filter(|s| !s.is_empty()).collect();
-            if strata.is_empty() {
+            let k = index(planner);
+            let n: usize = tasks.iter().map(|t| t.seeds.iter().filter(|r| !r[k].is_nan()).count()).sum();
+            if n == 0 {
                 continue;
             }
-            let (iqm, lo, hi) = bootstrap(&strata, |s| interquartile_mean(&s.concat()), &mut rng);
-            let n: usize = strata.iter().map(Vec::len).sum();
-            writeln!(out, "| {budget} | {} | {planner} | {n} | {iqm:.2} [{lo:.2}, {hi:.2}] |", strata.len()).unwrap();
+            let (iqm, lo, hi) = iqm_interval(tasks, k, &mut rng);
+            let interval = if lo.is_nan() || hi.is_nan() { "(a replicate with no scale)".to_string() } else { format!("[{lo:.2}, {hi:.2}]") };
+            writeln!(out, "| {budget} | {} | {planner} | {n} | {iqm:.2} {interval} |", tasks.len()).unwrap();
         }
         for (a, b) in [("mcts-cem", "cem"), ("mcts-cem", "mcts-random"), ("cem", "mcts-random")] {
+            let (ka, kb) = (index(a), index(b));
             let strata: Vec<Vec<(f64, f64)>> = tasks
                 .iter()
-                .map(|t| t.of(a).iter().filter_map(|&(seed, x)| t.of(b).iter().find(|(s, _)| *s == seed).map(|&(_, y)| (x, y))).collect::<Vec<_>>())
+                .map(|t| t.seeds.iter().filter(|r| !r[ka].is_nan() && !r[kb].is_nan()).map(|r| (r[ka], r[kb])).collect::<Vec<_>>())
                 .filter(|p| !p.is_empty())
                 .collect();
             if strata.is_empty() {
                 continue;
             }
-            let (p, lo, hi) = bootstrap(&strata, probability_of_improvement, &mut rng);
             let n: usize = strata.iter().map(Vec::len).sum();
-            writeln!(pairs_table, "| {budget} | {a} | {b} | {n} | {p:.2} [{lo:.2}, {hi:.2}] |").unwrap();
+            let wins = strata.iter().flatten().filter(|(x, y)| x > y).count();
+            let losses = strata.iter().flatten().filter(|(x, y)| x < y).count();
+            let (p, lo, hi) = stratified_bootstrap(&strata, probability_of_improvement, &mut rng);
+            let interval = if wins == n || losses == n {
+                let (l, h) = clopper_pearson(wins as u64, n as u64, 0.05);
+                format!("[{l:.2}, {h:.2}] (exact: {wins} of {n})")
+            } else {
+                format!("[{lo:.2}, {hi:.2}]")
+            };
+            writeln!(pairs_table, "| {budget} | {a} | {b} | {n} | {p:.2} {interval} |").unwrap();
         }
     }
     out.push_str(&pairs_table);
+    if !left.is_empty() {
+        writeln!(out, "\nLeft out, CEM not beating random actions there (no scale): {}.", left.join("; ")).unwrap();
+    }
 }
 
 #[cfg(test)]
@@ -165,11 +218,38 @@ mod tests {
     }
 
     #[test]
+    fn the_iqm_interval_matches_scipys_stratified_bootstrap() {
+        // tests/fixtures/cross_task/cases.json: scipy.stats.bootstrap (percentile, one sample per
+        // task, the scale recomputed per replicate), 100,000 replicates; the tolerance is five
+        // Monte Carlo SDs of each end, measured by the script that made it.
+        let fixture: serde_json::Value = serde_json::from_str(include_str!("../../tests/fixtures/cross_task/cases.json")).unwrap();
+        let tasks: Vec<Task> = fixture["tasks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+            .map(|(k, t)| Task {
+                name: format!("task {k}"),
+                baseline: t["baseline"].as_f64().unwrap(),
+                seeds: t["rows"].as_array().unwrap().iter().map(|r| [0, 1, 2].map(|i| r[i].as_f64().unwrap())).collect(),
+            })
+            .collect();
+        for case in fixture["cases"].as_array().unwrap() {
+            let planner = index(case["planner"].as_str().unwrap());
+            let (iqm, low, high) = iqm_interval(&tasks, planner, &mut crate::rng::stream(&["analysis-bootstrap", "fixture"]));
+            let want = |key: &str| case[key].as_f64().unwrap();
+            assert!((iqm - want("iqm")).abs() < 1e-12, "{case}: IQM {iqm}");
+            assert!((low - want("low")).abs() <= want("tolerance_low"), "{case}: low {low}");
+            assert!((high - want("high")).abs() <= want("tolerance_high"), "{case}: high {high}");
+        }
+    }
+
+    #[test]
     fn a_stratified_bootstrap_interval_holds_the_statistic_and_repeats_exactly() {
         let strata = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![10.0, 11.0, 12.0]];
         let mean = |s: &[Vec<f64>]| s.concat().iter().sum::<f64>() / s.concat().len() as f64;
-        let once = bootstrap(&strata, mean, &mut crate::rng::stream(&["analysis-bootstrap", "test"]));
-        let again = bootstrap(&strata, mean, &mut crate::rng::stream(&["analysis-bootstrap", "test"]));
+        let once = stratified_bootstrap(&strata, mean, &mut crate::rng::stream(&["analysis-bootstrap", "test"]));
+        let again = stratified_bootstrap(&strata, mean, &mut crate::rng::stream(&["analysis-bootstrap", "test"]));
         assert_eq!(once, again, "the same stream, the same interval");
         assert!(once.1 <= once.0 && once.0 <= once.2 && once.1 < once.2, "{once:?}");
         // Stratified: every resample keeps 5 items of the first task and 3 of the second, so the

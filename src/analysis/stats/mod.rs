@@ -112,19 +112,32 @@ pub fn t_interval(values: &[f64]) -> Interval {
 /// Bootstrap replicates of the report (fixed, so the report is deterministic).
 pub const BOOTSTRAP_SAMPLES: usize = 10_000;
 
-/// The mean over `groups` (environments) of each group's mean (its seeds), with a 95%
-/// percentile-bootstrap interval: each of `BOOTSTRAP_SAMPLES` replicates resamples every group's
-/// seeds with replacement (stratified by environment), from a fixed stream keyed on `key`.
-pub fn pooled_bootstrap(groups: &[Vec<f64>], key: &str) -> Interval {
-    let statistic = |pick: &mut dyn FnMut(&[f64]) -> f64| groups.iter().map(|g| pick(g)).sum::<f64>() / groups.len() as f64;
-    let mean = statistic(&mut |g| g.iter().sum::<f64>() / g.len() as f64);
-    let n = groups.iter().map(Vec::len).sum();
-    let mut rng = crate::rng::stream(&["bootstrap", key]);
-    let mut replicates: Vec<f64> =
-        (0..BOOTSTRAP_SAMPLES).map(|_| statistic(&mut |g| (0..g.len()).map(|_| g[rng.random_range(0..g.len())]).sum::<f64>() / g.len() as f64)).collect();
+/// A statistic of `strata` with its 95% percentile interval over [`BOOTSTRAP_SAMPLES`]
+/// stratified-bootstrap replicates: each replicate draws every stratum's items with replacement
+/// (as many as it has), strata in order, from `rng`; the interval's ends are the replicates at
+/// ⌊0.025·B⌋ and ⌊0.975·B⌋ in sorted order. Returns (statistic, low, high); replicates where the
+/// statistic is NaN sort last (`total_cmp`), so a NaN end says some replicate had none.
+pub fn stratified_bootstrap<T: Clone>(strata: &[Vec<T>], statistic: impl Fn(&[Vec<T>]) -> f64, rng: &mut rand_chacha::ChaCha8Rng) -> (f64, f64, f64) {
+    let point = statistic(strata);
+    let mut replicates: Vec<f64> = (0..BOOTSTRAP_SAMPLES)
+        .map(|_| {
+            let resampled: Vec<Vec<T>> = strata.iter().map(|s| (0..s.len()).map(|_| s[rng.random_range(0..s.len())].clone()).collect()).collect();
+            statistic(&resampled)
+        })
+        .collect();
     replicates.sort_by(f64::total_cmp);
     let at = |q: f64| replicates[((q * BOOTSTRAP_SAMPLES as f64) as usize).min(BOOTSTRAP_SAMPLES - 1)];
-    Interval { n, mean, std: f64::NAN, low: at(0.025), high: at(0.975) }
+    (point, at(0.025), at(0.975))
+}
+
+/// The mean over `groups` (environments) of each group's mean (its seeds), with a 95%
+/// percentile-bootstrap interval ([`stratified_bootstrap`], stratified by environment) from a
+/// fixed stream keyed on `key`.
+pub fn pooled_bootstrap(groups: &[Vec<f64>], key: &str) -> Interval {
+    let statistic = |g: &[Vec<f64>]| g.iter().map(|g| g.iter().sum::<f64>() / g.len() as f64).sum::<f64>() / g.len() as f64;
+    let n = groups.iter().map(Vec::len).sum();
+    let (mean, low, high) = stratified_bootstrap(groups, statistic, &mut crate::rng::stream(&["bootstrap", key]));
+    Interval { n, mean, std: f64::NAN, low, high }
 }
 
 #[cfg(test)]
