@@ -15,6 +15,20 @@ fn run_and_analyze(text: &str) -> (tempfile::TempDir, std::path::PathBuf, std::p
     (dir, results, report)
 }
 
+/// [`run_and_analyze`], and its `summary.md`: (temp dir, report root, summary).
+fn analyzed_summary(text: &str) -> (tempfile::TempDir, std::path::PathBuf, String) {
+    let (dir, _results, report) = run_and_analyze(text);
+    let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
+    (dir, report, summary)
+}
+
+/// Asserts that `text` holds every one of `wants`, naming the first missing.
+fn contains_all(text: &str, wants: &[&str]) {
+    for want in wants {
+        assert!(text.contains(want), "{want:?} missing from\n{text}");
+    }
+}
+
 fn mean_std(xs: &[f64]) -> (f64, f64) {
     let n = xs.len() as f64;
     let mean = xs.iter().sum::<f64>() / n;
@@ -196,7 +210,10 @@ fn metrics_intervals_and_paired_differences_of_a_hand_made_results_set() {
     // Mean 14, s = 10, t(0.975, 2) = 4.302653 → half-width 24.8414.
     assert!((cem_final.mean - 14.0).abs() < 1e-12 && (cem_final.std - 10.0).abs() < 1e-12);
     assert!((cem_final.high - 14.0 - 4.302653 * 10.0 / 3f64.sqrt()).abs() < 1e-4, "{cem_final:?}");
-    let diff = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == "best return").unwrap();
+    let diff = comparisons(&metrics, &[("mcts-cem".to_string(), "cem".to_string())])
+        .into_iter()
+        .find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == "best return")
+        .unwrap();
     // Differences 1, 3, 0: mean 4/3, s = √(7/3).
     let (m, s) = mean_std(&[1.0, 3.0, 0.0]);
     assert_eq!(diff.interval.n, 3);
@@ -335,7 +352,8 @@ fn analyze_of_a_tree_outside_results_without_report_is_refused_and_the_committed
 
 #[test]
 fn baselines_beyond_the_paper_are_compared_with_their_compute_beside_the_returns() {
-    let text = TINY_CEM.replace("name = \"tiny\"", "name = \"small\"")
+    let top = "name = \"small\"\nkind = \"baselines\"\ncompare = [[\"icem\", \"cem\"], [\"mppi\", \"cem\"]]";
+    let text = TINY_CEM.replace("name = \"tiny\"", top)
         + r#"
 [[planners]]
 kind = "icem"
@@ -353,16 +371,16 @@ horizon = 2
 iterations = 2
 population = 10
 "#;
-    let (_dir, _results, report) = run_and_analyze(&text);
-    let summary = std::fs::read_to_string(report.join("small/summary.md")).unwrap();
-    for want in [
-        "| icem − cem |",
-        "| mppi − cem |",
-        "Beyond the paper (docs/design.md §9; no claim of the paper is judged on them)",
-        "| model evals per decision | 95% CI |",
-    ] {
-        assert!(summary.contains(want), "{want:?} missing from\n{summary}");
-    }
+    let (_dir, report, summary) = analyzed_summary(&text);
+    contains_all(
+        &summary,
+        &[
+            "| icem − cem |",
+            "| mppi − cem |",
+            "Planners beyond the paper (docs/design.md §9): no claim of the paper is judged on these comparisons.",
+            "| model evals per decision | 95% CI |",
+        ],
+    );
     // The compute: CEM 2 iterations × 12 candidates × 2 steps × 4 members; MPPI 2 × 10 × 2 × 4; iCEM
     // fewer than CEM (its population decays to max(2·3, ⌊12 / 1.25⌋) = 9 in iteration 2).
     let row = |p: &str| summary.lines().find(|l| l.starts_with(&format!("| pendulum | {p} |"))).unwrap_or_else(|| panic!("no {p} row")).to_string();
@@ -371,4 +389,71 @@ population = 10
     assert!(row("icem").contains("| 168 ± 0 |"), "(12 + 9) × 2 × 4: {}", row("icem"));
     let csv = std::fs::read_to_string(report.join("small/summary.csv")).unwrap();
     assert!(csv.contains("planner,pendulum,icem,model evals per decision,2,168,"), "{csv}");
+}
+
+/// Three planners as the paper's manifests list them, the method under study last, labelled
+/// `method` (not `mcts-cem`).
+fn three_planners(method: &str) -> String {
+    TINY_CEM.replace("name = \"tiny\"", "name = \"small\"")
+        + &format!(
+            r#"
+[[planners]]
+kind = "mcts-random"
+label = "mcts-random"
+horizon = 2
+[planners.tree]
+simulations = 4
+children = 2
+max_depth = 2
+
+[[planners]]
+kind = "mcts-cem"
+label = "{method}"
+[planners.cem]
+horizon = 2
+iterations = 2
+candidates = 12
+top_k = 3
+[planners.tree]
+simulations = 4
+children = 2
+max_depth = 2
+"#
+        )
+}
+
+#[test]
+fn a_relabelled_or_swept_method_keeps_its_comparisons_and_its_paired_figure() {
+    // The default pairs: the last planner listed against each before it, whatever its label.
+    let (_dir, report, summary) = analyzed_summary(&three_planners("mcts-cem-big"));
+    contains_all(&summary, &["| pendulum | mcts-cem-big − cem | final return | 2 |", "| pendulum | mcts-cem-big − mcts-random | final return | 2 |"]);
+    let paired = std::fs::read_to_string(report.join("small/pendulum-paired.svg")).expect("the paired figure");
+    assert!(paired.contains("mcts-cem-big minus each planner"), "its title names the method");
+    let verdicts = std::fs::read_to_string(report.join("small/verdicts.json")).unwrap();
+    assert!(verdicts.contains("\"mcts-cem-big\",\n      \"cem\""), "{verdicts}");
+
+    // Swept over its tree's simulations (mcts-random too): each value against cem (not swept) and
+    // against mcts-random at the same value.
+    let swept = three_planners("mcts-cem") + "\n[[sweeps]]\nkey = \"planner.tree.simulations\"\nvalues = [4, 8]\nplanners = [\"mcts-random\", \"mcts-cem\"]\n";
+    let (_dir, report, summary) = analyzed_summary(&swept);
+    contains_all(
+        &summary,
+        &[
+            "| pendulum | mcts-cem__simulations-4 − cem | final return | 2 |",
+            "| pendulum | mcts-cem__simulations-8 − cem | final return | 2 |",
+            "| pendulum | mcts-cem__simulations-4 − mcts-random__simulations-4 | final return | 2 |",
+            "| pendulum | mcts-cem__simulations-8 − mcts-random__simulations-8 | final return | 2 |",
+        ],
+    );
+    assert!(!summary.contains("mcts-cem__simulations-4 − mcts-random__simulations-8"), "no cross-value pair");
+    let paired = std::fs::read_to_string(report.join("small/pendulum-paired.svg")).expect("the paired figure");
+    assert!(paired.contains("each compared pair, A minus B"), "two variants of A: each curve named A − B");
+
+    // A pair the manifest names, checked like every key: an unknown label is bad input.
+    let dir = tempfile::tempdir().unwrap();
+    let text = three_planners("mcts-cem").replace("name = \"small\"", "name = \"small\"\ncompare = [[\"mcts-cem\", \"cme\"]]");
+    let manifest = write_manifest(dir.path(), "small.toml", &text);
+    let out = run(&manifest, &dir.path().join("results"), &[], &[]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("small.toml:3: key `compare`: names \"cme\", which is no planner here"), "{}", stderr(&out));
 }

@@ -65,6 +65,28 @@ fn the_paper_manifests_and_their_reduced_budgets_compare_three_planners_with_one
 }
 
 #[test]
+fn every_run_reading_and_confirmation_compares_the_method_with_each_baseline_by_default() {
+    // The default pairs (the last planner of the base chain's order against each before it)
+    // are the paper's, for every manifest whose claims are judged, whatever order a reading
+    // or a confirmation lists its own planners in.
+    let own = |pairs: &[(&str, &str)]| pairs.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect::<Vec<_>>();
+    let paper = own(&[("mcts-cem", "cem"), ("mcts-cem", "mcts-random")]);
+    let dirs = ["paper", "paper-2core", "readings", "confirm"];
+    let paths: Vec<std::path::PathBuf> = dirs.iter().flat_map(|d| manifests(&crate::common::repo().join("experiments").join(d))).collect();
+    for path in crate::common::runnable(paths, "the manifests whose claims are judged") {
+        let manifest = Manifest::load(&path).unwrap();
+        assert!(manifest.compare.is_empty(), "{}: names no pairs, so the default holds", path.display());
+        assert_eq!(manifest.comparisons(), paper, "{}: order {:?}", path.display(), manifest.planner_order());
+    }
+    // The baselines manifests name theirs: the planners beyond the paper against what they build on.
+    let baselines = crate::common::runnable(vec![crate::common::repo().join("experiments/baselines/pendulum.toml")], "baselines");
+    for path in baselines {
+        let pairs = Manifest::load(&path).unwrap().comparisons();
+        assert_eq!(pairs, own(&[("mcts-cem", "icem"), ("mcts-icem", "icem"), ("icem", "cem"), ("mppi", "cem")]));
+    }
+}
+
+#[test]
 fn every_ablation_has_a_pendulum_version() {
     let dir = crate::common::repo().join("experiments/ablations");
     for name in [

@@ -14,6 +14,12 @@ fn cases() -> Vec<(&'static str, String, &'static str)> {
     };
     vec![
         ("unknown top-level key", format!("episdoes = 3\n{ok}"), "episdoes"),
+        ("compare of the wrong type", format!("compare = \"random\"\n{ok}{}", cem("lambda = 0.0")), "compare"),
+        ("compare with no pair", format!("compare = []\n{ok}{}", cem("lambda = 0.0")), "`compare`: is empty"),
+        ("compare entry not a pair", format!("compare = [[\"random\"]]\n{ok}{}", cem("lambda = 0.0")), "is not a pair"),
+        ("compare of an unknown label", format!("compare = [[\"random\", \"cme\"]]\n{ok}{}", cem("lambda = 0.0")), "names \"cme\", which is no planner here"),
+        ("compare of a planner with itself", format!("compare = [[\"cem\", \"cem\"]]\n{ok}{}", cem("lambda = 0.0")), "with itself"),
+        ("compare of one pair twice", format!("compare = [[\"random\", \"cem\"], [\"cem\", \"random\"]]\n{ok}{}", cem("lambda = 0.0")), "twice"),
         ("unknown env key", replace("action_repeat = 3", "action_repeat = 3\nepisode_length = 9"), "episode_length"),
         ("unknown planner key", replace("label = \"random\"", "label = \"random\"\nlambda = 1.0"), "lambda"),
         ("unknown sweep key", replace("values = [1, 2]", "values = [1, 2]\nplanner = \"random\""), "planner"),

@@ -21,13 +21,37 @@ use std::fmt::Write;
 use super::index::{ManifestKind, Verdicts};
 use super::stats::{clopper_pearson, stratified_bootstrap};
 
-/// The planners the summary compares, in the report's order.
-const PLANNERS: [&str; 3] = ["cem", "mcts-random", "mcts-cem"];
-/// The reference whose mean gain over random actions is a task's scale.
-const REFERENCE: &str = PLANNERS[0];
+/// One seed of a task: its last-20% mean return per planner of the budget's [`Roster`] (NaN:
+/// not run).
+type SeedRow = Vec<f64>;
 
-/// One seed of a task: its last-20% mean return per planner of [`PLANNERS`] (NaN: not run).
-type SeedRow = [f64; 3];
+/// The planners one budget's summary compares, read from its runs' comparisons
+/// (`Verdicts::comparisons`, the manifests' data): every B in order, then every A, each once.
+/// The first, the first comparison's B, is the reference whose mean gain over random actions is
+/// a task's scale (CEM in the paper's manifests).
+struct Roster {
+    planners: Vec<String>,
+    pairs: Vec<(String, String)>,
+}
+
+impl Roster {
+    /// The roster of the first run of `kind` that compares any pair.
+    fn of(analysed: &[(String, Verdicts)], kind: ManifestKind) -> Option<Roster> {
+        let pairs = analysed.iter().filter(|(_, v)| v.kind == kind).map(|(_, v)| &v.comparisons).find(|c| !c.is_empty())?.clone();
+        let mut planners: Vec<String> = Vec::new();
+        for p in pairs.iter().map(|(_, b)| b).chain(pairs.iter().map(|(a, _)| a)) {
+            if !planners.contains(p) {
+                planners.push(p.clone());
+            }
+        }
+        Some(Roster { planners, pairs })
+    }
+
+    /// A planner's index in the roster.
+    fn index(&self, planner: &str) -> usize {
+        self.planners.iter().position(|p| p == planner).expect("a planner of the roster")
+    }
+}
 
 /// One task: its seeds (every planner of a seed side by side) and its random-action baseline.
 struct Task {
@@ -36,20 +60,16 @@ struct Task {
     seeds: Vec<SeedRow>,
 }
 
-/// A planner's index in [`PLANNERS`].
-fn index(planner: &str) -> usize {
-    PLANNERS.iter().position(|p| *p == planner).expect("one of PLANNERS")
-}
-
-/// The scale of `seeds`: the reference's mean gain over `baseline` (NaN without the reference).
+/// The scale of `seeds`: the reference's (the roster's first) mean gain over `baseline` (NaN
+/// without the reference).
 fn scale(seeds: &[SeedRow], baseline: f64) -> f64 {
-    let r: Vec<f64> = seeds.iter().map(|s| s[index(REFERENCE)]).filter(|v| !v.is_nan()).collect();
+    let r: Vec<f64> = seeds.iter().map(|s| s[0]).filter(|v| !v.is_nan()).collect();
     r.iter().sum::<f64>() / r.len() as f64 - baseline
 }
 
 /// The tasks of one budget kind (paper or reduced), from every analysed directory of that kind,
 /// and the names of those left out because their reference does not beat random actions.
-fn tasks(analysed: &[(String, Verdicts)], kind: ManifestKind) -> (Vec<Task>, Vec<String>) {
+fn tasks(analysed: &[(String, Verdicts)], kind: ManifestKind, roster: &Roster) -> (Vec<Task>, Vec<String>) {
     let (mut out, mut left_out) = (Vec::new(), Vec::new());
     for (name, v) in analysed.iter().filter(|(_, v)| v.kind == kind) {
         for baseline in &v.seed_episode_mean {
@@ -59,8 +79,14 @@ fn tasks(analysed: &[(String, Verdicts)], kind: ManifestKind) -> (Vec<Task>, Vec
             seeds.dedup();
             let rows: Vec<SeedRow> = seeds
                 .iter()
-                .map(|&seed| PLANNERS.map(|p| v.seeds.iter().find(|s| s.env == env && s.planner == p && s.seed == seed).map_or(f64::NAN, |s| s.last_20)))
-                .filter(|row| !row[0].is_nan())
+                .map(|&seed| -> SeedRow {
+                    roster
+                        .planners
+                        .iter()
+                        .map(|p| v.seeds.iter().find(|s| s.env == env && s.planner == *p && s.seed == seed).map_or(f64::NAN, |s| s.last_20))
+                        .collect()
+                })
+                .filter(|row: &SeedRow| !row[0].is_nan())
                 .collect();
             if rows.is_empty() {
                 continue;
@@ -133,34 +159,41 @@ pub fn probability_of_improvement(tasks: &[Vec<(f64, f64)>]) -> f64 {
 /// The summary's section of `report/README.md`, or nothing when no task has scores.
 pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
     let budgets = [(ManifestKind::Paper, "paper"), (ManifestKind::Reduced, "reduced")];
-    let with_tasks: Vec<(&str, Vec<Task>, Vec<String>)> =
-        budgets.iter().map(|&(k, name)| (name, tasks(analysed, k))).map(|(n, (t, l))| (n, t, l)).filter(|(_, t, l)| !t.is_empty() || !l.is_empty()).collect();
-    if with_tasks.is_empty() {
-        return;
-    }
-    out.push_str(
+    let with_tasks: Vec<(&str, Roster, Vec<Task>, Vec<String>)> = budgets
+        .iter()
+        .filter_map(|&(k, name)| Roster::of(analysed, k).map(|r| (k, name, r)))
+        .map(|(k, name, roster)| {
+            let (t, l) = tasks(analysed, k, &roster);
+            (name, roster, t, l)
+        })
+        .filter(|(_, _, t, l)| !t.is_empty() || !l.is_empty())
+        .collect();
+    let Some(reference) = with_tasks.first().map(|(_, r, _, _)| r.planners[0].clone()) else { return };
+    write!(
+        out,
         "\n## Cross-task summary (secondary, descriptive)\n\nThe verdicts above are the paired per-task tests; this pools the tasks (an \
          environment at one budget) as rliable does, and decides nothing: with two tasks of 5 seeds a budget it is a description. A \
-         trial's score is (its last-20% mean return − the task's mean seed-episode return) / (CEM's mean last-20% return − that): \
-         0 is what random actions reach, 1 CEM's average; a task where CEM does not beat random actions is left out, named. \
+         trial's score is (its last-20% mean return − the task's mean seed-episode return) / ({reference}'s mean last-20% return − that): \
+         0 is what random actions reach, 1 {reference}'s average; a task where {reference} does not beat random actions is left out, named. \
          Sparse Mountain Car's returns are 0 or 1 a step past the goal, so its scores take few values (a seed of all successes \
-         scores 1/(CEM's success rate)). IQM: the mean of the middle half of all scores, 95% stratified-bootstrap interval \
+         scores 1/({reference}'s success rate)). IQM: the mean of the middle half of all scores, 95% stratified-bootstrap interval \
          (10,000 replicates from the ChaCha stream `analysis-bootstrap`, each resampling every task's seeds — all planners of a \
-         seed together — and recomputing CEM's mean, the scale, from them). P(A > B): per task the share of paired seeds on \
+         seed together — and recomputing {reference}'s mean, the scale, from them). P(A > B), for the pairs the runs compare and \
+         {reference} against each other planner: per task the share of paired seeds on \
          which A's return beats B's (ties ½), averaged over tasks, with the same bootstrap over paired seeds; where every pair \
          agrees, the exact Clopper–Pearson interval of k in n instead (a bootstrap of identical pairs has no width).\n\n",
-    );
+    )
+    .unwrap();
     out.push_str("| budget | tasks | planner | scores | IQM [95% CI] |\n|---|---:|---|---:|---:|\n");
     let mut pairs_table = String::from("\n| budget | A | B | paired seeds | P(A > B) [95% CI] |\n|---|---|---|---:|---:|\n");
     let mut left = Vec::new();
-    for (budget, tasks, left_out) in &with_tasks {
+    for (budget, roster, tasks, left_out) in &with_tasks {
         left.extend(left_out.iter().map(|t| format!("{t}, {budget} budget")));
         if tasks.is_empty() {
             continue;
         }
         let mut rng = crate::rng::stream(&["analysis-bootstrap", budget]);
-        for planner in PLANNERS {
-            let k = index(planner);
+        for (k, planner) in roster.planners.iter().enumerate() {
             let n: usize = tasks.iter().map(|t| t.seeds.iter().filter(|r| !r[k].is_nan()).count()).sum();
             if n == 0 {
                 continue;
@@ -169,8 +202,15 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
             let interval = if lo.is_nan() || hi.is_nan() { "(a replicate with no scale)".to_string() } else { format!("[{lo:.2}, {hi:.2}]") };
             writeln!(out, "| {budget} | {} | {planner} | {n} | {iqm:.2} {interval} |", tasks.len()).unwrap();
         }
-        for (a, b) in [("mcts-cem", "cem"), ("mcts-cem", "mcts-random"), ("cem", "mcts-random")] {
-            let (ka, kb) = (index(a), index(b));
+        // The runs' pairs, then the reference against each planner it is not yet paired with.
+        let mut pairs = roster.pairs.clone();
+        for p in &roster.planners[1..] {
+            if !pairs.iter().any(|(a, b)| (a == p && *b == roster.planners[0]) || (b == p && *a == roster.planners[0])) {
+                pairs.push((roster.planners[0].clone(), p.clone()));
+            }
+        }
+        for (a, b) in &pairs {
+            let (ka, kb) = (roster.index(a), roster.index(b));
             let strata: Vec<Vec<(f64, f64)>> = tasks
                 .iter()
                 .map(|t| t.seeds.iter().filter(|r| !r[ka].is_nan() && !r[kb].is_nan()).map(|r| (r[ka], r[kb])).collect::<Vec<_>>())
@@ -194,7 +234,7 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
     }
     out.push_str(&pairs_table);
     if !left.is_empty() {
-        writeln!(out, "\nLeft out, CEM not beating random actions there (no scale): {}.", left.join("; ")).unwrap();
+        writeln!(out, "\nLeft out, {reference} not beating random actions there (no scale): {}.", left.join("; ")).unwrap();
     }
 }
 
@@ -231,11 +271,12 @@ mod tests {
             .map(|(k, t)| Task {
                 name: format!("task {k}"),
                 baseline: t["baseline"].as_f64().unwrap(),
-                seeds: t["rows"].as_array().unwrap().iter().map(|r| [0, 1, 2].map(|i| r[i].as_f64().unwrap())).collect(),
+                seeds: t["rows"].as_array().unwrap().iter().map(|r| (0..3).map(|i| r[i].as_f64().unwrap()).collect()).collect(),
             })
             .collect();
         for case in fixture["cases"].as_array().unwrap() {
-            let planner = index(case["planner"].as_str().unwrap());
+            // The fixture's rows are cem, mcts-random, mcts-cem: the reference first.
+            let planner = ["cem", "mcts-random", "mcts-cem"].iter().position(|p| *p == case["planner"].as_str().unwrap()).unwrap();
             let (iqm, low, high) = iqm_interval(&tasks, planner, &mut crate::rng::stream(&["analysis-bootstrap", "fixture"]));
             let want = |key: &str| case[key].as_f64().unwrap();
             assert!((iqm - want("iqm")).abs() < 1e-12, "{case}: IQM {iqm}");

@@ -14,7 +14,7 @@ use std::path::Path;
 
 use super::ablation::VariantComparison;
 use super::claims::{difference_in_differences, difference_words, p_cell, p_words, registered_words, window_words, TestedClaim, Verdict, PENDING};
-use super::metrics::{SeedMetrics, BASELINE_PAIRS, METRICS};
+use super::metrics::{SeedMetrics, METRICS};
 use super::stats::{t_interval, Difference};
 
 /// The file beside each analysed directory's `summary.md` that the front page is built from.
@@ -93,6 +93,11 @@ pub struct Verdicts {
     /// A confirmation's registered tests (`confirmation.rs`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub confirmations: Vec<super::confirmation::ConfirmationRow>,
+    /// The pairs (A, B) its report compares, as its trials label them (the manifest's `compare`
+    /// or its default, over sweep variants: `metrics::pairs_in`); the first A is the method under
+    /// study, the first B the reference.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub comparisons: Vec<(String, String)>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -186,6 +191,7 @@ impl Verdicts {
             seed_episode_mean: Vec::new(),
             left_out: 0,
             confirmations: Vec::new(),
+            comparisons: Vec::new(),
         }
     }
 }
@@ -686,7 +692,7 @@ const KIND_ORDER: [ManifestKind; 9] = [
     ManifestKind::Smoke,
 ];
 
-/// One line per baselines directory: each pair of `BASELINE_PAIRS` whose planners both ran
+/// One line per baselines directory: each pair it compares whose planners both ran
 /// (its own trials or its base's), paired per seed, and its compute figure; while its run is under
 /// way, said before the pairs. Not a claim test.
 fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Path) {
@@ -722,14 +728,14 @@ fn baseline_lines(out: &mut String, analysed: &[(String, Verdicts)], report: &Pa
     }
 }
 
-/// A baselines directory's pairs of [`BASELINE_PAIRS`], per environment, over the seeds both
-/// planners completed.
+/// A baselines directory's pairs ([`Verdicts::comparisons`]), per environment, over the seeds
+/// both planners completed.
 fn baseline_findings(v: &Verdicts) -> Vec<Finding> {
     let mut out = Vec::new();
     for env in environments(v) {
-        for (a, b) in BASELINE_PAIRS {
+        for (a, b) in &v.comparisons {
             let of = |planner: &str, seed: i64| v.seeds.iter().find(|s| s.env == env && s.planner == planner && s.seed == seed).map(|s| s.last_20);
-            let d: Vec<f64> = v.seeds.iter().filter(|s| s.env == env && s.planner == a).filter_map(|s| Some(s.last_20 - of(b, s.seed)?)).collect();
+            let d: Vec<f64> = v.seeds.iter().filter(|s| s.env == env && s.planner == *a).filter_map(|s| Some(s.last_20 - of(b, s.seed)?)).collect();
             if !d.is_empty() {
                 out.push(Finding::new(env, format!("{a} − {b}"), d));
             }
@@ -759,13 +765,18 @@ pub fn ablation_findings(analysed: &[(String, Verdicts)]) -> Vec<(&str, &Verdict
         .collect()
 }
 
+/// An ablation without sweeps against the method under study of the paper run on its
+/// environment (the A of that run's first comparison), paired per seed.
 fn against_paper_mcts_cem(v: &Verdicts, analysed: &[(String, Verdicts)]) -> Vec<Finding> {
     let mut out = Vec::new();
     let mut keys: Vec<(&str, &str)> = v.seeds.iter().map(|s| (s.env.as_str(), s.planner.as_str())).collect();
     keys.dedup();
     for (env, planner) in keys {
-        let Some((paper, reference)) =
-            analysed.iter().find(|(_, p)| p.kind == ManifestKind::Paper && p.seeds.iter().any(|s| s.env == env && s.planner == "mcts-cem"))
+        let method = |p: &Verdicts| p.comparisons.first().map(|(a, _)| a.clone());
+        let Some((paper, reference, method)) = analysed
+            .iter()
+            .filter(|(_, p)| p.kind == ManifestKind::Paper)
+            .find_map(|(name, p)| method(p).filter(|m| p.seeds.iter().any(|s| s.env == env && s.planner == *m)).map(|m| (name, p, m)))
         else {
             continue;
         };
@@ -773,10 +784,10 @@ fn against_paper_mcts_cem(v: &Verdicts, analysed: &[(String, Verdicts)]) -> Vec<
             .seeds
             .iter()
             .filter(|s| s.env == env && s.planner == planner)
-            .filter_map(|a| reference.seeds.iter().find(|b| b.env == env && b.planner == "mcts-cem" && b.seed == a.seed).map(|b| a.last_20 - b.last_20))
+            .filter_map(|a| reference.seeds.iter().find(|b| b.env == env && b.planner == method && b.seed == a.seed).map(|b| a.last_20 - b.last_20))
             .collect();
         if !d.is_empty() {
-            out.push(Finding::new(env, format!("{planner} − {paper}'s mcts-cem"), d));
+            out.push(Finding::new(env, format!("{planner} − {paper}'s {method}"), d));
         }
     }
     out
@@ -911,7 +922,7 @@ fn caption(file: &str, kind: ManifestKind) -> String {
         "paired" if kind == ManifestKind::Baseline => "The baselines beyond the paper against one another per planned episode (A − B), paired per seed, mean and 95% interval; shaded, the window the pairs above are measured on (the last 20% of the planned episodes; no claim of the paper is judged on them).".into(),
         "return" if kind == ManifestKind::Baseline => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey; the inset zooms on the last 20% of the planned episodes, where the baselines' pairs are measured.".into(),
         "return" => "The return per episode, mean ± std across seeds per planner; the seed episodes (random actions, the same data for every planner) in grey; the inset zooms on the claims' window (the last 20% of the planned episodes, Sparse Mountain Car's late half).".into(),
-        "paired" => "What the verdicts rest on: MCTS-CEM minus each baseline per planned episode, paired per seed, mean and 95% interval; look at the shaded window, where the claims are judged.".into(),
+        "paired" => "What the verdicts rest on: A minus B for each pair the manifest compares, per planned episode, paired per seed, mean and 95% interval; look at the shaded window, where the claims are judged.".into(),
         "success" => "What Sparse Mountain Car's claims are tested on: each planner's success rate per planned episode (k of n seeds, 95% Wilson interval) and every seed's steps to the goal (× a miss), the early and late halves split.".into(),
         "running-max" => "The best return so far, planned episodes only, mean ± std across seeds.".into(),
         "trajectory" => "One seed's last planned episode step by step: the task's state quantity and the action.".into(),
@@ -1192,8 +1203,9 @@ mod tests {
         ];
         let mut v = Verdicts::new("baselines_pendulum", "experiments/baselines/pendulum.toml", None, Some(3), Vec::new(), &[], &[], None);
         v.seeds = seeds;
+        v.comparisons = [("mcts-cem", "icem"), ("mcts-icem", "icem"), ("icem", "cem"), ("mppi", "cem")].map(|(a, b)| (a.to_string(), b.to_string())).to_vec();
         let found: Vec<(String, Vec<f64>)> = baseline_findings(&v).into_iter().map(|f| (f.label, f.per_seed)).collect();
-        // In BASELINE_PAIRS' order; mcts-icem and mppi did not run.
+        // In the manifest's order; mcts-icem and mppi did not run.
         assert_eq!(found, vec![("mcts-cem − icem".to_string(), vec![-1.0, 5.0]), ("icem − cem".to_string(), vec![10.0, 5.0])]);
         let line = |v: &Verdicts| {
             let mut out = String::new();

@@ -1,9 +1,9 @@
 //! Per-seed figures of merit and the comparisons between planners the report states: each
 //! trial's final-episode return, mean return over its last 20% of episodes and best return;
-//! per (env, planner) their mean with a 95% t interval over seeds; MCTS-CEM against CEM and
-//! against MCTS-Random as paired differences per seed (planners share initial states,
-//! docs/design.md §5), and pooled across environments by a stratified bootstrap; and the
-//! baselines beyond the paper against one another where they ran (`BASELINE_PAIRS`).
+//! per (env, planner) their mean with a 95% t interval over seeds; and the pairs the manifest
+//! compares (its `compare`, or its default: `experiment::Manifest::comparisons`) as paired
+//! differences per seed (planners share initial states, docs/design.md §5), pooled across
+//! environments by a stratified bootstrap. No planner is named here: the pairs are data.
 
 use polars::prelude::{DataFrame, PolarsResult, SortMultipleOptions};
 
@@ -22,14 +22,6 @@ pub struct SeedMetrics {
 
 /// The figures of merit, in the order of [`SeedMetrics::values`].
 pub const METRICS: [&str; 3] = ["final return", "last-20% mean return", "best return"];
-
-/// The pairs the paper compares: (MCTS-CEM, each baseline), by planner label.
-pub const PAIRS: [(&str, &str); 2] = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")];
-
-/// The pairs beyond the paper (docs/design.md §9; no claim of the paper is judged on them),
-/// compared wherever both planners ran: MCTS-CEM and MCTS-iCEM against iCEM, iCEM and MPPI
-/// against CEM.
-pub const BASELINE_PAIRS: [(&str, &str); 4] = [("mcts-cem", "icem"), ("mcts-icem", "icem"), ("icem", "cem"), ("mppi", "cem")];
 
 /// Every trial's metrics over its *planned* episodes (seed episodes count for none), sorted by
 /// env, planner, seed. The last 20% of a trial's planned episodes are its last
@@ -183,39 +175,39 @@ pub(super) fn paired_seeds(metrics: &[SeedMetrics], env: &str, a: &str, b: &str,
         .collect()
 }
 
-/// [`PAIRS`] and [`BASELINE_PAIRS`] as the trials label them: each pair itself, and in a
-/// manifest with sweeps each pair at every sweep value both planners ran
-/// (`mcts-cem__simulations-25` against `mcts-random__simulations-25`), so a swept manifest keeps
-/// its cross-planner comparison.
-fn swept_pairs(metrics: &[SeedMetrics]) -> Vec<(String, String)> {
-    let mut labels: Vec<&str> = metrics.iter().map(|m| m.planner.as_str()).collect();
-    labels.sort();
-    labels.dedup();
-    let mut out = Vec::new();
-    for (a, b) in PAIRS.into_iter().chain(BASELINE_PAIRS) {
-        out.push((a.to_string(), b.to_string()));
-        let suffixes = labels.iter().filter_map(|l| l.strip_prefix(a)).filter(|s| s.starts_with("__"));
-        out.extend(suffixes.filter(|s| labels.contains(&format!("{b}{s}").as_str())).map(|s| (format!("{a}{s}"), format!("{b}{s}"))));
+/// The manifest's pairs (by planner label, [`crate::experiment::Manifest::comparisons`]) as the
+/// trials of `labels` name them: each pair itself where both ran, and at every sweep value A ran
+/// (`mcts-cem__simulations-25`) its partner at the same value (`mcts-random__simulations-25`), or,
+/// where B was not swept at all, B itself — so a relabelled or swept planner keeps its comparisons.
+pub fn pairs_in(pairs: &[(String, String)], labels: &[&str]) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for (a, b) in pairs {
+        let b_swept = labels.iter().any(|l| l.strip_prefix(b.as_str()).is_some_and(|s| s.starts_with("__")));
+        for label in labels {
+            let Some(suffix) = label.strip_prefix(a.as_str()).filter(|s| s.is_empty() || s.starts_with("__")) else { continue };
+            let partner = if suffix.is_empty() || b_swept { format!("{b}{suffix}") } else { b.clone() };
+            let pair = (label.to_string(), partner);
+            if labels.contains(&pair.1.as_str()) && !out.contains(&pair) {
+                out.push(pair);
+            }
+        }
     }
     out
 }
 
-/// The paired comparisons of [`PAIRS`] (and CEM against MCTS-CEM) on Sparse Mountain Car's
-/// success figures ([`super::success::SUCCESS_METRICS`], one trial's per [`SeedMetrics`]).
-pub fn success_comparisons(success: &[SeedMetrics]) -> Vec<Comparison> {
+/// The paired comparisons of `pairs` (from [`pairs_in`]) on Sparse Mountain Car's success
+/// figures ([`super::success::SUCCESS_METRICS`], one trial's per [`SeedMetrics`]).
+pub fn success_comparisons(success: &[SeedMetrics], pairs: &[(String, String)]) -> Vec<Comparison> {
     let mut out = Vec::new();
-    for (a, b) in PAIRS.into_iter().chain([("cem", "mcts-cem")]) {
+    for (a, b) in pairs {
         for (k, metric) in super::success::SUCCESS_METRICS.iter().enumerate() {
-            if a == "cem" && k != 0 {
-                continue; // CEM against MCTS-CEM: the early success only (the paper's "initially")
-            }
             let per_seed = paired_seeds(success, super::success::ENV, a, b, k);
             if !per_seed.is_empty() {
                 let d: Vec<f64> = per_seed.iter().map(|(_, d)| *d).collect();
                 out.push(Comparison {
                     env: super::success::ENV.into(),
-                    a: a.into(),
-                    b: b.into(),
+                    a: a.clone(),
+                    b: b.clone(),
                     metric,
                     interval: t_interval(&d),
                     method: PAIRED_T,
@@ -227,11 +219,13 @@ pub fn success_comparisons(success: &[SeedMetrics]) -> Vec<Comparison> {
     out
 }
 
-pub fn comparisons(metrics: &[SeedMetrics]) -> Vec<Comparison> {
+/// The paired comparisons of `pairs` (from [`pairs_in`]) on every metric of [`METRICS`], per
+/// environment and pooled.
+pub fn comparisons(metrics: &[SeedMetrics], pairs: &[(String, String)]) -> Vec<Comparison> {
     let mut envs: Vec<&str> = metrics.iter().map(|m| m.env.as_str()).collect();
     envs.dedup();
     let mut out = Vec::new();
-    for (a, b) in swept_pairs(metrics) {
+    for (a, b) in pairs {
         let (a, b) = (a.as_str(), b.as_str());
         for (k, metric) in METRICS.iter().enumerate() {
             let mut pooled = Vec::new();
@@ -294,32 +288,45 @@ mod tests {
         assert_eq!(window(Window::AllPlanned)[..2], [45.0 / 10.0, 10.0]);
     }
 
+    /// Pairs by label, owned.
+    fn owned(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+        pairs.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect()
+    }
+
+    /// Every label `metrics` holds, sorted, once.
+    fn labels(metrics: &[SeedMetrics]) -> Vec<&str> {
+        let mut l: Vec<&str> = metrics.iter().map(|m| m.planner.as_str()).collect();
+        l.sort();
+        l.dedup();
+        l
+    }
+
     #[test]
     fn pairing_is_by_seed_id_whatever_the_order_and_skips_a_seed_one_planner_lacks() {
         let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v, v, v] };
-        // mcts-cem has seeds 2, 0, 1 (in that order); cem has 0, 1, 3: seeds 0 and 1 pair.
-        let metrics = vec![m("mcts-cem", 2, 100.0), m("mcts-cem", 0, 5.0), m("mcts-cem", 1, 7.0), m("cem", 0, 1.0), m("cem", 1, 2.0), m("cem", 3, -50.0)];
-        assert_eq!(paired_seeds(&metrics, "pendulum", "mcts-cem", "cem", 1), [(0, 4.0), (1, 5.0)]);
-        let c = comparisons(&metrics).into_iter().find(|c| c.a == "mcts-cem" && c.b == "cem" && c.metric == METRICS[1]).unwrap();
+        // a has seeds 2, 0, 1 (in that order); b has 0, 1, 3: seeds 0 and 1 pair.
+        let metrics = vec![m("a", 2, 100.0), m("a", 0, 5.0), m("a", 1, 7.0), m("b", 0, 1.0), m("b", 1, 2.0), m("b", 3, -50.0)];
+        assert_eq!(paired_seeds(&metrics, "pendulum", "a", "b", 1), [(0, 4.0), (1, 5.0)]);
+        let pairs = pairs_in(&owned(&[("a", "b"), ("a", "c")]), &labels(&metrics));
+        assert_eq!(pairs, owned(&[("a", "b")]), "no pair without c's trials");
+        let c = comparisons(&metrics, &pairs).into_iter().find(|c| c.a == "a" && c.b == "b" && c.metric == METRICS[1]).unwrap();
         assert_eq!((c.interval.n, c.interval.mean), (2, 4.5));
-        assert!(comparisons(&metrics).iter().all(|c| c.b != "mcts-random"), "no pair without MCTS-Random trials");
     }
 
     #[test]
-    fn the_baselines_beyond_the_paper_are_compared_where_both_planners_ran() {
+    fn the_manifests_pairs_are_compared_in_its_order_whatever_the_labels() {
         let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v; 3] };
-        let metrics: Vec<SeedMetrics> = [("cem", 1.0), ("mcts-cem", 4.0), ("icem", 2.0), ("mppi", -1.0), ("mcts-icem", 7.0)]
-            .into_iter()
-            .flat_map(|(p, v)| [m(p, 0, v), m(p, 1, v + 1.0)])
-            .collect();
+        let metrics: Vec<SeedMetrics> =
+            [("cem", 1.0), ("mcts-cem-big", 4.0), ("icem", 2.0), ("mppi", -1.0)].into_iter().flat_map(|(p, v)| [m(p, 0, v), m(p, 1, v + 1.0)]).collect();
+        let pairs = pairs_in(&owned(&[("mcts-cem-big", "cem"), ("mcts-cem-big", "icem"), ("mppi", "cem")]), &labels(&metrics));
         let found: Vec<(String, String, f64)> =
-            comparisons(&metrics).into_iter().filter(|c| c.metric == METRICS[1]).map(|c| (c.a, c.b, c.interval.mean)).collect();
-        let want = [("mcts-cem", "cem", 3.0), ("mcts-cem", "icem", 2.0), ("mcts-icem", "icem", 5.0), ("icem", "cem", 1.0), ("mppi", "cem", -2.0)];
-        assert_eq!(found, want.map(|(a, b, d)| (a.to_string(), b.to_string(), d)), "the paper's pair first, then the baselines'; none with MCTS-Random");
+            comparisons(&metrics, &pairs).into_iter().filter(|c| c.metric == METRICS[1]).map(|c| (c.a, c.b, c.interval.mean)).collect();
+        let want = [("mcts-cem-big", "cem", 3.0), ("mcts-cem-big", "icem", 2.0), ("mppi", "cem", -2.0)];
+        assert_eq!(found, want.map(|(a, b, d)| (a.to_string(), b.to_string(), d)));
     }
 
     #[test]
-    fn a_swept_manifest_compares_the_planners_at_each_sweep_value_both_ran() {
+    fn a_swept_planner_keeps_its_comparisons_at_each_sweep_value() {
         let m = |planner: &str, seed: i64, v: f64| SeedMetrics { env: "pendulum".into(), planner: planner.into(), seed, values: [v; 3] };
         let metrics = vec![
             m("mcts-cem__simulations-25", 0, 5.0),
@@ -327,13 +334,22 @@ mod tests {
             m("mcts-random__simulations-25", 0, 1.0),
             m("mcts-random__simulations-25", 1, 2.0),
             m("mcts-cem__simulations-100", 0, 9.0),
+            m("cem", 0, 0.0),
+            m("cem", 1, 1.0),
         ];
-        let pairs = swept_pairs(&metrics);
-        assert!(pairs.contains(&("mcts-cem__simulations-25".into(), "mcts-random__simulations-25".into())), "{pairs:?}");
-        assert!(!pairs.iter().any(|(a, _)| a == "mcts-cem__simulations-100"), "no partner at 100: {pairs:?}");
-        let all = comparisons(&metrics);
-        let found: Vec<&Comparison> = all.iter().filter(|c| c.metric == METRICS[1]).collect();
-        assert_eq!(found.len(), 1, "{found:?}");
-        assert_eq!((found[0].a.as_str(), found[0].interval.mean), ("mcts-cem__simulations-25", 4.5));
+        let pairs = pairs_in(&owned(&[("mcts-cem", "cem"), ("mcts-cem", "mcts-random")]), &labels(&metrics));
+        // cem was not swept: every variant of mcts-cem meets it; mcts-random was: value meets value.
+        let want = [("mcts-cem__simulations-100", "cem"), ("mcts-cem__simulations-25", "cem"), ("mcts-cem__simulations-25", "mcts-random__simulations-25")];
+        assert_eq!(pairs, owned(&want), "no partner for 100 among mcts-random's values");
+        let all = comparisons(&metrics, &pairs);
+        let found: Vec<(&str, &str, f64)> = all.iter().filter(|c| c.metric == METRICS[1]).map(|c| (c.a.as_str(), c.b.as_str(), c.interval.mean)).collect();
+        assert_eq!(
+            found,
+            [
+                ("mcts-cem__simulations-100", "cem", 9.0),
+                ("mcts-cem__simulations-25", "cem", 5.5),
+                ("mcts-cem__simulations-25", "mcts-random__simulations-25", 4.5)
+            ]
+        );
     }
 }

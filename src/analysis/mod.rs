@@ -102,28 +102,40 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let best_so_far = episode_curves(&curves::planned_only(&results.frame)?, "running_max")?;
     let metrics = seed_metrics(&results.frame)?;
     let compute = metrics::seed_compute(&results.frame)?;
-    let (rows, mut comparisons) = (planner_rows(&metrics, &compute), comparisons(&metrics));
-    let seed_success = success::seed_success(&results.frame)?;
-    comparisons.extend(metrics::success_comparisons(&seed_success));
-    let success = success::success_rows(&results.frame)?;
-    // The manifest the trials ran from, read once (tolerantly: the report never needs it, but
-    // for a reading's pairing above).
+    // The manifest the trials ran from, read once (tolerantly: the report needs it for a
+    // reading's pairing above, its claims below, and the pairs it compares).
+    let manifest_file = results.provenance.first().map_or("", |p| p.manifest_file.as_str());
     let manifest_text = results.provenance.first().and_then(|p| std::fs::read_to_string(&p.manifest_file).ok());
+    let loaded = match &reading {
+        Some(m) => Ok(m.clone()),
+        None => crate::experiment::Manifest::load(Path::new(manifest_file)),
+    };
+    // The pairs it compares (its `compare`, or the default), as the trials label them.
+    let labels: Vec<&str> = {
+        let mut l: Vec<&str> = metrics.iter().map(|m| m.planner.as_str()).collect();
+        l.sort();
+        l.dedup();
+        l
+    };
+    let pairs = loaded.as_ref().map_or_else(|_| Vec::new(), |m| metrics::pairs_in(&m.comparisons(), &labels));
+    let (rows, mut comparisons) = (planner_rows(&metrics, &compute), comparisons(&metrics, &pairs));
+    let seed_success = success::seed_success(&results.frame)?;
+    comparisons.extend(metrics::success_comparisons(&seed_success, &pairs));
+    let success = success::success_rows(&results.frame)?;
     let manifest_table: Option<toml::Table> = manifest_text.as_deref().and_then(|t| toml::from_str(t).ok());
     let groups = ablation::groups(&metrics, manifest_table.as_ref());
     // A reading inherits its seeds from its base.
     let expected = manifest_table.as_ref().and_then(expected_seeds).or(reading.as_ref().map(|m| m.seeds.len()));
     let ablations: Vec<ablation::VariantComparison> = groups.iter().flat_map(|g| g.comparisons(&metrics)).collect();
     let mut written = Vec::new();
-    let manifest_file = results.provenance.first().map_or("", |p| p.manifest_file.as_str());
     // Reduced budgets say so in every figure's title, not only in its notes.
     let kind = index::ManifestKind::of(manifest_file);
     let reduced = if kind == index::ManifestKind::Reduced { " (reduced budget)" } else { "" };
-    let pairs = if kind == index::ManifestKind::Baseline { paired_figure::Pairs::Baselines } else { paired_figure::Pairs::Claims };
-    let paired = paired_figure::paired_curves(&results.frame, pairs)?;
+    let pairs_are = if kind == index::ManifestKind::Baseline { paired_figure::Pairs::Baselines } else { paired_figure::Pairs::Claims };
+    let paired = paired_figure::paired_curves(&results.frame, &pairs)?;
     // An ablation without sweeps (the compute-matched CEM) is read against the paper run's
     // MCTS-CEM on the same environment: its return figure draws that run's curve beside it.
-    let comparators = if kind == index::ManifestKind::Ablation && groups.is_empty() { paper_mcts_cem_curves(results_dir)? } else { Vec::new() };
+    let comparators = if kind == index::ManifestKind::Ablation && groups.is_empty() { paper_method_curves(results_dir)? } else { Vec::new() };
     let mut envs: Vec<&str> = curves.iter().map(|c| c.env.as_str()).collect();
     envs.dedup();
     // Per environment the paper's figure (return per episode) and the running-max view
@@ -153,7 +165,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         let env_paired: Vec<&paired_figure::PairedCurve> = paired.iter().filter(|c| c.env == env).collect();
         if !env_paired.is_empty() {
             let path = out.join(format!("{env}-paired.svg"));
-            paired_figure::write_paired_figure(&path, env, &env_paired, pairs, reduced, &[summary::budget_line(&results.provenance)])?;
+            paired_figure::write_paired_figure(&path, env, &env_paired, pairs_are, reduced, &[summary::budget_line(&results.provenance)])?;
             written.push(path);
         }
         // Return against compute, where two planners or more have both.
@@ -207,20 +219,9 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     }
     // The claims are the manifest's data (and its bases'): a manifest that tests claims must load.
     let claims = if kind.tests_claims() {
-        let loaded;
-        let manifest = match &reading {
-            Some(m) => m,
-            None => {
-                loaded = crate::experiment::Manifest::load(Path::new(manifest_file)).map_err(|e| {
-                    InputError::new(format!(
-                        "{}: its claims are read from the manifest its trials ran from, which must load: {}",
-                        results_dir.display(),
-                        e.message
-                    ))
-                })?;
-                &loaded
-            }
-        };
+        let manifest = loaded.as_ref().map_err(|e| {
+            InputError::new(format!("{}: its claims are read from the manifest its trials ran from, which must load: {}", results_dir.display(), e.message))
+        })?;
         claims::tested_claims(&claims::claims_of(manifest), &results.frame)?
     } else {
         Vec::new()
@@ -229,6 +230,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let mut verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
     verdicts.seed_episode_mean = curves::seed_episode_means(&curves);
     verdicts.left_out = results.incomplete.len();
+    verdicts.comparisons = pairs.clone();
     if kind == index::ManifestKind::Confirmation {
         (verdicts.confirmations, verdicts.budget) = confirmation::analyse(manifest_file, results_dir, &results)?;
     }
@@ -240,6 +242,13 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         ablations: &ablations,
         rows: &rows,
         comparisons: &comparisons,
+        beyond_the_paper: kind == index::ManifestKind::Baseline,
+        no_pairs: loaded.as_ref().err().filter(|_| labels.len() >= 2).map(|e| {
+            format!(
+                "the manifest its trials ran from, which names the pairs to compare (its `compare`, or by default its order), does not load here: {}",
+                e.message
+            )
+        }),
         success: &success,
         incomplete: &results.incomplete,
         provenance: &results.provenance,
@@ -279,12 +288,10 @@ fn expected_seeds(manifest: &toml::Table) -> Option<usize> {
     }
 }
 
-/// The lines under a figure: the budget and code behind it, and every planner of `env` that is
-/// missing (trials there, none complete) or has fewer complete seeds than the manifest asks.
-/// `expected`: the seeds the manifest asks for, when known.
-/// The MCTS-CEM return curves of the paper runs beside `results_dir` (its siblings whose trials
-/// ran from `experiments/paper/`), labelled `mcts-cem (<run>)`.
-fn paper_mcts_cem_curves(results_dir: &Path) -> anyhow::Result<Vec<Curve>> {
+/// The return curves of the method under study of each paper run beside `results_dir` (its
+/// siblings whose trials ran from `experiments/paper/`; the method is the A of the run's first
+/// comparison, `Manifest::comparisons`), labelled `<method> (<run>)`.
+fn paper_method_curves(results_dir: &Path) -> anyhow::Result<Vec<Curve>> {
     let Some(parent) = results_dir.parent() else { return Ok(Vec::new()) };
     let mut siblings: Vec<PathBuf> =
         std::fs::read_dir(parent).with_context(|| format!("reading {}", parent.display()))?.filter_map(|e| e.ok().map(|e| e.path())).collect();
@@ -292,18 +299,23 @@ fn paper_mcts_cem_curves(results_dir: &Path) -> anyhow::Result<Vec<Curve>> {
     let mut out = Vec::new();
     for dir in siblings.iter().filter(|d| d.is_dir() && d.as_path() != results_dir) {
         let Ok(run) = load_results(dir) else { continue };
-        if run.provenance.first().map(|p| index::ManifestKind::of(&p.manifest_file)) != Some(index::ManifestKind::Paper) || run.frame.height() == 0 {
+        let Some(file) = run.provenance.first().map(|p| p.manifest_file.as_str()) else { continue };
+        if index::ManifestKind::of(file) != index::ManifestKind::Paper || run.frame.height() == 0 {
             continue;
         }
+        let Some((method, _)) = crate::experiment::Manifest::load(Path::new(file)).ok().and_then(|m| m.comparisons().into_iter().next()) else { continue };
         let name = dir.file_name().and_then(|n| n.to_str()).unwrap_or("paper");
-        for mut c in episode_curves(&run.frame, "return")?.into_iter().filter(|c| c.planner == "mcts-cem") {
-            c.planner = format!("mcts-cem ({name})");
+        for mut c in episode_curves(&run.frame, "return")?.into_iter().filter(|c| c.planner == method) {
+            c.planner = format!("{method} ({name})");
             out.push(c);
         }
     }
     Ok(out)
 }
 
+/// The lines under a figure: the budget and code behind it, and every planner of `env` that is
+/// missing (trials there, none complete) or has fewer complete seeds than the manifest asks.
+/// `expected`: the seeds the manifest asks for, when known.
 fn figure_notes(env: &str, results: &Results, curves: &[&Curve], expected: Option<usize>) -> Vec<String> {
     let mut notes = vec![summary::budget_line(&results.provenance)];
     let mut partial: Vec<String> = Vec::new();

@@ -1,12 +1,13 @@
-//! `<env>-paired.svg`: what a claim's verdict rests on, per planned episode: MCTS-CEM minus each
-//! baseline, paired per seed (planners meet the same initial states), the mean and its 95% t
+//! `<env>-paired.svg`: what a claim's verdict rests on, per planned episode: A minus B for each
+//! pair the manifest compares (`compare`, or its default: the method under study minus each
+//! planner before it), paired per seed (planners meet the same initial states), the mean and its 95% t
 //! interval across seeds, 0 drawn and the claim's window shaded (the last 20% of the planned
 //! episodes for a return claim; Sparse Mountain Car's late half). An interval is clipped to what
 //! a difference of two returns can be (± the spread of the environment's returns: ±1 for Sparse
 //! Mountain Car's 0/+1). The y-range is set by the
 //! middle 90% of the interval ends, so one wild episode cannot flatten the rest; what lies
-//! beyond it is drawn at the edge, its value printed. A baselines directory's figure draws the
-//! baselines' pairs instead (`BASELINE_PAIRS`, A − B each), its window unjudged.
+//! beyond it is drawn at the edge, its value printed. A baselines directory's figure draws its
+//! pairs the same way, its window unjudged.
 
 use anyhow::anyhow;
 use plotters::prelude::*;
@@ -15,7 +16,6 @@ use std::path::Path;
 
 use super::curves::{floats, ints, planned_only, strings};
 use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, EdgeLabels, Style};
-use super::metrics::{BASELINE_PAIRS, PAIRS};
 use super::stats::{t_interval, Interval};
 use super::text::{draw_notes, draw_wrapped, notes_height, text_width, Sizes};
 
@@ -31,25 +31,17 @@ pub struct PairedCurve {
     pub bound: f64,
 }
 
-/// What a paired figure draws: MCTS-CEM minus each of the paper's baselines (the claims'
-/// pairs), or the baselines beyond the paper against one another (no claim judged).
+/// What a paired figure's pairs are: a manifest's whose claims the paper makes, or the baselines
+/// beyond the paper against one another (no claim judged); its title and window say which.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Pairs {
     Claims,
     Baselines,
 }
 
-impl Pairs {
-    fn list(self) -> &'static [(&'static str, &'static str)] {
-        match self {
-            Pairs::Claims => &PAIRS,
-            Pairs::Baselines => &BASELINE_PAIRS,
-        }
-    }
-}
-
-/// Every pair of `pairs` both of whose planners have planned episodes in an environment.
-pub fn paired_curves(results: &DataFrame, pairs: Pairs) -> PolarsResult<Vec<PairedCurve>> {
+/// Every pair of `pairs` (the manifest's, [`super::metrics::pairs_in`]) both of whose planners
+/// have planned episodes in an environment.
+pub fn paired_curves(results: &DataFrame, pairs: &[(String, String)]) -> PolarsResult<Vec<PairedCurve>> {
     let planned = planned_only(results)?;
     let (envs, planners) = (strings(&planned, "env")?, strings(&planned, "planner")?);
     let (seeds, episodes, returns) = (ints(&planned, "seed")?, ints(&planned, "episode")?, floats(&planned, "return")?);
@@ -58,7 +50,8 @@ pub fn paired_curves(results: &DataFrame, pairs: Pairs) -> PolarsResult<Vec<Pair
     distinct.dedup();
     let mut out = Vec::new();
     for env in distinct {
-        for &(a, b) in pairs.list() {
+        for (a, b) in pairs {
+            let (a, b) = (a.as_str(), b.as_str());
             let rows = |p: &str| -> Vec<usize> { (0..envs.len()).filter(|&i| envs[i] == env && planners[i] == p).collect() };
             let (rows_a, rows_b) = (rows(a), rows(b));
             if rows_a.is_empty() || rows_b.is_empty() {
@@ -156,9 +149,12 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
     root.fill(&WHITE).map_err(|e| plot_err(&e))?;
     let (body, below) = root.split_vertically(560);
     let (plot, legend) = body.split_horizontally(WIDTH - LEGEND);
-    let caption = match pairs {
-        Pairs::Claims => format!("{env}: MCTS-CEM minus each baseline, paired per seed{title_note}"),
-        Pairs::Baselines => format!("{env}: the baselines beyond the paper, A minus B, paired per seed{title_note}"),
+    // One A for every curve (the default's method under study): the legend names each B.
+    let one_a = curves.first().map(|c| c.a.as_str()).filter(|a| curves.iter().all(|c| c.a == *a));
+    let caption = match (pairs, one_a) {
+        (Pairs::Claims, Some(a)) => format!("{env}: {a} minus each planner, paired per seed{title_note}"),
+        (Pairs::Claims, None) => format!("{env}: each compared pair, A minus B, paired per seed{title_note}"),
+        (Pairs::Baselines, _) => format!("{env}: the baselines beyond the paper, A minus B, paired per seed{title_note}"),
     };
     let mut chart = episode_chart(&plot, &caption, (x_lo, x_hi), (lo, hi), ("planned episode", "return difference (mean, 95% t interval)"), sizes)
         .map_err(|e| plot_err(&e))?;
@@ -180,9 +176,9 @@ pub fn write_paired_figure(path: &Path, env: &str, curves: &[&PairedCurve], pair
         .map_err(|e| plot_err(&e))?;
     // The baseline's colour and marker, as in the return figure; the baselines' pairs share
     // planners, so each pair gets its own.
-    let labels: Vec<String> = match pairs {
-        Pairs::Claims => curves.iter().map(|c| c.b.clone()).collect(),
-        Pairs::Baselines => curves.iter().map(|c| format!("{} − {}", c.a, c.b)).collect(),
+    let labels: Vec<String> = match (pairs, one_a) {
+        (Pairs::Claims, Some(_)) => curves.iter().map(|c| c.b.clone()).collect(),
+        _ => curves.iter().map(|c| format!("{} − {}", c.a, c.b)).collect(),
     };
     let styles: Vec<Style> = label_styles(&labels.iter().map(String::as_str).collect::<Vec<_>>());
     let mut edge_labels = EdgeLabels::new((x_hi - x_lo + 1) as f64, (WIDTH - LEGEND - 4 * sizes.body - 32) as f64);
@@ -282,7 +278,8 @@ mod tests {
             ("cem", 1, 1, "plan", -22.0),
             ("mcts-cem", 2, 1, "plan", -5.0), // no cem seed 2: not paired
         ]);
-        let curves = paired_curves(&f, Pairs::Claims).unwrap();
+        let pairs = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")].map(|(a, b)| (a.to_string(), b.to_string()));
+        let curves = paired_curves(&f, &pairs).unwrap();
         assert_eq!(curves.len(), 1, "mcts-cem − cem only (no mcts-random)");
         let c = &curves[0];
         assert_eq!((c.a.as_str(), c.b.as_str(), c.episodes.clone()), ("mcts-cem", "cem", vec![1]));
@@ -311,11 +308,11 @@ mod tests {
     }
 
     #[test]
-    fn a_baselines_figure_draws_the_baselines_pairs_and_not_the_claims() {
-        let f = frame(&[("mcts-cem", 0, 1, "plan", -10.0), ("cem", 0, 1, "plan", -14.0), ("icem", 0, 1, "plan", -11.0), ("mppi", 0, 1, "plan", -20.0)]);
-        let pairs = |p: Pairs| paired_curves(&f, p).unwrap().into_iter().map(|c| (c.a, c.b, c.intervals[0].mean)).collect::<Vec<_>>();
+    fn the_figure_draws_the_manifests_pairs_in_its_order_whatever_their_labels() {
+        let f = frame(&[("mcts-cem-big", 0, 1, "plan", -10.0), ("cem", 0, 1, "plan", -14.0), ("icem", 0, 1, "plan", -11.0), ("mppi", 0, 1, "plan", -20.0)]);
+        let pairs = [("icem", "cem"), ("mcts-cem-big", "icem"), ("mppi", "cem")].map(|(a, b)| (a.to_string(), b.to_string()));
+        let found: Vec<(String, String, f64)> = paired_curves(&f, &pairs).unwrap().into_iter().map(|c| (c.a, c.b, c.intervals[0].mean)).collect();
         let own = |a: &str, b: &str, d: f64| (a.to_string(), b.to_string(), d);
-        assert_eq!(pairs(Pairs::Claims), vec![own("mcts-cem", "cem", 4.0)]);
-        assert_eq!(pairs(Pairs::Baselines), vec![own("mcts-cem", "icem", 1.0), own("icem", "cem", 3.0), own("mppi", "cem", -6.0)]);
+        assert_eq!(found, vec![own("icem", "cem", 3.0), own("mcts-cem-big", "icem", 1.0), own("mppi", "cem", -6.0)]);
     }
 }

@@ -137,14 +137,15 @@ mod tests {
             w.iter().find(|m| m.planner == "cem" && m.seed == 0).unwrap().values[0]
         };
         assert_eq!((all("reached_goal"), all("steps")), (3.0 / 5.0, 1600.0 / 5.0), "over all planned episodes");
-        // The pairs: mcts-cem − cem on every figure, and cem − mcts-cem on the early one only.
-        let c = super::super::metrics::success_comparisons(&seeds);
+        // The pairs given (the manifest's), on every figure; none without the partner's trials.
+        let pairs = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")].map(|(a, b)| (a.to_string(), b.to_string()));
+        let c = super::super::metrics::success_comparisons(&seeds, &pairs);
         let find = |a: &str, b: &str, metric: &str| c.iter().find(|x| x.a == a && x.b == b && x.metric == metric).map(|x| x.interval);
         let late_steps = find("mcts-cem", "cem", SUCCESS_METRICS[2]).unwrap();
         assert_eq!((late_steps.n, late_steps.mean), (2, 0.0), "seed 0: 60 − 400; seed 1: 400 − 60");
-        let early = find("cem", "mcts-cem", SUCCESS_METRICS[0]).unwrap();
+        let early = find("mcts-cem", "cem", SUCCESS_METRICS[0]).unwrap();
         assert_eq!(early.mean, 0.0);
-        assert!(find("cem", "mcts-cem", SUCCESS_METRICS[1]).is_none(), "CEM against MCTS-CEM: early only");
+        assert!(find("cem", "mcts-cem", SUCCESS_METRICS[0]).is_none(), "one sign convention: the pair as given");
         assert!(find("mcts-cem", "mcts-random", SUCCESS_METRICS[1]).is_none(), "no MCTS-Random trials, no pair");
         let late = find("mcts-cem", "cem", SUCCESS_METRICS[1]).unwrap();
         assert_eq!((late.n, late.mean), (2, 0.0), "seed 0: 1 − 0.5; seed 1: 0.5 − 1");

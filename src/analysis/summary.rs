@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::ablation::{Group, VariantComparison};
 use super::claims::{claims_markdown, TestedClaim};
-use super::metrics::{Comparison, PlannerRow, BASELINE_PAIRS, COMPUTE};
+use super::metrics::{Comparison, PlannerRow, COMPUTE};
 use super::provenance::TrialRecord;
 use super::success::SuccessRow;
 use super::text::{draw_notes, draw_wrapped, min_size, monospace_char_width, notes_height, wrap, Sizes};
@@ -161,6 +161,11 @@ pub struct Summary<'a> {
     pub ablations: &'a [VariantComparison],
     pub rows: &'a [PlannerRow],
     pub comparisons: &'a [Comparison],
+    /// A baselines manifest's: its comparisons set planners beyond the paper side by side.
+    pub beyond_the_paper: bool,
+    /// Why there are no comparisons although two planners or more ran (the manifest that names
+    /// the pairs did not load), said where the table would be.
+    pub no_pairs: Option<String>,
     pub success: &'a [SuccessRow],
     pub incomplete: &'a [(PathBuf, String)],
     pub provenance: &'a [TrialRecord],
@@ -183,23 +188,22 @@ impl Summary<'_> {
         .unwrap();
         let (header, table) = main_table(self.rows);
         markdown_table(&mut out, &header, &table);
+        if let Some(why) = &self.no_pairs {
+            writeln!(out, "\n## Comparisons\n\nNone: {why}").unwrap();
+        }
         if !self.comparisons.is_empty() {
             writeln!(
                 out,
-                "\n## Comparisons\n\nMCTS-CEM minus each baseline (on Sparse Mountain Car also CEM minus MCTS-CEM, for the early success the paper gives CEM). Per environment: the paired difference per seed (planners meet the \
+                "\n## Comparisons\n\nA minus B for each pair the manifest compares (its `compare`, or by default the last planner listed minus each \
+                 planner before it; a swept planner at each of its values). Per environment: the paired difference per seed (planners meet the \
                  same initial states and seed-episode data, docs/design.md §5), its mean and 95% t interval. *Pooled*: each \
                  environment's differences divided by that environment's range of the metric (all planners and seeds), \
                  averaged over environments; 95% percentile bootstrap, 10,000 resamples of the seeds within each environment, \
                  fixed seed (as rliable).\n"
             )
             .unwrap();
-            if self.comparisons.iter().any(|c| BASELINE_PAIRS.contains(&(c.a.as_str(), c.b.as_str()))) {
-                writeln!(
-                    out,
-                    "Beyond the paper (docs/design.md §9; no claim of the paper is judged on them): MCTS-CEM and MCTS-iCEM \
-                     minus iCEM, iCEM and MPPI minus CEM, the same way, where both planners ran.\n"
-                )
-                .unwrap();
+            if self.beyond_the_paper {
+                writeln!(out, "Planners beyond the paper (docs/design.md §9): no claim of the paper is judged on these comparisons.\n").unwrap();
             }
             writeln!(out, "| env | difference | metric | paired seeds | mean | 95% CI |").unwrap();
             writeln!(out, "|---|---|---|---:|---:|---:|").unwrap();

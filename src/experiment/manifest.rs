@@ -44,6 +44,9 @@ pub struct Manifest {
     pub base: Option<Box<Manifest>>,
     /// The `[[claims]]`: the tests its results are judged by, stated in data.
     pub claims: Vec<ClaimSpec>,
+    /// The `compare` pairs (A, B) its report sets side by side, A − B paired per seed: its own,
+    /// or its base's; empty when neither names any ([`Manifest::comparisons`] gives the default).
+    pub compare: Vec<(String, String)>,
 }
 
 /// The `[model]` table: its typed settings and the raw table sweeps are applied to.
@@ -133,6 +136,9 @@ struct RawManifest {
     sweeps: Vec<Spanned<RawSweep>>,
     #[serde(default)]
     claims: Vec<Spanned<toml::Table>>,
+    /// The pairs the report compares, `[["a", "b"], …]` by planner label.
+    #[serde(default)]
+    compare: Option<Spanned<Vec<Vec<String>>>>,
 }
 
 #[derive(Deserialize)]
@@ -243,12 +249,29 @@ impl Manifest {
             (None, None) => None,
         };
         let sweeps = ctx.sweeps(&raw.sweeps, &planners, model.is_some())?;
-        let mut manifest =
-            Manifest { path: path.to_path_buf(), name, kind, seeds, planned_episodes, seed_episodes, envs, planners, model, sweeps, base, claims: Vec::new() };
+        let mut manifest = Manifest {
+            path: path.to_path_buf(),
+            name,
+            kind,
+            seeds,
+            planned_episodes,
+            seed_episodes,
+            envs,
+            planners,
+            model,
+            sweeps,
+            base,
+            claims: Vec::new(),
+            compare: Vec::new(),
+        };
         // Expanding checks what only the whole can: sweep values, labels after suffixes.
         manifest.trials()?;
         manifest.check_pairing(&ctx, &raw)?;
         manifest.claims = ctx.claims(&raw.claims, &manifest)?;
+        manifest.compare = match &raw.compare {
+            Some(pairs) => ctx.compare(pairs, &manifest)?,
+            None => manifest.base.as_ref().map_or_else(Vec::new, |b| b.compare.clone()),
+        };
         if manifest.kind == ManifestKind::Confirmation {
             manifest.check_confirmation(&ctx, &raw)?;
         }
@@ -363,6 +386,30 @@ impl Manifest {
             quoted_list(&names)
         );
         Err(ctx.error(key.span().start, "", SettingError::new("base", why)))
+    }
+
+    /// Every planner label of the paired analysis in the order its report lists them: the
+    /// farthest base's planners first, each nearer manifest's new labels after them.
+    pub fn planner_order(&self) -> Vec<String> {
+        let chain: Vec<&Manifest> = std::iter::once(self).chain(self.bases()).collect();
+        let mut labels: Vec<String> = Vec::new();
+        for m in chain.into_iter().rev() {
+            labels.extend(m.planners.iter().map(|p| p.label.clone()).filter(|l| !labels.contains(l)).collect::<Vec<_>>());
+        }
+        labels
+    }
+
+    /// The pairs (A, B) the report compares, A − B paired per seed: the manifest's `compare`
+    /// (or its base's), or else the default — the last planner of [`Manifest::planner_order`]
+    /// (the method under study, listed last in the paper's manifests) against each planner
+    /// before it, in order. A sweep's variants are paired by the analysis, variant with variant.
+    pub fn comparisons(&self) -> Vec<(String, String)> {
+        if !self.compare.is_empty() {
+            return self.compare.clone();
+        }
+        let order = self.planner_order();
+        let Some((last, before)) = order.split_last() else { return Vec::new() };
+        before.iter().map(|b| (last.clone(), b.clone())).collect()
     }
 
     /// Every planner label a paired analysis of this manifest holds: its own, then its bases'
@@ -578,6 +625,36 @@ impl Ctx<'_> {
                 return Err(self.error_at_line(line, &id, SettingError::new("id", "is used by two claims; ids name the report's rows and must be unique")));
             }
             out.push(claim);
+        }
+        Ok(out)
+    }
+
+    /// `compare = [["a", "b"], …]`: each a pair of two different planner labels of the paired
+    /// analysis, none twice.
+    fn compare(&self, raw: &Spanned<Vec<Vec<String>>>, manifest: &Manifest) -> Result<Vec<(String, String)>, InputError> {
+        let err = |why: String| self.error(raw.span().start, "", SettingError::new("compare", why));
+        let labels = manifest.paired_labels();
+        let names: Vec<&str> = labels.iter().map(String::as_str).collect();
+        if raw.get_ref().is_empty() {
+            return Err(err(
+                "is empty: name at least one pair [\"a\", \"b\"], or leave it out for the default (the last planner against each before it)".into()
+            ));
+        }
+        let mut out: Vec<(String, String)> = Vec::new();
+        for pair in raw.get_ref() {
+            let [a, b] = pair.as_slice() else {
+                return Err(err(format!("{pair:?} is not a pair: each entry is [\"a\", \"b\"], two planner labels (A − B is compared)")));
+            };
+            if let Some(unknown) = [a, b].into_iter().find(|l| !labels.contains(l)) {
+                return Err(err(format!("names \"{unknown}\", which is no planner here; the planners are {}", quoted_list(&names))));
+            }
+            if a == b {
+                return Err(err(format!("pairs \"{a}\" with itself: name two different planners")));
+            }
+            if out.iter().any(|(x, y)| (x == a && y == b) || (x == b && y == a)) {
+                return Err(err(format!("names the pair \"{a}\", \"{b}\" twice (a pair read either way is one comparison)")));
+            }
+            out.push((a.clone(), b.clone()));
         }
         Ok(out)
     }
