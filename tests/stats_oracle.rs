@@ -10,7 +10,8 @@
 
 use crate::common::close;
 use mcts_cem::analysis::stats::{
-    clopper_pearson, holm, minimum_detectable, nct_cdf, one_sided_t, power, seeds_needed, sign_flip_p, stouffer, stouffer_weights, tost, Side,
+    clopper_pearson, holm, minimum_detectable, nct_cdf, one_sided_t, power, seeds_needed, seeds_needed_tost, sign_flip_p, stouffer, stouffer_weights, tost,
+    tost_power, Side,
 };
 use serde::Deserialize;
 
@@ -68,6 +69,17 @@ struct PowerCase {
 }
 
 #[derive(Deserialize)]
+struct TostPowerCase {
+    d: f64,
+    m: f64,
+    n: usize,
+    alpha: f64,
+    power: f64,
+    simulated: f64,
+    simulated_se: f64,
+}
+
+#[derive(Deserialize)]
 struct NctCase {
     t: f64,
     df: f64,
@@ -91,6 +103,7 @@ struct Fixture {
     stouffer: Vec<StoufferCase>,
     permutation: Vec<PermutationCase>,
     power: Vec<PowerCase>,
+    tost_power: Vec<TostPowerCase>,
     nct: Vec<NctCase>,
     proportion: Vec<ProportionCase>,
 }
@@ -175,6 +188,25 @@ fn power_seeds_needed_and_the_minimum_detectable_effect_match_statsmodels() {
         close(&[mde], &[c.mde], &format!("{what}: minimum detectable effect (scipy's exact root)"));
         assert!((mde - c.mde_statsmodels).abs() < 1e-6, "{what}: ours {mde}, statsmodels' solve_power {}", c.mde_statsmodels);
     }
+}
+
+#[test]
+fn tosts_power_is_scipys_closed_form_and_a_lower_bound_a_simulation_confirms() {
+    for c in &fixture().tost_power {
+        let what = format!("d = {}, ±{}, n = {}, α = {}", c.d, c.m, c.n, c.alpha);
+        let ours = tost_power(c.d, c.m, c.n, c.alpha);
+        close(&[ours], &[c.power], &format!("{what}: the closed form (scipy's nct)"));
+        // The closed form leaves out both tests failing at once: never above the simulated power
+        // (beyond its Monte Carlo error), and from 10 seeds on within it.
+        assert!(ours <= c.simulated + 4.0 * c.simulated_se, "{what}: {ours} above the simulation's {}", c.simulated);
+        if c.n >= 10 {
+            assert!((ours - c.simulated).abs() <= 4.0 * c.simulated_se + 1e-3, "{what}: {ours} vs simulated {}", c.simulated);
+        }
+        // The seeds it asks for reach the power, one fewer does not.
+        let n = seeds_needed_tost(c.d, c.m, c.alpha, 0.8).expect("|d| < m");
+        assert!(tost_power(c.d, c.m, n, c.alpha) >= 0.8 && (n == 2 || tost_power(c.d, c.m, n - 1, c.alpha) < 0.8), "{what}: {n} seeds");
+    }
+    assert_eq!(seeds_needed_tost(1.0, 1.0, 0.025, 0.8), None, "a truth on the margin shows no equivalence");
 }
 
 #[test]

@@ -30,7 +30,7 @@ use polars::prelude::DataFrame;
 use serde::{Deserialize, Serialize};
 
 use super::metrics::{paired_window, PairedSeed};
-use super::stats::{minimum_detectable, one_sided_t, seeds_needed, sign_flip_p, t_interval, tost, Difference, Side};
+use super::stats::{minimum_detectable, one_sided_t, seeds_needed, seeds_needed_tost, sign_flip_p, t_interval, tost, Difference, Side};
 use crate::experiment::claim_spec::{ClaimSpec, Hypothesis, Metric, Registered, Window};
 use crate::experiment::Manifest;
 
@@ -156,11 +156,13 @@ pub struct TestedClaim {
     /// spread, in the metric's units (directional claims).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub minimum_detectable: Option<f64>,
-    /// Seeds for 80% power at δ with this spread (directional claims with a δ).
+    /// Seeds for 80% power at δ with this spread (directional claims with a δ); for an
+    /// equivalence, TOST's within ±M if the true difference were 0 (`stats::seeds_needed_tost`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seeds_at_delta: Option<usize>,
     /// Seeds for 80% power at the observed |mean − bound| with this spread: descriptive, the
-    /// estimate being the data's own (directional claims).
+    /// estimate being the data's own (directional claims); for an equivalence, TOST's at the
+    /// observed mean (none where it lies beyond the margin).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seeds_at_observed: Option<usize>,
     /// The same paired difference over other windows of planned episodes: shown beside the
@@ -409,6 +411,12 @@ pub fn judge(claim: &ClaimSpec, pairs: &[PairedSeed]) -> TestedClaim {
         let bound = bound.unwrap_or(0.0);
         t.seeds_at_observed = seeds_needed((i.mean - bound).abs() / i.std, claim.alpha, POWER);
     }
+    // An equivalence's seeds: TOST's within ±M at 80% power, at the observed SD, if the truth
+    // were no difference (the design question) and at the observed mean (descriptive).
+    if let (true, Hypothesis::Equivalent { margin } | Hypothesis::NoBetter { margin }) = (t_model, claim.hypothesis) {
+        t.seeds_at_delta = seeds_needed_tost(0.0, margin / i.std, claim.alpha, POWER);
+        t.seeds_at_observed = seeds_needed_tost(i.mean / i.std, margin / i.std, claim.alpha, POWER);
+    }
     t.verdict = verdict;
     t.reason = reason(&t, &tests, &i);
     t.tests = Some(tests);
@@ -439,11 +447,22 @@ fn reason(t: &TestedClaim, tests: &Tests, i: &super::stats::Interval) -> String 
     if let Some(m) = t.margin {
         let shown = i.low.abs().max(i.high.abs());
         out.push_str(&format!(" (these data show equivalence only within ±{shown:.2}, not ±{m})"));
+        let seeds = |n: Option<usize>| n.map_or("more than 100,000".to_string(), |n| n.to_string());
+        out.push_str(&format!(
+            "; equivalence within ±{m} at 80% power (TOST, the observed SD) needs {} seeds if the true difference is 0",
+            seeds(t.seeds_at_delta)
+        ));
+        if i.mean.abs() >= m {
+            out.push_str(&format!(", and none at the observed {:.2}, beyond the margin (descriptive)", i.mean));
+        } else {
+            out.push_str(&format!(", {} at the observed {:.2} (descriptive)", seeds(t.seeds_at_observed), i.mean));
+        }
     }
     if let Some(mde) = t.minimum_detectable {
         out.push_str(&format!("; at n = {} the test detects |Δ − bound| ≥ {mde:.2} with 80% power", i.n));
     }
     match (t.delta, t.seeds_at_delta) {
+        _ if t.margin.is_some() => {} // an equivalence's seeds are said above
         (Some(delta), Some(n)) => out.push_str(&format!("; δ = {delta} needs {n} seeds")),
         (Some(delta), None) if t.minimum_detectable.is_some() => out.push_str(&format!("; δ = {delta} needs more than 100,000 seeds")),
         _ => {}
@@ -611,6 +630,23 @@ mod tests {
         assert!(t.seeds_at_delta.unwrap() > 5 && t.reason.contains("δ = 1 needs"), "{}", t.reason);
         // At the observed mean 0.2 with SD 2.06 (d ≈ 0.1), far more seeds than at δ = 1.
         assert!(t.seeds_at_observed.unwrap() > t.seeds_at_delta.unwrap() && t.reason.contains("(descriptive)"), "{}", t.reason);
+    }
+
+    #[test]
+    fn an_inconclusive_equivalence_says_the_seeds_tost_needs_at_no_difference_and_at_the_observed() {
+        let d = [5.0, 15.0, 2.0, 20.0, 8.0, -3.0];
+        let t = judge(&claim(Hypothesis::Equivalent { margin: 10.0 }, Metric::Return), &pairs(&d));
+        assert_eq!(t.verdict, Verdict::Inconclusive, "{}", t.reason);
+        let i = t_interval(&d);
+        let at_zero = seeds_needed_tost(0.0, 10.0 / i.std, 0.025, 0.8).unwrap();
+        assert_eq!(t.seeds_at_delta, Some(at_zero));
+        assert!(t.reason.contains(&format!("needs {at_zero} seeds if the true difference is 0")), "{}", t.reason);
+        // The observed mean 7.83 lies inside ±10: more seeds than at 0, said as descriptive.
+        assert!(t.seeds_at_observed.unwrap() > at_zero && t.reason.contains(&format!("at the observed {:.2} (descriptive)", i.mean)), "{}", t.reason);
+        assert!(!t.reason.contains("δ = "), "an equivalence's seeds are said once: {}", t.reason);
+        // Beyond the margin no number of seeds shows the equivalence.
+        let t = judge(&claim(Hypothesis::Equivalent { margin: 10.0 }, Metric::Return), &pairs(&[-30.0, 25.0, -5.0, -32.0, 20.0, -40.0]));
+        assert!(t.seeds_at_observed.is_none() && t.reason.contains("beyond the margin"), "{}", t.reason);
     }
 
     #[test]

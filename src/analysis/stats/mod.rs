@@ -13,7 +13,7 @@ mod power;
 pub use exact::{clopper_pearson, sign_flip_p, EXACT_UP_TO, SAMPLED_PATTERNS};
 pub use multiplicity::{holm, stouffer, stouffer_weights};
 pub use one_sided::{one_sided_t, tost, OneSided, Side, Tost};
-pub use power::{minimum_detectable, nct_cdf, power, seeds_needed};
+pub use power::{minimum_detectable, nct_cdf, power, seeds_needed, seeds_needed_tost, tost_power};
 
 use rand::RngExt;
 use statrs::distribution::{ContinuousCDF, StudentsT};

@@ -1,9 +1,10 @@
 //! Power of the one-sided paired t test in the noncentral t model: the power at an effect, the
 //! seeds needed for a power at an effect, and the minimum detectable effect at a number of
-//! seeds. Effects are in standard deviations of the paired differences (Cohen's d).
+//! seeds; and the power of TOST (an equivalence within ±M) and the seeds it needs. Effects and
+//! margins are in standard deviations of the paired differences (Cohen's d).
 //!
-//! Checked against statsmodels' `TTestPower` (`power`, `solve_power`) and scipy's `nct` on the
-//! fixture `tests/fixtures/stats/cases.json`.
+//! Checked against statsmodels' `TTestPower` (`power`, `solve_power`), scipy's `nct` and, for
+//! TOST, a simulation of 10⁵ draws, on the fixture `tests/fixtures/stats/cases.json`.
 
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 use statrs::function::beta::beta_reg;
@@ -54,21 +55,48 @@ pub fn seeds_needed(d: f64, alpha: f64, target: f64) -> Option<usize> {
     if d.is_nan() || d <= 0.0 {
         return None;
     }
-    // Power rises with n: double to a bracket, then bisect on whole seeds.
+    fewest_seeds(|n| power(d, n, alpha), target)
+}
+
+/// The power of TOST with `n` seeds, each one-sided test at `alpha`, against a margin of ±`m`
+/// when the true difference is `d`: the noncentral-t closed form P(T(δ₋) < −t_c) − P(T(δ₊) ≤ t_c),
+/// δ± = (d ± m)·√n, t_c = t₁₋α(n − 1), floored at 0. It leaves out the chance that both tests
+/// fail at once, so it is a lower bound on the power (Bonferroni) and the seeds it asks for
+/// are never too few: within the simulation's error from 10 seeds on, 0.02 under it at 6.
+pub fn tost_power(d: f64, m: f64, n: usize, alpha: f64) -> f64 {
+    let df = (n - 1) as f64;
+    let critical = StudentsT::new(0.0, 1.0, df).expect("n ≥ 2").inverse_cdf(1.0 - alpha);
+    let root = (n as f64).sqrt();
+    (nct_cdf(-critical, df, (d - m) * root) - nct_cdf(critical, df, (d + m) * root)).max(0.0)
+}
+
+/// The fewest seeds (≥ 2) at which TOST within ±`m` has at least `target` power ([`tost_power`])
+/// when the true difference is `d`, up to 100,000; `None` beyond, or where |d| ≥ m (no number of
+/// seeds shows an equivalence the truth does not hold).
+pub fn seeds_needed_tost(d: f64, m: f64, alpha: f64, target: f64) -> Option<usize> {
+    if d.is_nan() || m.is_nan() || d.abs() >= m {
+        return None;
+    }
+    fewest_seeds(|n| tost_power(d, m, n, alpha), target)
+}
+
+/// The fewest n ≥ 2, up to 100,000, with `power(n)` ≥ `target`, for a power that rises with n:
+/// doubling to a bracket, then bisecting on whole seeds.
+fn fewest_seeds(power: impl Fn(usize) -> f64, target: f64) -> Option<usize> {
     let (mut lo, mut hi) = (2usize, 2usize);
-    while power(d, hi, alpha) < target {
+    while power(hi) < target {
         if hi > 100_000 {
             return None;
         }
         lo = hi;
         hi *= 2;
     }
-    if power(d, lo, alpha) >= target {
+    if power(lo) >= target {
         return Some(lo);
     }
     while hi - lo > 1 {
         let mid = (lo + hi) / 2;
-        if power(d, mid, alpha) >= target {
+        if power(mid) >= target {
             hi = mid;
         } else {
             lo = mid;
