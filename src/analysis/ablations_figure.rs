@@ -1,7 +1,8 @@
 //! `report/ablations.svg`: every ablation finding of the report at once, as the front page lists
 //! them (`index::ablation_findings`): per finding the paired difference against its reference,
 //! every seed a dot, the mean and its 95% interval, on its own axis — what the findings rest on,
-//! where a per-variant bar of unpaired intervals would hide it.
+//! where a per-variant bar of unpaired intervals would hide it; beside each, its size in percent
+//! of the reference's mean, since the rows' scales differ (±1 on −126 is not ±1 on 200).
 
 use plotters::style::RGBColor;
 use std::path::Path;
@@ -24,8 +25,10 @@ pub fn colour(what: &str) -> RGBColor {
 /// Draw the figure (nothing when no ablation is analysed). Returns whether it drew.
 pub fn write_ablations_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyhow::Result<bool> {
     let mut rows = Vec::new();
-    for (name, _, findings) in ablation_findings(analysed) {
+    for (name, v, findings) in ablation_findings(analysed) {
         for f in findings {
+            let scale = reference_scale(&f.label, &f.env, v, analysed)
+                .map_or(String::new(), |mean| format!(" · {:+.1}% of the reference's mean {mean:.1}", 100.0 * f.difference.mean / mean.abs()));
             // "mcts-cem__lambda-1.0 − mcts-cem__lambda-0.0": the planner once, above the values.
             let (planner, label) = match f.label.split_once(" − ").map(|(a, b)| (a.split_once("__"), b.split_once("__"))) {
                 Some((Some((pa, va)), Some((pb, vb)))) if pa == pb => (format!(" · {pa}"), format!("{va} − {vb}")),
@@ -36,12 +39,13 @@ pub fn write_ablations_figure(path: &Path, analysed: &[(String, Verdicts)]) -> a
                 top: format!("{name}{planner} · {}", f.env),
                 label,
                 right: f.what().to_string(),
-                right_sub: format!("{} paired seeds", f.difference.n),
+                right_sub: format!("{} paired seeds{scale}", f.difference.n),
                 colour: colour(f.what()),
                 difference: Some(f.difference),
                 per_seed: f.per_seed.clone(),
                 margin: None,
                 bound: None,
+                delta: None,
                 other_seeds: Vec::new(),
             });
         }
@@ -49,9 +53,22 @@ pub fn write_ablations_figure(path: &Path, analysed: &[(String, Verdicts)]) -> a
     if rows.is_empty() {
         return Ok(false);
     }
-    let key = "last-20% mean return · dots: seeds · bar: 95% t interval · diamond: mean · line: 0";
+    let key = "last-20% mean return, each row on its own axis in the return's units, its size in percent of the reference's mean \
+               beside it · dots: seeds · bar: 95% t interval · diamond: mean · shaded: the differences the data rule out · line: 0";
     write_forest(path, "Ablations: each variant minus its reference, paired per seed", key, &rows)?;
     Ok(true)
+}
+
+/// The mean last-20% return of a finding's reference (B of its label "A − B", or "A − <run>'s B"
+/// read from that run), over its seeds on `env`: the scale the finding is read against.
+fn reference_scale(label: &str, env: &str, v: &Verdicts, analysed: &[(String, Verdicts)]) -> Option<f64> {
+    let (_, reference) = label.split_once(" − ")?;
+    let (dir, planner) = match reference.split_once("'s ") {
+        Some((run, planner)) => (&analysed.iter().find(|(name, _)| name == run)?.1, planner),
+        None => (v, reference),
+    };
+    let r: Vec<f64> = dir.seeds.iter().filter(|s| s.env == env && s.planner == planner).map(|s| s.last_20).collect();
+    (!r.is_empty()).then(|| r.iter().sum::<f64>() / r.len() as f64)
 }
 
 /// One sweep's figure, `ablation-<env>-<planner>.svg`: each variant minus the reference (the
@@ -72,6 +89,7 @@ pub fn write_group_figure(path: &Path, group: &Group, comparisons: &[VariantComp
                 per_seed: c.per_seed.clone(),
                 margin: None,
                 bound: None,
+                delta: None,
                 other_seeds: Vec::new(),
             }
         })
@@ -101,7 +119,14 @@ mod tests {
             per_seed: d.to_vec(),
         };
         let found = [comparison("mcts-cem__lambda-1.0", &[1.0, 1.2, 1.1]), comparison("mcts-cem__lambda-2.0", &[-1.0, -2.0, -1.5])];
-        let ablation = Verdicts::new("ablation_pendulum_lambda", "experiments/ablations/pendulum_lambda.toml", None, Some(3), Vec::new(), &found, &[], None);
+        let mut ablation =
+            Verdicts::new("ablation_pendulum_lambda", "experiments/ablations/pendulum_lambda.toml", None, Some(3), Vec::new(), &found, &[], None);
+        // The reference's seeds: mean −50, the scale its findings are read against.
+        ablation.seeds = [-40.0, -50.0, -60.0]
+            .iter()
+            .enumerate()
+            .map(|(k, &r)| crate::analysis::index::SeedValue { env: "pendulum".into(), planner: "mcts-cem__lambda-0.0".into(), seed: k as i64, last_20: r })
+            .collect();
         let smoke = Verdicts::new("smoke", "experiments/smoke.toml", None, Some(2), Vec::new(), &found, &[], None);
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("ablations.svg");
@@ -110,6 +135,8 @@ mod tests {
         assert_eq!(svg.matches("<circle").count(), 3 + 3, "a dot per paired seed, the smoke run's findings not among them");
         assert!(svg.contains("lambda-1.0 − lambda-0.0") && svg.contains("pendulum_lambda · mcts-cem · pendulum"), "{svg}");
         assert!(svg.contains("higher") && svg.contains("lower"));
+        // +1.1 and −1.5 on a reference mean of −50: +2.2% and −3.0%.
+        assert!(svg.contains("+2.2% of the") && svg.contains("-3.0% of the"), "{svg}");
         assert!(!write_ablations_figure(&path, &[("smoke".into(), smoke)]).unwrap(), "no ablation analysed: no figure");
     }
 }

@@ -1,7 +1,8 @@
 //! `report/claims.svg`: every test of the paper's claims at once, drawn from the analysed
-//! directories' `verdicts.json` rows only. One row per test (the runs' own first, then each
-//! reading's, in the paper's order of environments): the paired mean A − B with its 95% interval,
-//! every seed's difference as a dot, 0 drawn, ±M drawn where the claim is an equivalence, and the
+//! directories' `verdicts.json` rows only. One row per test (the runs' own first, then the
+//! readings', each in the paper's order of environments): the paired mean A − B with its 95%
+//! interval, every seed's difference as a dot, 0 drawn, ±M drawn where the claim is an equivalence
+//! and ±δ where it is directional, what the data rule out (outside the interval) shaded, and the
 //! row's verdict and budget beside it. The rows' figures differ in scale (returns, success rates,
 //! steps), so each row has its own axis.
 
@@ -34,7 +35,8 @@ struct Row<'a> {
     budget: String,
 }
 
-/// The rows, in the paper's order of environments, each test's run first and its readings after.
+/// The rows: the runs' own tests in the paper's order of environments, then the readings' in
+/// the same order.
 fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
     let mut rows: Vec<(usize, usize, Row)> = Vec::new();
     for (name, v) in analysed.iter().filter(|(_, v)| v.kind.tests_claims()) {
@@ -53,8 +55,9 @@ fn rows(analysed: &[(String, Verdicts)]) -> Vec<Row<'_>> {
             rows.push((env, rank, Row { test: t, verdict, budget }));
         }
     }
-    // Stable: within an environment and rank, the directories' order and each one's tests' order.
-    rows.sort_by_key(|(env, rank, _)| (*env, *rank));
+    // The runs' own tests first, every reading's after them; stable: within an environment and
+    // rank, the directories' order and each one's tests' order.
+    rows.sort_by_key(|(env, rank, _)| (*rank > 0, *env, *rank));
     rows.into_iter().map(|(_, _, r)| r).collect()
 }
 
@@ -81,6 +84,7 @@ fn confirmation_rows(analysed: &[(String, Verdicts)]) -> Vec<ForestRow> {
                 per_seed: r.fresh.per_seed.clone(),
                 margin: r.margin,
                 bound: r.bound.filter(|b| *b != 0.0),
+                delta: None,
                 other_seeds: r.pilot.per_seed.clone(),
             }
         })
@@ -104,6 +108,8 @@ pub fn write_claims_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyh
                 per_seed: t.per_seed.iter().map(|s| s.difference).collect(),
                 margin: t.margin,
                 bound: None,
+                // δ where the claim is directional (an equivalence's δ is its M, drawn already).
+                delta: t.delta.filter(|_| t.margin.is_none()),
                 other_seeds: Vec::new(),
             }
         })
@@ -113,7 +119,9 @@ pub fn write_claims_figure(path: &Path, analysed: &[(String, Verdicts)]) -> anyh
     if rows.is_empty() {
         return Ok(false);
     }
-    let key = "dots: seeds · bar: 95% t interval · diamond: mean · line: 0 · dashed: ±M (equivalence) · \
+    let key = "dots: seeds · bar: 95% t interval · diamond: mean · shaded: the differences the data rule out · line: 0 · \
+               dashed: ±M (equivalence) · long-dashed grey: ±δ, the smallest effect of interest (directional claims) · \
+               the runs' own tests first, the readings' after · \
                confirmations (last): their fresh seeds as dots and interval, the pilot's seeds as crosses, a bound dotted";
     write_forest(path, "The paper's claims: paired difference A − B per test", key, &rows)?;
     Ok(true)

@@ -1,6 +1,7 @@
 //! A forest plot: one row per paired comparison, each on its own axis (the rows' figures differ
 //! in scale), every seed's difference a dot, the mean a diamond with its 95% interval, 0 drawn,
-//! ±M dashed where the row has a margin (a one-sided bound dotted), other seeds shown beside the
+//! ±M dashed where the row has a margin (a one-sided bound dotted, ±δ about it long-dashed grey),
+//! what the data rule out (outside the 95% interval) shaded, other seeds shown beside the
 //! row's own as crosses (a confirmation's pilot), and two lines of words on each side. The claims figure
 //! (`claims_figure`) and the ablations figure (`ablations_figure`) are both drawn by it.
 
@@ -25,6 +26,8 @@ pub struct ForestRow {
     pub margin: Option<f64>,
     /// A one-sided hypothesis's bound other than 0, drawn dotted.
     pub bound: Option<f64>,
+    /// A directional claim's smallest effect of interest δ, drawn as a grey tick at bound ± δ.
+    pub delta: Option<f64>,
     /// Seeds shown beside the row's own but not in its interval (a confirmation's pilot), drawn
     /// as crosses.
     pub other_seeds: Vec<f64>,
@@ -69,6 +72,9 @@ pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> 
         let margin = row.margin.filter(|m| m.is_finite());
         let values = row.per_seed.iter().chain(&row.other_seeds).copied().chain([d.mean, 0.0]).chain(d.ci_low).chain(d.ci_high).chain(row.bound);
         let values = values.chain(margin.into_iter().flat_map(|m| [m, -m]));
+        let base = row.bound.unwrap_or(0.0);
+        let delta = row.delta.filter(|d| d.is_finite() && *d > 0.0);
+        let values = values.chain(delta.into_iter().flat_map(|d| [base - d, base + d]));
         let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         // Every value equal (often all 0: success rates): a range around them, not a zero width.
         let pad = if hi > lo { (hi - lo) * 0.08 } else { 0.5 * hi.abs().max(1.0) };
@@ -91,7 +97,21 @@ pub fn write_forest(path: &Path, title: &str, key: &str, rows: &[ForestRow]) -> 
             .label_style(("sans-serif", sizes.body))
             .draw()
             .map_err(|e| plot_err(&e))?;
+        // What the data rule out: every difference outside the 95% interval, shaded.
+        if let (Some(low), Some(high)) = (d.ci_low, d.ci_high) {
+            let ruled_out = RGBColor(120, 120, 120).mix(0.13).filled();
+            for (from, to) in [(lo, low), (high, hi)].into_iter().filter(|(a, b)| b > a) {
+                chart.draw_series(std::iter::once(Rectangle::new([(from, -1.0), (to, 1.0)], ruled_out))).map_err(|e| plot_err(&e))?;
+            }
+        }
         chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, -1.0), (0.0, 1.0)], BLACK.stroke_width(1)))).map_err(|e| plot_err(&e))?;
+        if let Some(dl) = delta {
+            for x in [base - dl, base + dl] {
+                chart
+                    .draw_series(DashedLineSeries::new(vec![(x, -1.0), (x, 1.0)], 10, 3, RGBColor(150, 150, 150).stroke_width(2)))
+                    .map_err(|e| plot_err(&e))?;
+            }
+        }
         if let Some(m) = margin {
             for x in [-m, m] {
                 chart.draw_series(DashedLineSeries::new(vec![(x, -1.0), (x, 1.0)], 6, 4, BLACK.stroke_width(1))).map_err(|e| plot_err(&e))?;

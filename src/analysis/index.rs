@@ -536,9 +536,10 @@ fn claims_table(out: &mut String, analysed: &[(String, Verdicts)], figure: bool)
     if figure {
         writeln!(
             out,
-            "![Every claim test: the paired difference per seed, its mean and 95% interval, 0 and ±M]({CLAIMS_FIGURE})\n\n\
-             *Each row one test (a reading's rows after its base run's), on its own axis: the dots are the seeds' paired differences, \
-             the bar their 95% interval; a verdict is read from where the bar lies against 0 (or ±M, dashed).*\n"
+            "![Every claim test: the paired difference per seed, its mean and 95% interval, 0, ±M and ±δ]({CLAIMS_FIGURE})\n\n\
+             *Each row one test (the runs' own first, then the readings'), on its own axis: the dots are the seeds' paired \
+             differences, the bar their 95% interval, the shade what the data rule out; a verdict is read from where the bar lies \
+             against 0 (or ±M, dashed); ±δ (long-dashed grey) is the smallest effect of interest a directional claim declares.*\n"
         )
         .unwrap();
     }
@@ -667,7 +668,8 @@ fn ablation_lines(out: &mut String, analysed: &[(String, Verdicts)], figure: boo
             out,
             "![Every ablation finding: the paired difference per seed, its mean and 95% interval]({ABLATIONS_FIGURE})\n\n\
              *Each row one finding below, on its own axis: the dots are the seeds' paired differences against the reference, the bar \
-             their 95% interval; where the bar lies against 0 is the finding.*\n"
+             their 95% interval, the shade what the data rule out; where the bar lies against 0 is the finding, and its size in \
+             percent of the reference's mean is written beside it.*\n"
         )
         .unwrap();
     }
