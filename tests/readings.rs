@@ -239,3 +239,30 @@ fn a_reading_that_sweeps_a_shared_setting_is_refused_unless_it_runs_every_planne
     let (_dir, path) = layout(&format!("{SIMS}\n[[sweeps]]\nkey = \"planner.tree.simulations\"\nvalues = [4, 8]\n"));
     assert!(Manifest::load(&path).is_ok());
 }
+
+#[test]
+fn a_reading_that_sweeps_its_own_planner_is_paired_variant_by_variant_with_the_bases_trials() {
+    // The swept planner's every value meets the base's CEM on the same seeds (CEM ran one
+    // setting, the base's, shared by every variant); nothing pairs two values with each other.
+    let (dir, path) = layout(&format!("{SIMS}\n[[sweeps]]\nkey = \"planner.tree.simulations\"\nvalues = [4, 8]\n"));
+    let (results, report) = (dir.path().join("results"), dir.path().join("report"));
+    for manifest in [dir.path().join("experiments/paper/base.toml"), path] {
+        let out = run(&manifest, &results, &[], &[]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let out = bin().arg("analyze").arg(results.join("r")).arg("--report").arg(&report).output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = std::fs::read_to_string(report.join("r/summary.md")).unwrap();
+    let last_20 = |dir: &str, planner: &str, seed: u64| -> f64 {
+        let csv = Csv::read(&results.join(format!("{dir}/pendulum/{planner}/seed-{seed}.csv")));
+        let returns: Vec<f64> = csv.rows.iter().skip(1).map(|r| r[csv.col("return")].parse().unwrap()).collect();
+        returns[returns.len() - 1]
+    };
+    for value in [4, 8] {
+        let variant = format!("mcts-cem__simulations-{value}");
+        let mean = [4, 9].iter().map(|&s| last_20("r", &variant, s) - last_20("base", "cem", s)).sum::<f64>() / 2.0;
+        let row = format!("| pendulum | {variant} − cem | last-20% mean return | 2 | {mean:.3} |");
+        assert!(summary.contains(&row), "{row} missing from\n{summary}");
+    }
+    assert!(!summary.contains("simulations-4 − mcts-cem__simulations-8"), "{summary}");
+}
