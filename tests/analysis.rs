@@ -457,3 +457,38 @@ fn a_relabelled_or_swept_method_keeps_its_comparisons_and_its_paired_figure() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("small.toml:3: key `compare`: names \"cme\", which is no planner here"), "{}", stderr(&out));
 }
+
+#[test]
+fn damaged_results_are_bad_input_naming_the_file_never_an_unfinished_trial() {
+    let (dir, results) = ran_tiny();
+    let trial = results.join("tiny/pendulum/cem");
+    let (json, csv) = (trial.join("seed-1.json"), trial.join("seed-1.csv"));
+    let (json_bytes, csv_bytes) = (std::fs::read(&json).unwrap(), std::fs::read(&csv).unwrap());
+    let analyze = |what: &str, needle: &str, file: &std::path::Path| {
+        let before = tree(&results);
+        let out = bin().arg("analyze").arg(results.join("tiny")).arg("--report").arg(dir.path().join("report")).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{what}: {}", stderr(&out));
+        assert!(stderr(&out).contains(&file.display().to_string()) && stderr(&out).contains(needle), "{what}: {}", stderr(&out));
+        assert_eq!(tree(&results), before, "{what}: results untouched");
+    };
+    // A provenance cut short (it is written whole, so this is damage, not a trial under way).
+    std::fs::write(&json, &json_bytes[..300]).unwrap();
+    analyze("a truncated seed-1.json", "damaged provenance", &json);
+    std::fs::write(&json, &json_bytes).unwrap();
+    // A return that is no number: its bytes are not the ones the trial recorded.
+    let text = String::from_utf8(csv_bytes.clone()).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = header.iter().position(|c| *c == "return").unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[2].split(',').map(String::from).collect();
+    cells[column] = "abc".into();
+    lines[2] = cells.join(",");
+    std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
+    analyze("a non-number in a return cell", "SHA-256", &csv);
+    // Without a recorded checksum (older trials) the strict parse still refuses it.
+    let record: serde_json::Value = serde_json::from_slice(&json_bytes).unwrap();
+    let mut unsummed = record.clone();
+    unsummed.as_object_mut().unwrap().remove("results_sha256");
+    std::fs::write(&json, serde_json::to_string_pretty(&unsummed).unwrap()).unwrap();
+    analyze("a non-number in a return cell, no checksum recorded", "column `return` is not numeric", &csv);
+}

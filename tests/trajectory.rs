@@ -2,7 +2,7 @@
 //! model retrained from that buffer giving the run's training figures, and `replay
 //! --trajectory` re-running an episode through the environment.
 
-use crate::common::{bin, run, stderr, stdout, write_manifest, TINY_CEM};
+use crate::common::{bin, ran_tiny, run, stderr, stdout, write_manifest, TINY_CEM};
 use mcts_cem::experiment::{parse_trajectory, rebuild_buffer, EpisodeStreams, Manifest, TrialState};
 
 #[test]
@@ -38,10 +38,7 @@ fn the_buffer_before_an_episode_is_rebuilt_from_the_trajectory_and_retrains_to_t
 
 #[test]
 fn replay_re_runs_a_recorded_episode_and_finds_a_changed_action() {
-    let dir = tempfile::tempdir().unwrap();
-    let manifest = write_manifest(dir.path(), "tiny.toml", TINY_CEM);
-    let results = dir.path().join("results");
-    assert!(run(&manifest, &results, &[], &[]).status.success());
+    let (_dir, results) = ran_tiny();
     let file = results.join("tiny/pendulum/cem/trajectory-2.csv");
     let replay = |episode: &str| bin().args(["replay", "--trajectory", file.to_str().unwrap(), "--episode", episode]).output().unwrap();
     for episode in ["0", "2"] {

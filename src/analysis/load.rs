@@ -4,7 +4,10 @@ use anyhow::Context;
 use polars::prelude::{Column, CsvReadOptions, DataFrame, DataType, SerReader};
 use std::path::{Path, PathBuf};
 
+use sha2::Digest;
+
 use super::provenance::TrialRecord;
+use crate::error::InputError;
 
 /// Every finished trial's episodes, with `env`, `planner` and `seed` columns added.
 pub struct Results {
@@ -78,10 +81,11 @@ fn load_planners(dir: &Path, keep: &dyn Fn(&str) -> bool) -> anyhow::Result<Resu
             planner_dirs.push(((env.clone(), planner.clone()), planner_dir.clone()));
             for (seed, csv) in seed_files(&planner_dir, "csv")? {
                 let json = planner_dir.join(format!("seed-{seed}.json"));
-                let Some(provenance) = complete_provenance(&json) else {
+                let Some(provenance) = complete_provenance(&json)? else {
                     incomplete.push((csv, not_complete(&json)));
                     continue;
                 };
+                check_results_sha256(&csv, &json, &provenance)?;
                 provenances.push(provenance);
                 let mut frame = read_csv(&csv)?;
                 let n = frame.height();
@@ -116,7 +120,10 @@ fn read_csv(path: &Path) -> anyhow::Result<DataFrame> {
         .with_context(|| format!("reading {}", path.display()))?;
     let names: Vec<String> = frame.get_column_names().iter().map(|n| n.to_string()).collect();
     for name in names.iter().filter(|n| n.as_str() != "phase") {
-        let column = frame.column(name)?.cast(&DataType::Float64).with_context(|| format!("{}: column {name}", path.display()))?;
+        let column = frame
+            .column(name)?
+            .strict_cast(&DataType::Float64)
+            .map_err(|e| InputError::new(format!("{}: column `{name}` is not numeric throughout ({e}): the file is damaged", path.display())))?;
         frame.with_column(column)?;
     }
     Ok(frame)
@@ -143,8 +150,31 @@ fn not_complete(path: &Path) -> String {
     }
 }
 
-fn complete_provenance(path: &Path) -> Option<TrialRecord> {
-    std::fs::read_to_string(path).ok().and_then(|t| TrialRecord::parse(&t)).filter(TrialRecord::is_complete)
+/// A trial's provenance when it says the trial is complete; `None` when the trial has none yet
+/// or is not complete. A record is written whole (atomically), so one that exists and does not
+/// parse is damage: bad input naming the file, never a trial quietly counted as unfinished.
+fn complete_provenance(path: &Path) -> anyhow::Result<Option<TrialRecord>> {
+    let Ok(text) = std::fs::read_to_string(path) else { return Ok(None) };
+    let record = TrialRecord::parse_checked(&text).map_err(|why| {
+        InputError::new(format!("{}: damaged provenance, not a trial's record ({why}); restore it from git or rerun the trial", path.display()))
+    })?;
+    Ok(Some(record).filter(TrialRecord::is_complete))
+}
+
+/// A finished trial's `seed-<k>.csv` must be the bytes its provenance recorded (where it
+/// recorded them): an edited, truncated or damaged file is bad input naming both files.
+fn check_results_sha256(csv: &Path, json: &Path, record: &TrialRecord) -> anyhow::Result<()> {
+    let Some(expected) = &record.results_sha256 else { return Ok(()) };
+    let bytes = std::fs::read(csv).with_context(|| format!("reading {}", csv.display()))?;
+    if &crate::experiment::hex(&sha2::Sha256::digest(&bytes)) != expected {
+        return Err(InputError::new(format!(
+            "{}: its bytes are not the ones its trial finished with (the SHA-256 recorded in {} differs): the file was edited or damaged; restore it from git or rerun the trial",
+            csv.display(),
+            json.display()
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 fn sorted_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {

@@ -17,6 +17,9 @@ pub struct TrialRecord {
     /// HEAD, the manifest's commit and hash when the trial started (absent in older trials).
     #[serde(default)]
     pub registration: Option<crate::experiment::Registration>,
+    /// The SHA-256 of `seed-<k>.csv` as the finished trial wrote it (absent while it runs).
+    #[serde(default)]
+    pub results_sha256: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -39,7 +42,12 @@ pub struct ConfigRecord {
 impl TrialRecord {
     /// The record in `text`, if it parses as one.
     pub fn parse(text: &str) -> Option<Self> {
-        serde_json::from_str(text).ok()
+        Self::parse_checked(text).ok()
+    }
+
+    /// The record in `text`, or why it is not one (serde's words, with line and column).
+    pub fn parse_checked(text: &str) -> Result<Self, String> {
+        serde_json::from_str(text).map_err(|e| e.to_string())
     }
 
     pub fn is_complete(&self) -> bool {

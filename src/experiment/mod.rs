@@ -37,6 +37,7 @@ pub use registration::{manifest_sha256, not_registered_before, Registration};
 pub use runner::{plan_trials, run, PlannedTrial, RunOptions, RunSummary};
 pub use store::{TrialPaths, TrialStatus};
 pub use trajectory::{parse_trajectory, rebuild_buffer, trajectory_csv, EpisodeTrajectory, TrajectoryStep};
+pub use trial::hex;
 pub use trial::TrialConfig;
 pub use trial_run::EpisodeStreams;
 pub use verify::{verify, Verified};

@@ -162,6 +162,15 @@ candidates = 12
 top_k = 3
 "#;
 
+/// [`TINY_CEM`] run as `tiny.toml` in a fresh temp dir: (the dir, its results root).
+pub fn ran_tiny() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = write_manifest(dir.path(), "tiny.toml", TINY_CEM);
+    let results = dir.path().join("results");
+    assert!(run(&manifest, &results, &[], &[]).status.success());
+    (dir, results)
+}
+
 /// Whether this build can run the manifest at `path`: without the `mujoco` feature a manifest
 /// that names a HalfCheetah environment (or whose base does) cannot even be parsed.
 pub fn runnable_here(path: &Path) -> bool {
