@@ -58,4 +58,16 @@ fn replay_re_runs_a_recorded_episode_and_finds_a_changed_action() {
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("DIFFERENT") && text.contains("step 2: observation"), "{text}");
     assert_eq!(replay("7").status.code(), Some(2), "an episode the file does not have is bad input");
+    // A row that lost its action cells (it used to read as the episode's final row, and replay
+    // panicked, exit 101): bad input naming the file and the line.
+    let mut cells: Vec<String> = lines[2].split(',').map(String::from).collect();
+    let first_action = original.lines().next().unwrap().split(',').position(|h| h == "action_0").unwrap();
+    cells[first_action] = String::new();
+    cells[first_action + 1] = String::new(); // reward
+    cells[first_action + 2] = String::new(); // raw_steps
+    lines[2] = cells.join(",");
+    std::fs::write(&file, lines.join("\n") + "\n").unwrap();
+    let out = replay("0");
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("trajectory-2.csv: line 4: episode 0 goes on after a row without an action"), "{}", stderr(&out));
 }

@@ -131,10 +131,26 @@ pub fn parse_trajectory(text: &str) -> Result<Vec<EpisodeTrajectory>, Trajectory
             raw_steps: if final_row { None } else { Some(cells[a + 1].parse().map_err(|_| at(format!("raw_steps `{}`", cells[a + 1])))?) },
             state: floats(&cells[a + 2..])?,
         };
+        // Only an episode's last row has no action (its final observation): a row without one
+        // inside an episode, or an episode ending on a row with one, is a damaged file.
+        let after_final = out.last().filter(|e| e.episode == episode).and_then(|e| e.steps.last()).is_some_and(|s| s.action.is_none());
+        if after_final {
+            return Err(at(format!("episode {episode} goes on after a row without an action (only its final row has none)")));
+        }
+        if let Some(unfinished) = out.last().filter(|e| e.episode != episode && e.steps.last().is_some_and(|s| s.action.is_some())) {
+            return Err(at(format!("episode {} ended on the line before without its final row (one with no action)", unfinished.episode)));
+        }
         match out.last_mut() {
             Some(e) if e.episode == episode => e.steps.push(step),
             _ => out.push(EpisodeTrajectory { episode, phase, steps: vec![step] }),
         }
+    }
+    if let Some(unfinished) = out.last().filter(|e| e.steps.last().is_some_and(|s| s.action.is_some())) {
+        let lines = text.lines().count();
+        return Err(TrajectoryError::Line {
+            line: lines,
+            why: format!("episode {} ends the file without its final row (one with no action)", unfinished.episode),
+        });
     }
     Ok(out)
 }
@@ -163,6 +179,21 @@ mod tests {
         assert_eq!(parse_trajectory("a,b\n"), Err(TrajectoryError::Header));
         let torn = text.replacen("0.1,", "x,", 1);
         assert_eq!(parse_trajectory(&torn).unwrap_err().to_string(), "line 2: `x` is not a number");
+        // A row inside an episode that lost its action, reward and raw-step cells (it read as the
+        // episode's final row, and rebuilding the buffer panicked on it).
+        let mut rows: Vec<String> = text.lines().map(String::from).collect();
+        let cells: Vec<&str> = rows[1].split(',').collect();
+        rows[1] = [&cells[..5], &["", "", ""], &cells[8..]].concat().join(",");
+        let err = parse_trajectory(&(rows.join("\n") + "\n")).unwrap_err().to_string();
+        assert_eq!(err, "line 3: episode 0 goes on after a row without an action (only its final row has none)");
+        // An episode whose final row was dropped, inside the file and at its end.
+        let dropped: Vec<&str> = text.lines().enumerate().filter(|(i, _)| *i != 3).map(|(_, l)| l).collect();
+        assert!(parse_trajectory(&(dropped.join("\n") + "\n")).unwrap_err().to_string().contains("episode 0 ended on the line before without its final row"));
+        let cut: Vec<&str> = text.lines().take(5).collect();
+        assert_eq!(
+            parse_trajectory(&(cut.join("\n") + "\n")).unwrap_err().to_string(),
+            "line 5: episode 1 ends the file without its final row (one with no action)"
+        );
         let buffer = rebuild_buffer(&episodes, 1);
         assert_eq!(buffer.len(), 2, "episode 0's two transitions");
         assert_eq!(buffer.transitions()[1].next_state, vec![0.3, -1.0 / 3.0]);
