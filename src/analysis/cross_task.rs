@@ -169,10 +169,14 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
         .filter(|(_, _, t, l)| !t.is_empty() || !l.is_empty())
         .collect();
     let Some(reference) = with_tasks.first().map(|(_, r, _, _)| r.planners[0].clone()) else { return };
+    // The tasks and seeds it pools, as the data have them.
+    let most_tasks = with_tasks.iter().map(|(_, _, t, _)| t.len()).max().unwrap_or(0);
+    let most_seeds = with_tasks.iter().flat_map(|(_, _, t, _)| t.iter().map(|t| t.seeds.len())).max().unwrap_or(0);
     write!(
         out,
         "\n## Cross-task summary (secondary, descriptive)\n\nThe verdicts above are the paired per-task tests; this pools the tasks (an \
-         environment at one budget) as rliable does, and decides nothing: with two tasks of 5 seeds a budget it is a description. A \
+         environment at one budget) as rliable does, and decides nothing: with at most {most_tasks} task{} of at most {most_seeds} seeds a \
+         budget it is a description. A \
          trial's score is (its last-20% mean return − the task's mean seed-episode return) / ({reference}'s mean last-20% return − that): \
          0 is what random actions reach, 1 {reference}'s average; a task where {reference} does not beat random actions is left out, named. \
          Sparse Mountain Car's returns are 0 or 1 a step past the goal, so its scores take few values (a seed of all successes \
@@ -182,6 +186,7 @@ pub fn section(out: &mut String, analysed: &[(String, Verdicts)]) {
          {reference} against each other planner: per task the share of paired seeds on \
          which A's return beats B's (ties ½), averaged over tasks, with the same bootstrap over paired seeds; where every pair \
          agrees, the exact Clopper–Pearson interval of k in n instead (a bootstrap of identical pairs has no width).\n\n",
+        if most_tasks == 1 { "" } else { "s" }
     )
     .unwrap();
     out.push_str("| budget | tasks | planner | scores | IQM [95% CI] |\n|---|---:|---|---:|---:|\n");

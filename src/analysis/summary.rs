@@ -176,6 +176,15 @@ impl Summary<'_> {
         let mut out = String::new();
         writeln!(out, "# {}: returns per environment and planner\n", self.manifest).unwrap();
         writeln!(out, "{}\n", produced_by(self.provenance)).unwrap();
+        // The seed counts the rows have, said as they are (never a count the data do not have).
+        let mut counts: Vec<usize> = self.rows.iter().map(|r| r.interval.n).collect();
+        counts.sort();
+        counts.dedup();
+        let seeds = match counts.as_slice() {
+            [] => String::new(),
+            [n] => format!("; with {n} seed{} a planner it is wide", if *n == 1 { "" } else { "s" }),
+            [lo, .., hi] => format!("; with {lo} to {hi} seeds a planner it is wide"),
+        };
         writeln!(
             out,
             "Per trial, over its *planned* episodes only (seed episodes act at random and count for no planner): the \
@@ -183,7 +192,7 @@ impl Summary<'_> {
              episode's return; beside them the compute, the *model evaluations per decision* (member-forward \
              evaluations, `model_evals`, each trial's mean over its planned episodes). Per planner: the mean over seeds ± \
              the sample standard deviation (ddof = 1), and the 95% confidence interval of the mean (Student's t, n − 1 \
-             degrees of freedom; with 5 seeds it is wide, and honest).\n"
+             degrees of freedom{seeds}).\n"
         )
         .unwrap();
         let (header, table) = main_table(self.rows);
