@@ -129,3 +129,67 @@ fn the_readme_is_short_and_its_first_ablation_is_a_manifest_that_loads() {
     let manifest = mcts_cem::experiment::Manifest::parse(&path, block).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(manifest.trials().unwrap().len(), 10, "two λ values × five seeds, as the README says");
 }
+
+#[test]
+fn the_analysis_modules_import_each_other_without_a_circle() {
+    // Read from their code (before any test module): every `super::<module>` and
+    // `crate::analysis::<module>` a file names is an edge; a depth-first search finds any cycle.
+    let dir = crate::common::repo().join("src/analysis");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.strip_suffix(".rs").map(String::from))
+        .filter(|n| n != "mod")
+        .collect();
+    names.sort();
+    let edges: Vec<Vec<usize>> = names
+        .iter()
+        .map(|name| {
+            let text = std::fs::read_to_string(dir.join(format!("{name}.rs"))).unwrap();
+            let code = text.split("#[cfg(test)]").next().unwrap();
+            let named = |prefix: &str| -> Vec<String> {
+                code.match_indices(prefix)
+                    .map(|(i, _)| code[i + prefix.len()..].chars().take_while(|c| c.is_ascii_lowercase() || *c == '_').collect())
+                    .collect()
+            };
+            let mut to: Vec<usize> = named("super::")
+                .into_iter()
+                .chain(named("crate::analysis::"))
+                .filter_map(|n| names.iter().position(|m| *m == n))
+                .filter(|&k| names[k] != *name)
+                .collect();
+            to.sort();
+            to.dedup();
+            to
+        })
+        .collect();
+    // 0 unvisited, 1 on the current path, 2 done.
+    fn visit(v: usize, edges: &[Vec<usize>], state: &mut [u8], path: &mut Vec<usize>) -> Option<Vec<usize>> {
+        state[v] = 1;
+        path.push(v);
+        for &w in &edges[v] {
+            if state[w] == 1 {
+                let from = path.iter().position(|&p| p == w).unwrap();
+                return Some(path[from..].iter().copied().chain([w]).collect());
+            }
+            if state[w] == 0 {
+                if let Some(cycle) = visit(w, edges, state, path) {
+                    return Some(cycle);
+                }
+            }
+        }
+        path.pop();
+        state[v] = 2;
+        None
+    }
+    let mut state = vec![0u8; names.len()];
+    for v in 0..names.len() {
+        if state[v] == 0 {
+            if let Some(cycle) = visit(v, &edges, &mut state, &mut Vec::new()) {
+                let words: Vec<&str> = cycle.iter().map(|&k| names[k].as_str()).collect();
+                panic!("analysis/ imports in a circle: {}", words.join(" → "));
+            }
+        }
+    }
+    assert!(names.len() > 20 && edges.iter().any(|e| !e.is_empty()), "the modules were read: {names:?}");
+}

@@ -9,9 +9,10 @@ use std::path::Path;
 
 use super::ablation::{Group, VariantComparison};
 use super::forest::{write_forest, ForestRow};
-use super::index::{ablation_findings, Verdicts};
+use super::index::ablation_findings;
 use super::metrics::METRICS;
 use super::stats::{direction, Difference};
+use super::verdicts::Verdicts;
 
 /// Higher blue, lower vermillion, no difference grey (Okabe–Ito); the words are written out too.
 pub fn colour(what: &str) -> RGBColor {
@@ -125,7 +126,7 @@ mod tests {
         ablation.seeds = [-40.0, -50.0, -60.0]
             .iter()
             .enumerate()
-            .map(|(k, &r)| crate::analysis::index::SeedValue { env: "pendulum".into(), planner: "mcts-cem__lambda-0.0".into(), seed: k as i64, last_20: r })
+            .map(|(k, &r)| crate::analysis::verdicts::SeedValue { env: "pendulum".into(), planner: "mcts-cem__lambda-0.0".into(), seed: k as i64, last_20: r })
             .collect();
         let smoke = Verdicts::new("smoke", "experiments/smoke.toml", None, Some(2), Vec::new(), &found, &[], None);
         let dir = tempfile::tempdir().unwrap();

@@ -11,7 +11,8 @@ use std::path::Path;
 
 use super::claims::{TestedClaim, Verdict};
 use super::forest::{write_forest, ForestRow};
-use super::index::{ManifestKind, Verdicts};
+use super::verdicts::Verdicts;
+use crate::experiment::ManifestKind;
 
 /// Verdict colours (Okabe–Ito): supported bluish green, consistent blue, contradicted
 /// vermillion, the rest grey; the verdict is also written out beside each row.

@@ -209,13 +209,13 @@ pub fn analyse(manifest_file: &str, results_dir: &std::path::Path, fresh: &super
     // budget of the run at the chain's root.
     let mut set: Vec<String> = Vec::new();
     for m in manifest.bases() {
-        for v in super::index::marked_values(&std::fs::read_to_string(&m.path).unwrap_or_default(), "THE READING") {
+        for v in super::reading_of::marked_values(&std::fs::read_to_string(&m.path).unwrap_or_default(), "THE READING") {
             if !set.iter().any(|s| s.split(' ').next() == v.split(' ').next()) {
                 set.push(v);
             }
         }
     }
-    let root = super::index::ReadingOf::new(&manifest, "").budget;
+    let root = super::reading_of::ReadingOf::new(&manifest, "").budget;
     let budget = if set.is_empty() { format!("`{}`, {root}", base.name) } else { format!("`{}`: {}; {root}", base.name, set.join(", ")) };
     Ok((rows, budget))
 }

@@ -6,8 +6,9 @@
 use std::fmt::Write;
 
 use super::confirmation::{power_at_pilot, ConfirmationRow, SeedsTest};
-use super::index::{ManifestKind, Verdicts};
 use super::stats::holm;
+use super::verdicts::Verdicts;
+use crate::experiment::ManifestKind;
 
 /// One registered test, where it was analysed, and its Holm-adjusted fresh p within the family.
 pub struct Judged<'a> {

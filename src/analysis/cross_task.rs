@@ -18,8 +18,9 @@
 
 use std::fmt::Write;
 
-use super::index::{ManifestKind, Verdicts};
 use super::stats::{clopper_pearson, stratified_bootstrap};
+use super::verdicts::Verdicts;
+use crate::experiment::ManifestKind;
 
 /// One seed of a task: its last-20% mean return per planner of the budget's [`Roster`] (NaN:
 /// not run).

@@ -2,6 +2,7 @@
 #![allow(deprecated)] // polars' eager group-by aggregations; the lazy API would drag in far more.
 
 use polars::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Mean ± std (sample, ddof = 1) of the return across seeds, per episode.
 #[derive(Debug, Clone, PartialEq)]
@@ -119,13 +120,20 @@ pub fn seed_lines(results: &DataFrame, env: &str, column: &str) -> PolarsResult<
 
 /// Per environment, the mean of its seed episodes' means (random actions on the same data for
 /// every planner, so any one curve's seed episodes stand for all).
-pub fn seed_episode_means(curves: &[Curve]) -> Vec<super::index::EnvMean> {
-    let mut out: Vec<super::index::EnvMean> = Vec::new();
+pub fn seed_episode_means(curves: &[Curve]) -> Vec<EnvMean> {
+    let mut out: Vec<EnvMean> = Vec::new();
     for c in curves {
         let seed: Vec<f64> = c.mean.iter().zip(&c.seed_phase).filter(|(m, &s)| s && m.is_finite()).map(|(&m, _)| m).collect();
         if !seed.is_empty() && !out.iter().any(|e| e.env == c.env) {
-            out.push(super::index::EnvMean { env: c.env.clone(), mean: seed.iter().sum::<f64>() / seed.len() as f64 });
+            out.push(EnvMean { env: c.env.clone(), mean: seed.iter().sum::<f64>() / seed.len() as f64 });
         }
     }
     out
+}
+
+/// One environment's mean of a quantity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvMean {
+    pub env: String,
+    pub mean: f64,
 }

@@ -345,7 +345,7 @@ pub fn draw_marker<DB: DrawingBackend, CT: CoordTranslate>(
 }
 
 impl Figure<'_> {
-    /// The claims' window (`paired_figure::window`: the last 20% of the planned episodes, Sparse
+    /// The claims' window (`success::window`: the last 20% of the planned episodes, Sparse
     /// Mountain Car's late half) on its own axis in `area`: each planner's mean and band there,
     /// the y-range fitted to them, so the gap a verdict rests on is visible however wide the
     /// main plot's range.
@@ -357,7 +357,7 @@ impl Figure<'_> {
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let Some(first) = self.curves.first() else { return Ok(()) };
         let planned: Vec<i64> = first.episodes.iter().zip(&first.seed_phase).filter(|(_, &s)| !s).map(|(&e, _)| e).collect();
-        let Some((from, to, what)) = super::paired_figure::window(self.env, &planned) else { return Ok(()) };
+        let Some((from, to, what)) = super::success::window(self.env, &planned) else { return Ok(()) };
         let rows = |c: &Curve| -> Vec<usize> {
             (0..c.episodes.len()).filter(|&i| !c.seed_phase[i] && (from..=to).contains(&c.episodes[i]) && c.mean[i].is_finite()).collect()
         };

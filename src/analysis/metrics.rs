@@ -195,30 +195,6 @@ pub fn pairs_in(pairs: &[(String, String)], labels: &[&str]) -> Vec<(String, Str
     out
 }
 
-/// The paired comparisons of `pairs` (from [`pairs_in`]) on Sparse Mountain Car's success
-/// figures ([`super::success::SUCCESS_METRICS`], one trial's per [`SeedMetrics`]).
-pub fn success_comparisons(success: &[SeedMetrics], pairs: &[(String, String)]) -> Vec<Comparison> {
-    let mut out = Vec::new();
-    for (a, b) in pairs {
-        for (k, metric) in super::success::SUCCESS_METRICS.iter().enumerate() {
-            let per_seed = paired_seeds(success, super::success::ENV, a, b, k);
-            if !per_seed.is_empty() {
-                let d: Vec<f64> = per_seed.iter().map(|(_, d)| *d).collect();
-                out.push(Comparison {
-                    env: super::success::ENV.into(),
-                    a: a.clone(),
-                    b: b.clone(),
-                    metric,
-                    interval: t_interval(&d),
-                    method: PAIRED_T,
-                    per_seed,
-                });
-            }
-        }
-    }
-    out
-}
-
 /// The paired comparisons of `pairs` (from [`pairs_in`]) on every metric of [`METRICS`], per
 /// environment and pooled.
 pub fn comparisons(metrics: &[SeedMetrics], pairs: &[(String, String)]) -> Vec<Comparison> {

@@ -18,12 +18,14 @@ mod load;
 mod metrics;
 mod paired_figure;
 pub mod provenance;
+mod reading_of;
 pub mod stats;
 mod success;
 mod success_figure;
 mod summary;
 mod text;
 mod trajectory_figure;
+mod verdicts;
 
 pub use curves::{episode_curves, Curve};
 pub use explain_figure::write_explain_figures;
@@ -120,7 +122,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     let pairs = loaded.as_ref().map_or_else(|_| Vec::new(), |m| metrics::pairs_in(&m.comparisons(), &labels));
     let (rows, mut comparisons) = (planner_rows(&metrics, &compute), comparisons(&metrics, &pairs));
     let seed_success = success::seed_success(&results.frame)?;
-    comparisons.extend(metrics::success_comparisons(&seed_success, &pairs));
+    comparisons.extend(success::success_comparisons(&seed_success, &pairs));
     let success = success::success_rows(&results.frame)?;
     let manifest_table: Option<toml::Table> = manifest_text.as_deref().and_then(|t| toml::from_str(t).ok());
     let groups = ablation::groups(&metrics, manifest_table.as_ref());
@@ -226,8 +228,8 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     } else {
         Vec::new()
     };
-    let reading = reading.as_ref().filter(|m| m.base.is_some()).map(|m| index::ReadingOf::new(m, manifest_text.as_deref().unwrap_or("")));
-    let mut verdicts = index::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
+    let reading = reading.as_ref().filter(|m| m.base.is_some()).map(|m| reading_of::ReadingOf::new(m, manifest_text.as_deref().unwrap_or("")));
+    let mut verdicts = verdicts::Verdicts::new(manifest, manifest_file, manifest_text.as_deref(), expected, claims, &ablations, &metrics, reading);
     verdicts.seed_episode_mean = curves::seed_episode_means(&curves);
     verdicts.left_out = results.incomplete.len();
     verdicts.comparisons = pairs.clone();
@@ -254,7 +256,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
         provenance: &results.provenance,
     };
     let verdicts = serde_json::to_string_pretty(&verdicts).context("writing the verdicts")? + "\n";
-    for (name, text) in [("summary.md", summary.markdown()), ("summary.csv", summary.csv()), (index::VERDICTS, verdicts)] {
+    for (name, text) in [("summary.md", summary.markdown()), ("summary.csv", summary.csv()), (verdicts::VERDICTS, verdicts)] {
         let path = out.join(name);
         std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
         written.push(path);
@@ -264,7 +266,7 @@ pub fn analyze(results_dir: &Path, report: &Path, columns: &[String]) -> anyhow:
     written.push(path);
     let claims_figure = report.join(index::CLAIMS_FIGURE);
     // Every analysed directory's verdicts, read once for both summary figures and the front page.
-    let analysed = index::analysed_dirs(report)?;
+    let analysed = verdicts::analysed_dirs(report)?;
     if claims_figure::write_claims_figure(&claims_figure, &analysed)? {
         written.push(claims_figure);
     }

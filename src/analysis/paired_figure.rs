@@ -17,6 +17,7 @@ use std::path::Path;
 use super::curves::{floats, ints, planned_only, strings};
 use super::figure::{draw_marker, episode_chart, label_styles, legend_entry, EdgeLabels, Style};
 use super::stats::{t_interval, Interval};
+use super::success::window;
 use super::text::{draw_notes, draw_wrapped, notes_height, text_width, Sizes};
 
 /// A − B per planned episode in one environment.
@@ -80,14 +81,6 @@ pub fn paired_curves(results: &DataFrame, pairs: &[(String, String)]) -> PolarsR
         }
     }
     Ok(out)
-}
-
-/// The claim's window among `episodes` (the planned ones, in order): the last ⌈P/5⌉ for a
-/// return claim, the late half for Sparse Mountain Car's success claims.
-pub fn window(env: &str, episodes: &[i64]) -> Option<(i64, i64, &'static str)> {
-    let p = episodes.len();
-    let (k, what) = if env == super::success::ENV { (p / 2, "claims' window: late half") } else { (p.div_ceil(5), "claims' window: last 20%") };
-    (k > 0).then(|| (episodes[p - k], episodes[p - 1], what))
 }
 
 /// The `q`-quantile (0..1) of `values` (finite ones), by the nearest rank.

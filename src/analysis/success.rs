@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 use polars::prelude::{DataFrame, PolarsResult};
 
 use super::curves::{floats, ints, strings};
+use super::metrics::{paired_seeds, Comparison, SeedMetrics, PAIRED_T};
+use super::stats::t_interval;
 
 pub const ENV: &str = "sparse-mountain-car";
 
@@ -53,7 +55,7 @@ pub fn success_rows(results: &DataFrame) -> PolarsResult<Vec<SuccessRow>> {
 pub const SUCCESS_METRICS: [&str; 3] = ["early success rate", "late success rate", "late mean steps (500 when missed)"];
 
 /// Per Sparse Mountain Car trial: [early success rate, late success rate, late mean raw steps].
-pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
+pub fn seed_success(results: &DataFrame) -> PolarsResult<Vec<SeedMetrics>> {
     per_trial(results, |rows| {
         let (early, late) = rows.split_at(rows.len().div_ceil(2));
         [rate(early), rate(late), mean_steps(late)]
@@ -73,7 +75,7 @@ fn mean_steps(rows: &[Row]) -> f64 {
 }
 
 /// `figures` of each Sparse Mountain Car trial's planned episodes in episode order.
-fn per_trial(results: &DataFrame, figures: impl Fn(&[Row]) -> [f64; 3]) -> PolarsResult<Vec<super::metrics::SeedMetrics>> {
+fn per_trial(results: &DataFrame, figures: impl Fn(&[Row]) -> [f64; 3]) -> PolarsResult<Vec<SeedMetrics>> {
     if results.column("reached_goal").is_err() {
         return Ok(Vec::new());
     }
@@ -89,9 +91,33 @@ fn per_trial(results: &DataFrame, figures: impl Fn(&[Row]) -> [f64; 3]) -> Polar
         .into_iter()
         .map(|((planner, seed), mut rows)| {
             rows.sort_by_key(|r| r.0);
-            super::metrics::SeedMetrics { env: ENV.into(), planner, seed, values: figures(&rows) }
+            SeedMetrics { env: ENV.into(), planner, seed, values: figures(&rows) }
         })
         .collect())
+}
+
+/// The paired comparisons of `pairs` (from [`super::metrics::pairs_in`]) on Sparse Mountain Car's
+/// success figures ([`SUCCESS_METRICS`], one trial's per [`SeedMetrics`]).
+pub fn success_comparisons(success: &[SeedMetrics], pairs: &[(String, String)]) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for (a, b) in pairs {
+        for (k, metric) in SUCCESS_METRICS.iter().enumerate() {
+            let per_seed = paired_seeds(success, ENV, a, b, k);
+            if !per_seed.is_empty() {
+                let d: Vec<f64> = per_seed.iter().map(|(_, d)| *d).collect();
+                out.push(Comparison { env: ENV.into(), a: a.clone(), b: b.clone(), metric, interval: t_interval(&d), method: PAIRED_T, per_seed });
+            }
+        }
+    }
+    out
+}
+
+/// The claim's window among `episodes` (the planned ones, in order): the last ⌈P/5⌉ for a
+/// return claim, the late half for Sparse Mountain Car's success claims.
+pub fn window(env: &str, episodes: &[i64]) -> Option<(i64, i64, &'static str)> {
+    let p = episodes.len();
+    let (k, what) = if env == ENV { (p / 2, "claims' window: late half") } else { (p.div_ceil(5), "claims' window: last 20%") };
+    (k > 0).then(|| (episodes[p - k], episodes[p - 1], what))
 }
 
 #[cfg(test)]
@@ -139,7 +165,7 @@ mod tests {
         assert_eq!((all("reached_goal"), all("steps")), (3.0 / 5.0, 1600.0 / 5.0), "over all planned episodes");
         // The pairs given (the manifest's), on every figure; none without the partner's trials.
         let pairs = [("mcts-cem", "cem"), ("mcts-cem", "mcts-random")].map(|(a, b)| (a.to_string(), b.to_string()));
-        let c = super::super::metrics::success_comparisons(&seeds, &pairs);
+        let c = success_comparisons(&seeds, &pairs);
         let find = |a: &str, b: &str, metric: &str| c.iter().find(|x| x.a == a && x.b == b && x.metric == metric).map(|x| x.interval);
         let late_steps = find("mcts-cem", "cem", SUCCESS_METRICS[2]).unwrap();
         assert_eq!((late_steps.n, late_steps.mean), (2, 0.0), "seed 0: 60 − 400; seed 1: 400 − 60");
