@@ -690,7 +690,7 @@ fn caption(file: &str, kind: ManifestKind) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::reading_of::{reduced_values, ReadingOf};
+    use crate::analysis::reading_of::reduced_values;
     use crate::analysis::stats::Difference;
     use crate::analysis::verdicts::SeedValue;
 
@@ -721,7 +721,7 @@ mod tests {
         // budget words are the root's reduced values less the reading's `simulations 100`.
         let file = "experiments/baselines/halfcheetah_run-2core.toml";
         let manifest = crate::experiment::Manifest::load(Path::new(file)).unwrap();
-        let budget = ReadingOf::new(&manifest, &std::fs::read_to_string(file).unwrap()).budget;
+        let budget = crate::analysis::reading_of::ReadingOf::new(&manifest, &std::fs::read_to_string(file).unwrap()).budget;
         assert!(budget.starts_with("reduced, its base's: planned_episodes 30"), "{budget}");
         assert!(!budget.contains("simulations"), "{budget}");
     }
