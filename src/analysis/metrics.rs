@@ -195,7 +195,7 @@ pub fn pairs_in(pairs: &[(String, String)], labels: &[&str]) -> Vec<(String, Str
     out
 }
 
-/// The paired comparisons of `pairs` (from [`pairs_in`]) on every metric of [`METRICS`], per
+/// The paired comparisons of `pairs` (from `pairs_in`) on every metric of `METRICS`, per
 /// environment and pooled.
 pub fn comparisons(metrics: &[SeedMetrics], pairs: &[(String, String)]) -> Vec<Comparison> {
     let mut envs: Vec<&str> = metrics.iter().map(|m| m.env.as_str()).collect();
